@@ -1,0 +1,151 @@
+//! Plans as data: relocation actions and the plan file of SPEC section 5.
+
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::Point;
+use crate::scene::{Scene, SceneError};
+
+/// One relocation `(object, from, to)` (SPEC section 3); `object` is an index into the scene.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Action {
+    /// Index of the moved object in the scene.
+    pub object: usize,
+    /// Where it is picked.
+    pub from: Point,
+    /// Where it is placed.
+    pub to: Point,
+}
+
+impl Action {
+    /// `|to - from|`.
+    pub fn distance(&self) -> f64 {
+        (self.to - self.from).length()
+    }
+}
+
+/// An action as written in a plan file: the object by its id.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ActionSpec {
+    /// The object's id.
+    pub object: String,
+    /// Pick position.
+    pub from: [f64; 2],
+    /// Place position.
+    pub to: [f64; 2],
+}
+
+/// The metrics of a plan (SPEC section 4), as written in plan files and by `validate`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct Metrics {
+    /// Number of actions.
+    pub steps: usize,
+    /// `sum |to - from|`.
+    pub relocation_distance: f64,
+    /// `sum (|from - p_m| + |to - p_m|)`.
+    pub gripper_distance: f64,
+    /// Planning time in seconds (absent where the plan was not timed, e.g. by `validate`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub planning_time_s: Option<f64>,
+    /// Objects whose start differs from their goal.
+    pub lower_bound_steps: usize,
+    /// `sum |start_i - goal_i|`.
+    pub lower_bound_relocation: f64,
+    /// Objects off their goal plus the minimum feedback vertex set of the precedence graph
+    /// (SPEC section 4).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower_bound_steps_tight: Option<usize>,
+}
+
+/// A plan file (SPEC section 5). Extra keys are accepted when reading.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanFile {
+    /// Whether a plan was found.
+    pub solved: bool,
+    /// The actions, in order (empty when unsolved).
+    pub actions: Vec<ActionSpec>,
+    /// Metrics of the plan, when solved.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub metrics: Option<Metrics>,
+    /// Why no plan was found.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// The planner that made it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub planner: Option<String>,
+}
+
+impl PlanFile {
+    /// Parses a plan file, naming the path of the first offending field.
+    pub fn from_json(text: &str) -> Result<PlanFile, SceneError> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let field = if path == "." { String::new() } else { path };
+            SceneError::new(field, e.into_inner().to_string())
+        })
+    }
+
+    /// Serialises the plan as pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a plan always serialises")
+    }
+
+    /// Resolves object ids against `scene`. An unknown id is reported by index so that
+    /// `validate` can answer it as a rule violation (SPEC section 5), not bad input.
+    pub fn actions(&self, scene: &Scene) -> Result<Vec<Action>, UnknownObject> {
+        self.actions
+            .iter()
+            .enumerate()
+            .map(|(step, a)| {
+                let object = scene.index_of(&a.object).ok_or_else(|| UnknownObject {
+                    step,
+                    id: a.object.clone(),
+                })?;
+                Ok(Action {
+                    object,
+                    from: Point::new(a.from[0], a.from[1]),
+                    to: Point::new(a.to[0], a.to[1]),
+                })
+            })
+            .collect()
+    }
+
+    /// The plan file of a solved plan.
+    pub fn solved(scene: &Scene, actions: &[Action], metrics: Metrics, planner: &str) -> Self {
+        PlanFile {
+            solved: true,
+            actions: actions
+                .iter()
+                .map(|a| ActionSpec {
+                    object: scene.ids[a.object].clone(),
+                    from: [a.from.x, a.from.y],
+                    to: [a.to.x, a.to.y],
+                })
+                .collect(),
+            metrics: Some(metrics),
+            reason: None,
+            planner: Some(planner.to_string()),
+        }
+    }
+
+    /// The plan file of a failure.
+    pub fn unsolved(reason: &str, planner: &str) -> Self {
+        PlanFile {
+            solved: false,
+            actions: Vec::new(),
+            metrics: None,
+            reason: Some(reason.to_string()),
+            planner: Some(planner.to_string()),
+        }
+    }
+}
+
+/// A plan action naming an object the scene does not have.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("step {step}: unknown object {id:?}")]
+pub struct UnknownObject {
+    /// Index of the action.
+    pub step: usize,
+    /// The id it names.
+    pub id: String,
+}

@@ -1,0 +1,73 @@
+//! The one [`Planner`] interface every planner (MS-MCTS, its ablations and variants, baselines)
+//! implements, and the registry of planners by name.
+
+use std::time::Duration;
+
+use crate::plan::Action;
+use crate::scene::Scene;
+
+/// What a planner may spend, and whether it should keep improving after its first plan.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanOptions {
+    /// Wall-clock limit for the whole call (topology, search, post-optimisation).
+    pub time_limit: Option<Duration>,
+    /// Total search iterations over all stages: a machine-independent budget. With the same seed
+    /// and an iteration budget (and no time limit reached) the plan is identical on every machine.
+    pub iterations: Option<u64>,
+    /// Keep searching after the first plan until the budget ends and return the best plan.
+    pub anytime: bool,
+}
+
+impl Default for PlanOptions {
+    /// 60 s, no iteration cap, first plan (SPEC section 7).
+    fn default() -> Self {
+        PlanOptions {
+            time_limit: Some(Duration::from_secs(60)),
+            iterations: None,
+            anytime: false,
+        }
+    }
+}
+
+/// Statistics of one planning call.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlanStats {
+    /// Search iterations over all stages and retries.
+    pub iterations: u64,
+    /// Single-stage searches run (retries included).
+    pub searches: u64,
+    /// Wall-clock time of the call.
+    pub elapsed: Duration,
+}
+
+/// A plan found by a planner.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Planned {
+    /// The actions, in order.
+    pub actions: Vec<Action>,
+    /// How it was found.
+    pub stats: PlanStats,
+}
+
+/// Why a planner returned no plan.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanFailure {
+    /// The budget ran out first.
+    #[error("no plan found within the budget ({0})")]
+    Budget(String),
+    /// No plan exists (e.g. a cyclic goal dependency graph).
+    #[error("no plan exists: {0}")]
+    Unsolvable(String),
+    /// The planner cannot handle this scene.
+    #[error("unsupported scene: {0}")]
+    Unsupported(String),
+}
+
+/// A rearrangement planner: scene, budget and seed in, plan or a reason out. Implementations
+/// must be deterministic for a fixed seed and iteration budget, and must honour the time limit.
+pub trait Planner: Send + Sync {
+    /// The planner's name as the command line and the benchmark know it.
+    fn name(&self) -> &str;
+    /// Plans `scene` from its start to its goal arrangement.
+    fn plan(&self, scene: &Scene, options: &PlanOptions, seed: u64) -> Result<Planned, PlanFailure>;
+}

@@ -1,0 +1,327 @@
+//! Instances as data (SPEC section 5) and the validated [`Scene`] the rest of the crate uses
+//! (SPEC section 1).
+//!
+//! [`Instance`] is the JSON file as it is written: strict (unknown fields are errors).
+//! [`Scene::from_instance`] checks every rule of SPEC sections 1 and 5 and names the first
+//! field that breaks one.
+
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::{Point, TOL, Tunnel, discs_overlap, inside_floor};
+
+/// Largest magnitude a number of an instance may have (SPEC section 5).
+pub const MAX_MAGNITUDE: f64 = 1e6;
+
+/// The floor `[0, width] x [0, depth]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Workspace {
+    /// Extent along X (between the side walls).
+    pub width: f64,
+    /// Extent along Y (from the open front to the back wall).
+    pub depth: f64,
+}
+
+/// The robot: its home in front of the opening and the width of its tunnels.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Robot {
+    /// The gripper's home `p_m`; must have `y < 0`.
+    pub home: [f64; 2],
+    /// Width `w` of every tunnel; must be at least the largest object diameter.
+    pub path_width: f64,
+}
+
+/// One object of an instance file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSpec {
+    /// Unique, non-empty label.
+    pub id: String,
+    /// Centre in the start arrangement.
+    pub start: [f64; 2],
+    /// Centre in the goal arrangement.
+    pub goal: [f64; 2],
+    /// Radius of this object; overrides [`Instance::object_radius`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+}
+
+/// An instance file (SPEC section 5), exactly as serialised.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Instance {
+    /// The floor.
+    pub workspace: Workspace,
+    /// The robot.
+    pub robot: Robot,
+    /// Radius of every object that does not carry its own.
+    pub object_radius: f64,
+    /// The objects, in file order.
+    pub objects: Vec<ObjectSpec>,
+}
+
+/// Why an instance is bad input: the field (a JSON path such as `objects[2].start`) and the
+/// problem.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {problem}")]
+pub struct SceneError {
+    /// JSON path of the offending field (`""` for the document itself).
+    pub field: String,
+    /// What is wrong with it.
+    pub problem: String,
+}
+
+impl SceneError {
+    /// A new error for `field`.
+    pub fn new(field: impl Into<String>, problem: impl Into<String>) -> Self {
+        SceneError {
+            field: field.into(),
+            problem: problem.into(),
+        }
+    }
+}
+
+impl Instance {
+    /// Parses an instance from JSON text, naming the path of the first offending field.
+    pub fn from_json(text: &str) -> Result<Instance, SceneError> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let field = if path == "." { String::new() } else { path };
+            SceneError::new(field, e.into_inner().to_string())
+        })
+    }
+
+    /// Serialises the instance as pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("an instance always serialises")
+    }
+}
+
+/// A checked scene: the floor, the robot, and per-object radius, start and goal. Objects are
+/// addressed by their index in the instance file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// Floor width (X).
+    pub width: f64,
+    /// Floor depth (Y).
+    pub depth: f64,
+    /// The robot's home `p_m`.
+    pub home: Point,
+    /// Tunnel width `w`.
+    pub path_width: f64,
+    /// Object labels.
+    pub ids: Vec<String>,
+    /// Object radii.
+    pub radii: Vec<f64>,
+    /// Start centres.
+    pub starts: Vec<Point>,
+    /// Goal centres.
+    pub goals: Vec<Point>,
+    /// Whether tunnels are also checked against the side and back walls (off by default, as in
+    /// the paper; not part of the file format).
+    pub check_walls: bool,
+}
+
+fn check_number(field: &str, v: f64) -> Result<(), SceneError> {
+    if !v.is_finite() {
+        return Err(SceneError::new(field, "must be a finite number"));
+    }
+    if v.abs() > MAX_MAGNITUDE {
+        return Err(SceneError::new(
+            field,
+            format!("{v} is out of range (magnitude above {MAX_MAGNITUDE})"),
+        ));
+    }
+    Ok(())
+}
+
+fn check_size(field: &str, v: f64) -> Result<(), SceneError> {
+    check_number(field, v)?;
+    if v <= 0.0 {
+        return Err(SceneError::new(field, format!("must be positive, got {v}")));
+    }
+    Ok(())
+}
+
+fn check_point(field: &str, p: [f64; 2]) -> Result<Point, SceneError> {
+    check_number(&format!("{field}[0]"), p[0])?;
+    check_number(&format!("{field}[1]"), p[1])?;
+    Ok(Point::new(p[0], p[1]))
+}
+
+impl Scene {
+    /// Checks an instance against SPEC sections 1 and 5.
+    pub fn from_instance(inst: &Instance) -> Result<Scene, SceneError> {
+        check_size("workspace.width", inst.workspace.width)?;
+        check_size("workspace.depth", inst.workspace.depth)?;
+        let home = check_point("robot.home", inst.robot.home)?;
+        if home.y >= 0.0 {
+            return Err(SceneError::new(
+                "robot.home",
+                format!(
+                    "the home must be in front of the opening (y < 0), got y = {}",
+                    home.y
+                ),
+            ));
+        }
+        check_size("robot.path_width", inst.robot.path_width)?;
+        check_size("object_radius", inst.object_radius)?;
+        let n = inst.objects.len();
+        let mut scene = Scene {
+            width: inst.workspace.width,
+            depth: inst.workspace.depth,
+            home,
+            path_width: inst.robot.path_width,
+            ids: Vec::with_capacity(n),
+            radii: Vec::with_capacity(n),
+            starts: Vec::with_capacity(n),
+            goals: Vec::with_capacity(n),
+            check_walls: false,
+        };
+        let mut seen = std::collections::HashMap::new();
+        for (i, o) in inst.objects.iter().enumerate() {
+            let f = format!("objects[{i}]");
+            if o.id.is_empty() {
+                return Err(SceneError::new(format!("{f}.id"), "must not be empty"));
+            }
+            if let Some(j) = seen.insert(o.id.as_str(), i) {
+                return Err(SceneError::new(
+                    format!("{f}.id"),
+                    format!("duplicate id {:?} (also objects[{j}])", o.id),
+                ));
+            }
+            let r = match o.radius {
+                Some(r) => {
+                    check_size(&format!("{f}.radius"), r)?;
+                    r
+                }
+                None => inst.object_radius,
+            };
+            let start = check_point(&format!("{f}.start"), o.start)?;
+            let goal = check_point(&format!("{f}.goal"), o.goal)?;
+            scene.ids.push(o.id.clone());
+            scene.radii.push(r);
+            scene.starts.push(start);
+            scene.goals.push(goal);
+        }
+        let r_max = scene.radii.iter().copied().fold(0.0, f64::max);
+        if scene.path_width < 2.0 * r_max - TOL {
+            return Err(SceneError::new(
+                "robot.path_width",
+                format!(
+                    "{} is below the largest object diameter {}",
+                    scene.path_width,
+                    2.0 * r_max
+                ),
+            ));
+        }
+        for (name, pts) in [("start", &scene.starts), ("goal", &scene.goals)] {
+            for i in 0..n {
+                if !inside_floor(pts[i], scene.radii[i], scene.width, scene.depth, TOL) {
+                    return Err(SceneError::new(
+                        format!("objects[{i}].{name}"),
+                        format!(
+                            "disc of radius {} at ({}, {}) is not inside the floor [0, {}] x [0, {}]",
+                            scene.radii[i], pts[i].x, pts[i].y, scene.width, scene.depth
+                        ),
+                    ));
+                }
+                for j in 0..i {
+                    if discs_overlap(pts[i], scene.radii[i], pts[j], scene.radii[j], TOL) {
+                        return Err(SceneError::new(
+                            format!("objects[{i}].{name}"),
+                            format!(
+                                "overlaps the {name} of objects[{j}] ({:?})",
+                                scene.ids[j]
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(scene)
+    }
+
+    /// Parses and checks an instance from JSON text.
+    pub fn from_json(text: &str) -> Result<Scene, SceneError> {
+        Scene::from_instance(&Instance::from_json(text)?)
+    }
+
+    /// The instance this scene was made from (radii written per object only where they differ
+    /// from the most common radius).
+    pub fn to_instance(&self) -> Instance {
+        let base = self.radii.first().copied().unwrap_or(1.0);
+        Instance {
+            workspace: Workspace {
+                width: self.width,
+                depth: self.depth,
+            },
+            robot: Robot {
+                home: [self.home.x, self.home.y],
+                path_width: self.path_width,
+            },
+            object_radius: base,
+            objects: (0..self.len())
+                .map(|i| ObjectSpec {
+                    id: self.ids[i].clone(),
+                    start: [self.starts[i].x, self.starts[i].y],
+                    goal: [self.goals[i].x, self.goals[i].y],
+                    radius: (self.radii[i] != base).then_some(self.radii[i]),
+                })
+                .collect(),
+        }
+    }
+
+    /// Number of objects.
+    pub fn len(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// Whether the scene has no objects.
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    /// Index of the object labelled `id`.
+    pub fn index_of(&self, id: &str) -> Option<usize> {
+        self.ids.iter().position(|x| x == id)
+    }
+
+    /// The tunnel `T(p)` for reaching `p` with object `i` (SPEC section 2).
+    pub fn tunnel(&self, p: Point, i: usize) -> Tunnel {
+        Tunnel::new(self.home, p, self.radii[i], self.path_width)
+    }
+
+    /// Whether the disc of object `i` at `p` lies inside the floor (within `tol`).
+    pub fn inside(&self, i: usize, p: Point, tol: f64) -> bool {
+        inside_floor(p, self.radii[i], self.width, self.depth, tol)
+    }
+
+    /// Whether the tunnel may be used at all: always, unless [`Scene::check_walls`] is on and the
+    /// tunnel crosses a side or the back wall.
+    pub fn tunnel_clear_of_walls(&self, t: &Tunnel, tol: f64) -> bool {
+        !self.check_walls || !t.hits_walls(self.width, self.depth, tol)
+    }
+
+    /// Whether disc `j` at `q` blocks the tunnel `t` (SPEC section 2, tolerance `tol`).
+    pub fn blocks(&self, t: &Tunnel, j: usize, q: Point, tol: f64) -> bool {
+        t.blocked_by(q, self.radii[j], tol)
+    }
+
+    /// Objects of `arrangement` (other than `except`) that block tunnel `t`.
+    pub fn blockers<'a>(
+        &'a self,
+        t: &'a Tunnel,
+        arrangement: &'a [Point],
+        except: Option<usize>,
+        tol: f64,
+    ) -> impl Iterator<Item = usize> + 'a {
+        arrangement
+            .iter()
+            .enumerate()
+            .filter(move |&(j, &q)| Some(j) != except && t.blocked_by(q, self.radii[j], tol))
+            .map(|(j, _)| j)
+    }
+}
