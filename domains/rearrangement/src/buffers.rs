@@ -1,0 +1,195 @@
+//! Buffer proposal (paper Algorithm 1, SPEC section 7).
+//!
+//! Candidates are the points of a grid of spacing `r` over the floor, each moved by a Gaussian
+//! offset `N(0, r^2 I)` (continuous) or not at all (discrete), sorted by distance to the object's
+//! current position. A candidate `p` for object `o_i` is kept when `o_i` placed at `p` overlaps
+//! no other object, blocks neither tunnel of the object of interest `o_k` nor the picking tunnels
+//! of the dependency objects, and its own placing tunnel `T(p)` is free; at most `m` are kept.
+//! Every predicate here involves the planner-chosen `p`, so all use [`BUFFER_TOL`].
+
+use rand::Rng;
+
+use crate::geometry::{BUFFER_TOL, Point, Tunnel, discs_overlap};
+use crate::scene::Scene;
+
+/// How candidates are laid out.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BufferParams {
+    /// Grid spacing as a multiple of the object's radius (paper: 1).
+    pub spacing: f64,
+    /// Gaussian sigma as a multiple of the object's radius (paper: 1); 0 gives the discrete
+    /// proposal of the `ms-mcts-discrete` ablation.
+    pub sigma: f64,
+    /// Candidates kept per call (`m`, authors' code: 4).
+    pub max_candidates: usize,
+}
+
+impl Default for BufferParams {
+    fn default() -> Self {
+        BufferParams {
+            spacing: 1.0,
+            sigma: 1.0,
+            max_candidates: 4,
+        }
+    }
+}
+
+/// A standard normal draw (Box-Muller on two uniform draws of 53 bits).
+pub fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    let u1 = ((rng.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
+    let u2 = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// Reusable buffer proposer: holds the candidate scratch space so that proposing allocates
+/// nothing after the first call.
+#[derive(Debug, Clone)]
+pub struct BufferProposer {
+    params: BufferParams,
+    candidates: Vec<(f64, Point)>,
+}
+
+/// What a proposal must respect, besides the arrangement.
+#[derive(Debug, Clone, Copy)]
+pub struct Constraints<'a> {
+    /// Tunnels the buffer disc must not block (the object of interest's picking and placing
+    /// tunnels, the dependency objects' picking tunnels).
+    pub keep_free: &'a [Tunnel],
+}
+
+impl BufferProposer {
+    /// A proposer with the given layout.
+    pub fn new(params: BufferParams) -> Self {
+        BufferProposer {
+            params,
+            candidates: Vec::new(),
+        }
+    }
+
+    /// The layout.
+    pub fn params(&self) -> &BufferParams {
+        &self.params
+    }
+
+    /// Pushes onto `out` at most `m` buffer positions for object `i` of `scene` in arrangement
+    /// `positions`, nearest first (Algorithm 1).
+    pub fn propose<R: Rng + ?Sized>(
+        &mut self,
+        scene: &Scene,
+        positions: &[Point],
+        i: usize,
+        constraints: Constraints<'_>,
+        rng: &mut R,
+        out: &mut Vec<Point>,
+    ) {
+        let r = scene.radii[i];
+        let step = self.params.spacing * r;
+        let sigma = self.params.sigma * r;
+        let here = positions[i];
+        self.candidates.clear();
+        let nx = (scene.width / step).floor() as usize;
+        let ny = (scene.depth / step).floor() as usize;
+        for gy in 1..ny.max(1) {
+            for gx in 1..nx.max(1) {
+                let mut p = Point::new(gx as f64 * step, gy as f64 * step);
+                if sigma > 0.0 {
+                    p.x += sigma * standard_normal(rng);
+                    p.y += sigma * standard_normal(rng);
+                }
+                // Keep the extra margin: the disc must be inside the floor by BUFFER_TOL.
+                if scene.inside(i, p, BUFFER_TOL) {
+                    self.candidates.push(((p - here).length_squared(), p));
+                }
+            }
+        }
+        self.candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let start = out.len();
+        'candidates: for &(_, p) in &self.candidates {
+            if out.len() - start >= self.params.max_candidates {
+                break;
+            }
+            for (j, &q) in positions.iter().enumerate() {
+                if j != i && discs_overlap(p, r, q, scene.radii[j], BUFFER_TOL) {
+                    continue 'candidates;
+                }
+            }
+            for t in constraints.keep_free {
+                if t.blocked_by(p, r, BUFFER_TOL) {
+                    continue 'candidates;
+                }
+            }
+            let place = scene.tunnel(p, i);
+            if !scene.tunnel_clear_of_walls(&place, BUFFER_TOL) {
+                continue;
+            }
+            for (j, &q) in positions.iter().enumerate() {
+                if j != i && place.blocked_by(q, scene.radii[j], BUFFER_TOL) {
+                    continue 'candidates;
+                }
+            }
+            out.push(p);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand_chacha::ChaCha8Rng;
+    use rand_chacha::rand_core::SeedableRng;
+
+    fn swap_scene() -> Scene {
+        Scene::from_json(
+            r#"{"workspace": {"width": 20.0, "depth": 20.0},
+                "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+                "object_radius": 1.0,
+                "objects": [
+                  {"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},
+                  {"id": "b", "start": [15.0, 5.0], "goal": [5.0, 15.0]}]}"#,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn proposals_respect_every_constraint() {
+        let scene = swap_scene();
+        let pos = scene.starts.clone();
+        let keep = [scene.tunnel(scene.starts[1], 1), scene.tunnel(scene.goals[1], 1)];
+        for (sigma, seed) in [(1.0, 1u64), (0.0, 2)] {
+            let mut prop = BufferProposer::new(BufferParams {
+                sigma,
+                ..BufferParams::default()
+            });
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut out = Vec::new();
+            prop.propose(&scene, &pos, 0, Constraints { keep_free: &keep }, &mut rng, &mut out);
+            assert_eq!(out.len(), 4);
+            let mut last = 0.0;
+            for &p in &out {
+                let d = (p - pos[0]).length();
+                assert!(d >= last, "sorted by distance");
+                last = d;
+                assert!(scene.inside(0, p, BUFFER_TOL));
+                assert!(!discs_overlap(p, 1.0, pos[1], 1.0, BUFFER_TOL));
+                for t in &keep {
+                    assert!(!t.blocked_by(p, 1.0, BUFFER_TOL));
+                }
+                assert!(!scene.tunnel(p, 0).blocked_by(pos[1], 1.0, BUFFER_TOL));
+                if sigma == 0.0 {
+                    assert_eq!(p, Point::new(p.x.round(), p.y.round()), "grid point");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn normal_draws_have_unit_variance() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let n = 20000;
+        let xs: Vec<f64> = (0..n).map(|_| standard_normal(&mut rng)).collect();
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        assert!(mean.abs() < 0.03, "{mean}");
+        assert!((var - 1.0).abs() < 0.05, "{var}");
+    }
+}

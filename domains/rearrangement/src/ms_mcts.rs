@@ -1,0 +1,305 @@
+//! The multi-stage driver (paper section IV-D): one single-stage search per object in stage
+//! order, each starting from the arrangement the previous one left, objects already placed
+//! static; then post-optimisation. [`MsMcts`] implements [`Planner`] for `ms-mcts`, its
+//! ablations and its variants, which differ only in their [`MsMctsConfig`].
+
+use std::time::{Duration, Instant};
+
+use mcts::{Budget, Search, SearchConfig, StopMode};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng;
+
+use crate::buffers::{BufferParams, BufferProposer};
+use crate::plan::Action;
+use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner};
+use crate::postopt::post_optimise;
+use crate::scene::Scene;
+use crate::stage::{Arrangement, StageDomain, goal_blocked_by_static};
+use crate::topology::stage_order;
+use crate::validate::metrics;
+
+/// How the stage order is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StageOrder {
+    /// Topological sort of the goal dependency graph with the longitude heuristic (IV-B).
+    Topology,
+    /// A seeded random permutation (the `ms-mcts-random-order` ablation).
+    Random,
+}
+
+/// Every knob of MS-MCTS; [`MsMctsConfig::paper`] holds the defaults of SPEC section 7.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MsMctsConfig {
+    /// Buffer proposal layout (grid spacing, Gaussian sigma, `m`).
+    pub buffers: BufferParams,
+    /// Stage order.
+    pub order: StageOrder,
+    /// Whether the two post-optimisation steps run.
+    pub post_optimise: bool,
+    /// Iterations of one single-stage search before it is retried with a fresh seed (2000).
+    pub stage_iterations: u64,
+    /// UCB1-Tuned exploration constant `c` (1).
+    pub exploration: f64,
+    /// Depth without progress, as a multiple of `n`, after which expansion falls back to all
+    /// feasible objects (2).
+    pub fallback_depth_per_object: usize,
+    /// Rollout depth limit as a multiple of `n` (3).
+    pub rollout_depth_per_object: usize,
+    /// Whether rollouts that reach the stage goal count as solutions (off for the paper's
+    /// algorithm, which stops at the first goal *tree node*).
+    pub rollout_solutions: bool,
+    /// Whole plans to build with fresh seeds (best one kept); 1 is the paper's algorithm.
+    /// With `--anytime` the planner keeps building plans until the budget ends regardless.
+    pub restarts: u32,
+}
+
+impl MsMctsConfig {
+    /// The paper's algorithm with SPEC section 7's defaults.
+    pub fn paper() -> Self {
+        MsMctsConfig {
+            buffers: BufferParams::default(),
+            order: StageOrder::Topology,
+            post_optimise: true,
+            stage_iterations: 2000,
+            exploration: 1.0,
+            fallback_depth_per_object: 2,
+            rollout_depth_per_object: 3,
+            rollout_solutions: false,
+            restarts: 1,
+        }
+    }
+}
+
+impl Default for MsMctsConfig {
+    fn default() -> Self {
+        MsMctsConfig::paper()
+    }
+}
+
+/// MS-MCTS as a [`Planner`].
+#[derive(Debug, Clone)]
+pub struct MsMcts {
+    name: String,
+    config: MsMctsConfig,
+}
+
+impl MsMcts {
+    /// A planner called `name` with `config`.
+    pub fn new(name: impl Into<String>, config: MsMctsConfig) -> Self {
+        MsMcts {
+            name: name.into(),
+            config,
+        }
+    }
+
+    /// The paper's planner, `ms-mcts`.
+    pub fn paper() -> Self {
+        MsMcts::new("ms-mcts", MsMctsConfig::paper())
+    }
+
+    /// Its configuration.
+    pub fn config(&self) -> &MsMctsConfig {
+        &self.config
+    }
+}
+
+/// A seed for search `b` of `a` derived from `seed` (SplitMix64 mixing), so that every stage
+/// and retry draws an independent, reproducible stream.
+pub fn derive_seed(seed: u64, a: u64, b: u64) -> u64 {
+    fn mix(mut z: u64) -> u64 {
+        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    mix(mix(mix(seed) ^ a) ^ b.rotate_left(32))
+}
+
+/// What is left of the budget.
+struct Allowance {
+    deadline: Option<Instant>,
+    iterations_left: Option<u64>,
+}
+
+impl Allowance {
+    fn exhausted(&self) -> bool {
+        self.iterations_left == Some(0) || self.deadline.is_some_and(|d| Instant::now() >= d)
+    }
+    fn time_left(&self) -> Option<Duration> {
+        self.deadline
+            .map(|d| d.saturating_duration_since(Instant::now()))
+    }
+    fn describe(&self) -> String {
+        if self.iterations_left == Some(0) {
+            "iteration budget used up".into()
+        } else {
+            "time limit reached".into()
+        }
+    }
+}
+
+/// One whole multi-stage plan, or why there is none.
+enum Attempt {
+    Plan(Vec<Action>),
+    Failed(PlanFailure),
+}
+
+impl MsMcts {
+    fn order(&self, scene: &Scene, seed: u64) -> Result<Vec<usize>, PlanFailure> {
+        let topo = stage_order(scene).map_err(|e| PlanFailure::Unsolvable(e.to_string()))?;
+        Ok(match self.config.order {
+            StageOrder::Topology => topo,
+            StageOrder::Random => {
+                let mut order: Vec<usize> = (0..scene.len()).collect();
+                let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX, 0));
+                for i in (1..order.len()).rev() {
+                    let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+                    order.swap(i, j);
+                }
+                order
+            }
+        })
+    }
+
+    /// Runs every stage once, retrying a failed stage with fresh seeds within the allowance.
+    fn build(
+        &self,
+        scene: &Scene,
+        order: &[usize],
+        seed: u64,
+        allowance: &mut Allowance,
+        stats: &mut PlanStats,
+    ) -> Attempt {
+        let n = scene.len();
+        let cfg = &self.config;
+        let mut state = Arrangement::start(scene);
+        let mut actions = Vec::new();
+        for k in 0..n {
+            if let Some(j) = goal_blocked_by_static(scene, order, k, &state) {
+                let ok = order[k];
+                return Attempt::Failed(PlanFailure::Budget(format!(
+                    "stage {k}: the goal of {:?} is behind {:?}, which is already placed \
+                     (the stage order breaks the goal dependency graph)",
+                    scene.ids[ok], scene.ids[j]
+                )));
+            }
+            let domain = StageDomain::new(
+                scene,
+                order,
+                k,
+                BufferProposer::new(cfg.buffers),
+                cfg.fallback_depth_per_object * n,
+            );
+            if mcts::Domain::is_goal(&domain, &state) {
+                continue;
+            }
+            let mut retry = 0u64;
+            loop {
+                if allowance.exhausted() {
+                    return Attempt::Failed(PlanFailure::Budget(allowance.describe()));
+                }
+                let iterations = match allowance.iterations_left {
+                    Some(left) => left.min(cfg.stage_iterations),
+                    None => cfg.stage_iterations,
+                };
+                let config = SearchConfig {
+                    budget: Budget {
+                        iterations: Some(iterations),
+                        time: allowance.time_left(),
+                        nodes: None,
+                    },
+                    stop: StopMode::FirstGoal,
+                    max_rollout_depth: cfg.rollout_depth_per_object * n,
+                    exploration: cfg.exploration,
+                    record_rollout_goals: cfg.rollout_solutions,
+                    ..SearchConfig::default()
+                };
+                let mut search = Search::new(
+                    &domain,
+                    state.clone(),
+                    config,
+                    derive_seed(seed, k as u64, retry),
+                );
+                let result = search.run();
+                stats.iterations += result.stats.iterations;
+                stats.searches += 1;
+                if let Some(left) = allowance.iterations_left.as_mut() {
+                    *left = left.saturating_sub(result.stats.iterations);
+                }
+                if let Some(solution) = result.solution {
+                    for m in &solution.actions {
+                        actions.push(Action {
+                            object: m.object,
+                            from: state.pos[m.object],
+                            to: m.to,
+                        });
+                        state.apply(m);
+                    }
+                    break;
+                }
+                retry += 1;
+            }
+        }
+        Attempt::Plan(actions)
+    }
+}
+
+/// Plan quality for choosing among plans: fewer steps first, then less relocation.
+fn cost(scene: &Scene, actions: &[Action]) -> (usize, f64) {
+    let m = metrics(scene, actions);
+    (m.steps, m.relocation_distance)
+}
+
+impl Planner for MsMcts {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn plan(&self, scene: &Scene, options: &PlanOptions, seed: u64) -> Result<Planned, PlanFailure> {
+        let started = Instant::now();
+        let mut allowance = Allowance {
+            deadline: options.time_limit.map(|t| started + t),
+            iterations_left: options.iterations,
+        };
+        let mut stats = PlanStats::default();
+        let mut best: Option<Vec<Action>> = None;
+        let mut last_failure = None;
+        let mut round = 0u64;
+        loop {
+            let round_seed = derive_seed(seed, u64::MAX - 1, round);
+            let order = self.order(scene, round_seed)?;
+            match self.build(scene, &order, round_seed, &mut allowance, &mut stats) {
+                Attempt::Plan(actions) => {
+                    let actions = if self.config.post_optimise {
+                        post_optimise(scene, &actions)
+                    } else {
+                        actions
+                    };
+                    let better = best
+                        .as_ref()
+                        .is_none_or(|b| cost(scene, &actions) < cost(scene, b));
+                    if better {
+                        best = Some(actions);
+                    }
+                }
+                Attempt::Failed(f) => last_failure = Some(f),
+            }
+            round += 1;
+            let more = if options.anytime {
+                true
+            } else {
+                round < self.config.restarts as u64 && best.is_some()
+            };
+            if !more || allowance.exhausted() {
+                break;
+            }
+        }
+        stats.elapsed = started.elapsed();
+        match best {
+            Some(actions) => Ok(Planned { actions, stats }),
+            None => Err(last_failure
+                .unwrap_or_else(|| PlanFailure::Budget(allowance.describe()))),
+        }
+    }
+}

@@ -1,0 +1,48 @@
+//! Planners by name: the names the command line and the benchmark accept.
+
+use crate::buffers::BufferParams;
+use crate::ms_mcts::{MsMcts, MsMctsConfig, StageOrder};
+use crate::planner::Planner;
+
+/// The planner `msmcts plan` uses when none is named.
+pub const DEFAULT_PLANNER: &str = "ms-mcts";
+
+/// Every planner name, in the order the benchmark reports them.
+pub const PLANNER_NAMES: &[&str] = &[
+    "ms-mcts",
+    "ms-mcts-discrete",
+    "ms-mcts-random-order",
+    "ms-mcts-no-postopt",
+];
+
+/// What `msmcts bench` runs without `--planners`: `ms-mcts`, its ablations and its variants.
+pub const BENCH_DEFAULT_PLANNERS: &[&str] = PLANNER_NAMES;
+
+/// The configuration behind an MS-MCTS planner name.
+pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
+    let paper = MsMctsConfig::paper();
+    Some(match name {
+        "ms-mcts" => paper,
+        "ms-mcts-discrete" => MsMctsConfig {
+            buffers: BufferParams {
+                sigma: 0.0,
+                ..paper.buffers
+            },
+            ..paper
+        },
+        "ms-mcts-random-order" => MsMctsConfig {
+            order: StageOrder::Random,
+            ..paper
+        },
+        "ms-mcts-no-postopt" => MsMctsConfig {
+            post_optimise: false,
+            ..paper
+        },
+        _ => return None,
+    })
+}
+
+/// The planner called `name`, or `None` for an unknown name.
+pub fn planner_by_name(name: &str) -> Option<Box<dyn Planner>> {
+    ms_mcts_config(name).map(|c| Box::new(MsMcts::new(name, c)) as Box<dyn Planner>)
+}

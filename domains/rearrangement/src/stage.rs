@@ -1,0 +1,347 @@
+//! The single-stage search (paper section IV-C) as an engine [`Domain`]: nodes are arrangements,
+//! edges single relocations of objects not yet placed, children from the subgoal-focused
+//! expansion of Algorithm 2, rollouts over the same proposals, reward minus the relocation
+//! distance.
+
+use std::cell::RefCell;
+
+use mcts::{Domain, SearchRng};
+use smallvec::SmallVec;
+
+use crate::buffers::{BufferProposer, Constraints};
+use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, same_position};
+use crate::scene::Scene;
+
+/// Positions of all objects, and which of them stand at a position the planner chose.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Arrangement {
+    /// Centre of every object, by scene index.
+    pub pos: SmallVec<[Point; 8]>,
+    /// Bit `i` is set when object `i` stands in a buffer (a planner-chosen position); such
+    /// positions are checked with the stricter [`BUFFER_TOL`].
+    pub buffered: u64,
+}
+
+impl Arrangement {
+    /// The start arrangement of `scene`.
+    pub fn start(scene: &Scene) -> Self {
+        Arrangement {
+            pos: scene.starts.iter().copied().collect(),
+            buffered: 0,
+        }
+    }
+
+    fn is_buffered(&self, i: usize) -> bool {
+        self.buffered >> i & 1 == 1
+    }
+
+    /// The arrangement after `m`.
+    pub fn apply(&mut self, m: &Move) {
+        self.pos[m.object] = m.to;
+        if m.buffer {
+            self.buffered |= 1 << m.object;
+        } else {
+            self.buffered &= !(1 << m.object);
+        }
+    }
+}
+
+/// One relocation in the search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Move {
+    /// Object index.
+    pub object: usize,
+    /// Where it goes.
+    pub to: Point,
+    /// Whether `to` is a buffer (planner-chosen) rather than the object's goal.
+    pub buffer: bool,
+}
+
+/// The search for one stage: bring `o_k = order[k]` to its goal, moving only objects not yet
+/// placed (`order[k..]`), and leave every other unplaced object reachable.
+pub struct StageDomain<'a> {
+    scene: &'a Scene,
+    order: &'a [usize],
+    rank: SmallVec<[usize; 8]>,
+    k: usize,
+    ok: usize,
+    fallback_depth: usize,
+    penalty: f64,
+    proposer: RefCell<BufferProposer>,
+    scratch: RefCell<Scratch>,
+}
+
+#[derive(Default)]
+struct Scratch {
+    keep: Vec<Tunnel>,
+    points: Vec<Point>,
+}
+
+impl<'a> StageDomain<'a> {
+    /// The stage of `order[k]`; `order[..k]` are placed and static. `fallback_depth` is the depth
+    /// after which expansion falls back to every feasible object (SPEC: `2 n`).
+    pub fn new(
+        scene: &'a Scene,
+        order: &'a [usize],
+        k: usize,
+        proposer: BufferProposer,
+        fallback_depth: usize,
+    ) -> Self {
+        let mut rank: SmallVec<[usize; 8]> = SmallVec::from_elem(0, scene.len());
+        for (r, &o) in order.iter().enumerate() {
+            rank[o] = r;
+        }
+        let n = scene.len() as f64;
+        StageDomain {
+            scene,
+            order,
+            rank,
+            k,
+            ok: order[k],
+            fallback_depth,
+            penalty: n * scene.width.max(scene.depth),
+            proposer: RefCell::new(proposer),
+            scratch: RefCell::new(Scratch::default()),
+        }
+    }
+
+    /// The object of interest.
+    pub fn object(&self) -> usize {
+        self.ok
+    }
+
+    fn is_static(&self, i: usize) -> bool {
+        self.rank[i] < self.k
+    }
+
+    /// The tolerance for disc `j` against a tunnel whose target is fixed (`fixed`) or not.
+    fn tol(&self, s: &Arrangement, fixed: bool, j: usize) -> f64 {
+        if fixed && !s.is_buffered(j) {
+            TOL
+        } else {
+            BUFFER_TOL
+        }
+    }
+
+    /// Whether the tunnel to `target` for object `mover` is blocked by any object but `mover`.
+    fn tunnel_blocked(&self, s: &Arrangement, t: &Tunnel, fixed: bool, mover: usize) -> bool {
+        !self.scene.tunnel_clear_of_walls(t, TOL)
+            || (0..s.pos.len()).any(|j| {
+                j != mover && t.blocked_by(s.pos[j], self.scene.radii[j], self.tol(s, fixed, j))
+            })
+    }
+
+    fn pick_tunnel(&self, s: &Arrangement, i: usize) -> Tunnel {
+        self.scene.tunnel(s.pos[i], i)
+    }
+
+    /// Objects not yet placed (other than `o_k`) that stand in `o_k`'s picking or placing
+    /// tunnel, or whose picking tunnel `o_k` would block once at its goal (Algorithm 2, line 1).
+    fn blocking_objects(&self, s: &Arrangement) -> SmallVec<[usize; 8]> {
+        let sc = self.scene;
+        let ok = self.ok;
+        let pick = self.pick_tunnel(s, ok);
+        let place = sc.tunnel(sc.goals[ok], ok);
+        let pick_fixed = !s.is_buffered(ok);
+        let mut out: SmallVec<[usize; 8]> = SmallVec::new();
+        for &j in &self.order[self.k + 1..] {
+            let q = s.pos[j];
+            let r = sc.radii[j];
+            let in_pick = pick.blocked_by(q, r, self.tol(s, pick_fixed, j));
+            let in_place = place.blocked_by(q, r, self.tol(s, true, j));
+            let cut_off = {
+                let t = self.pick_tunnel(s, j);
+                let tol = if s.is_buffered(j) { BUFFER_TOL } else { TOL };
+                t.blocked_by(sc.goals[ok], sc.radii[ok], tol)
+            };
+            if in_pick || in_place || cut_off {
+                out.push(j);
+            }
+        }
+        out
+    }
+
+    /// Whether `o_k` stands at its goal and leaves every unplaced object reachable.
+    fn stage_done(&self, s: &Arrangement) -> bool {
+        let ok = self.ok;
+        if !same_position(s.pos[ok], self.scene.goals[ok], TOL) {
+            return false;
+        }
+        self.order[self.k + 1..].iter().all(|&j| {
+            let t = self.pick_tunnel(s, j);
+            let tol = if s.is_buffered(j) { BUFFER_TOL } else { TOL };
+            !t.blocked_by(self.scene.goals[ok], self.scene.radii[ok], tol)
+        })
+    }
+
+    /// Pushes buffer moves for object `i`: the dependency objects' picking tunnels
+    /// (`order[k+1..=q]` plus `extra`) are kept free, trying the largest set first and dropping
+    /// the last one at a time (Algorithm 2, lines 9-10 and 17-18). Returns whether any was found.
+    fn propose_for(
+        &self,
+        s: &Arrangement,
+        i: usize,
+        extra: Option<usize>,
+        rng: &mut SearchRng,
+        out: &mut Vec<Move>,
+    ) -> bool {
+        let sc = self.scene;
+        let ok = self.ok;
+        let mut scratch = self.scratch.borrow_mut();
+        let Scratch { keep, points } = &mut *scratch;
+        let mut proposer = self.proposer.borrow_mut();
+        // q runs from rank(i) - 1 down to k; q = k means no ordered dependency objects.
+        let hi = self.rank[i].max(self.k + 1);
+        for q in (self.k..hi).rev() {
+            keep.clear();
+            if i != ok {
+                keep.push(self.pick_tunnel(s, ok));
+                keep.push(sc.tunnel(sc.goals[ok], ok));
+            }
+            for &d in &self.order[self.k + 1..q + 1] {
+                if d != i {
+                    keep.push(self.pick_tunnel(s, d));
+                }
+            }
+            if let Some(e) = extra
+                && e != i
+            {
+                keep.push(self.pick_tunnel(s, e));
+            }
+            points.clear();
+            proposer.propose(sc, &s.pos, i, Constraints { keep_free: keep }, rng, points);
+            if !points.is_empty() {
+                out.extend(points.iter().map(|&p| Move {
+                    object: i,
+                    to: p,
+                    buffer: true,
+                }));
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Children of a node (Algorithm 2).
+    fn expand_into(&self, s: &Arrangement, depth: usize, rng: &mut SearchRng, out: &mut Vec<Move>) {
+        if self.stage_done(s) {
+            return;
+        }
+        let sc = self.scene;
+        let ok = self.ok;
+        let blockers = self.blocking_objects(s);
+        if blockers.is_empty() {
+            // Line 29: the subgoal is reachable in one move.
+            let pick = self.pick_tunnel(s, ok);
+            let place = sc.tunnel(sc.goals[ok], ok);
+            if !self.tunnel_blocked(s, &pick, !s.is_buffered(ok), ok)
+                && !self.tunnel_blocked(s, &place, true, ok)
+            {
+                out.push(Move {
+                    object: ok,
+                    to: sc.goals[ok],
+                    buffer: false,
+                });
+            }
+            return;
+        }
+        let mut proposed: u64 = 0;
+        if depth >= self.fallback_depth {
+            // No progress for too long: every unplaced object whose picking tunnel is free.
+            for &i in &self.order[self.k..] {
+                let t = self.pick_tunnel(s, i);
+                if !self.tunnel_blocked(s, &t, !s.is_buffered(i), i) {
+                    self.propose_for(s, i, None, rng, out);
+                }
+            }
+            return;
+        }
+        let mut current = blockers;
+        let mut seen: u64 = current.iter().fold(0, |m, &i| m | 1 << i);
+        loop {
+            let mut next: SmallVec<[usize; 8]> = SmallVec::new();
+            for &i in &current {
+                let t = self.pick_tunnel(s, i);
+                let fixed = !s.is_buffered(i);
+                let pick_blockers: SmallVec<[usize; 8]> = (0..s.pos.len())
+                    .filter(|&j| {
+                        j != i && t.blocked_by(s.pos[j], sc.radii[j], self.tol(s, fixed, j))
+                    })
+                    .collect();
+                if pick_blockers.is_empty() {
+                    if proposed >> i & 1 == 0 && sc.tunnel_clear_of_walls(&t, TOL) {
+                        proposed |= 1 << i;
+                        self.propose_for(s, i, None, rng, out);
+                    }
+                    continue;
+                }
+                for &j in &pick_blockers {
+                    if self.is_static(j) {
+                        continue;
+                    }
+                    let tj = self.pick_tunnel(s, j);
+                    if !self.tunnel_blocked(s, &tj, !s.is_buffered(j), j) {
+                        if proposed >> j & 1 == 0 {
+                            proposed |= 1 << j;
+                            self.propose_for(s, j, Some(i), rng, out);
+                        }
+                    } else if seen >> j & 1 == 0 {
+                        seen |= 1 << j;
+                        next.push(j);
+                    }
+                }
+            }
+            // Halting condition: stop once children exist, or when nothing new is blocked.
+            if !out.is_empty() || next.is_empty() {
+                return;
+            }
+            current = next;
+        }
+    }
+}
+
+impl Domain for StageDomain<'_> {
+    type State = Arrangement;
+    type Action = Move;
+
+    fn expand(&self, state: &Arrangement, depth: usize, rng: &mut SearchRng, out: &mut Vec<Move>) {
+        self.expand_into(state, depth, rng, out);
+    }
+
+    fn apply(&self, state: &Arrangement, action: &Move) -> Arrangement {
+        let mut s = state.clone();
+        s.apply(action);
+        s
+    }
+
+    fn reward(&self, state: &Arrangement, action: &Move) -> f64 {
+        -(action.to - state.pos[action.object]).length()
+    }
+
+    fn terminal_reward(&self, state: &Arrangement) -> f64 {
+        if self.stage_done(state) {
+            0.0
+        } else {
+            -self.penalty
+        }
+    }
+
+    fn is_goal(&self, state: &Arrangement) -> bool {
+        self.stage_done(state)
+    }
+
+    fn dead_end_penalty(&self) -> Option<f64> {
+        Some(self.penalty)
+    }
+}
+
+/// Whether a static (placed) object blocks the goal tunnel of `o_k`: then no search can finish
+/// the stage (it happens only with stage orders that break the goal dependency graph).
+pub fn goal_blocked_by_static(scene: &Scene, order: &[usize], k: usize, s: &Arrangement) -> Option<usize> {
+    let ok = order[k];
+    let t = scene.tunnel(scene.goals[ok], ok);
+    order[..k]
+        .iter()
+        .copied()
+        .find(|&j| t.blocked_by(s.pos[j], scene.radii[j], TOL))
+}

@@ -1,0 +1,164 @@
+//! Object stage topology (paper section IV-B, SPEC section 7): the goal dependency graph and
+//! its topological sort with the longitude heuristic.
+
+use crate::geometry::TOL;
+use crate::scene::Scene;
+
+/// The goal dependency graph: `graph[j]` lists every `i` such that `o_i` standing at its goal
+/// blocks the placing tunnel `T(goal_j)`, so `o_j` must be placed before `o_i`.
+pub fn goal_dependency_graph(scene: &Scene) -> Vec<Vec<usize>> {
+    let n = scene.len();
+    (0..n)
+        .map(|j| {
+            let t = scene.tunnel(scene.goals[j], j);
+            (0..n)
+                .filter(|&i| i != j && scene.blocks(&t, i, scene.goals[i], TOL))
+                .collect()
+        })
+        .collect()
+}
+
+/// A directed cycle of `graph` (its nodes in order, each with an edge to the next and the last
+/// to the first), or `None` when the graph is acyclic.
+pub fn find_cycle(graph: &[Vec<usize>]) -> Option<Vec<usize>> {
+    // Iterative depth-first search with colours: 0 = new, 1 = on the stack, 2 = done.
+    let n = graph.len();
+    let mut colour = vec![0u8; n];
+    let mut parent = vec![usize::MAX; n];
+    for root in 0..n {
+        if colour[root] != 0 {
+            continue;
+        }
+        let mut stack = vec![(root, 0usize)];
+        colour[root] = 1;
+        while let Some(&mut (v, ref mut next)) = stack.last_mut() {
+            if let Some(&w) = graph[v].get(*next) {
+                *next += 1;
+                match colour[w] {
+                    0 => {
+                        colour[w] = 1;
+                        parent[w] = v;
+                        stack.push((w, 0));
+                    }
+                    1 => {
+                        let mut cycle = vec![v];
+                        let mut u = v;
+                        while u != w {
+                            u = parent[u];
+                            cycle.push(u);
+                        }
+                        cycle.reverse();
+                        return Some(cycle);
+                    }
+                    _ => {}
+                }
+            } else {
+                colour[v] = 2;
+                stack.pop();
+            }
+        }
+    }
+    None
+}
+
+/// Why a scene has no stage order.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("the goal dependency graph has a cycle: {}", .ids.join(" -> "))]
+pub struct CyclicGoals {
+    /// The objects of the cycle, by index, in order.
+    pub cycle: Vec<usize>,
+    /// Their ids, in the same order, the first repeated at the end.
+    pub ids: Vec<String>,
+}
+
+/// The stage order: a topological sort of the goal dependency graph in which, among the objects
+/// free to go next, the one whose goal lies farthest from the robot (largest `goal.y - p_m.y`,
+/// the longitude heuristic) goes first; ties by index.
+pub fn stage_order(scene: &Scene) -> Result<Vec<usize>, CyclicGoals> {
+    let graph = goal_dependency_graph(scene);
+    let n = graph.len();
+    let mut indegree = vec![0usize; n];
+    for targets in &graph {
+        for &i in targets {
+            indegree[i] += 1;
+        }
+    }
+    let longitude = |i: usize| scene.goals[i].y - scene.home.y;
+    let mut order = Vec::with_capacity(n);
+    let mut done = vec![false; n];
+    for _ in 0..n {
+        let next = (0..n)
+            .filter(|&i| !done[i] && indegree[i] == 0)
+            .max_by(|&a, &b| longitude(a).total_cmp(&longitude(b)).then(b.cmp(&a)));
+        let Some(v) = next else {
+            let cycle = find_cycle(&graph).expect("a graph without a source has a cycle");
+            let mut ids: Vec<String> = cycle.iter().map(|&i| scene.ids[i].clone()).collect();
+            ids.push(scene.ids[cycle[0]].clone());
+            return Err(CyclicGoals { cycle, ids });
+        };
+        done[v] = true;
+        order.push(v);
+        for &i in &graph[v] {
+            indegree[i] -= 1;
+        }
+    }
+    Ok(order)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Scene;
+
+    fn scene(goals: &[(f64, f64)]) -> Scene {
+        let objects: Vec<String> = goals
+            .iter()
+            .enumerate()
+            .map(|(i, g)| {
+                format!(
+                    r#"{{"id": "o{i}", "start": [{}, 2.0], "goal": [{}, {}]}}"#,
+                    2.0 + 3.0 * i as f64,
+                    g.0,
+                    g.1
+                )
+            })
+            .collect();
+        Scene::from_json(&format!(
+            r#"{{"workspace": {{"width": 20.0, "depth": 20.0}},
+                "robot": {{"home": [10.0, -2.0], "path_width": 4.0}},
+                "object_radius": 1.0, "objects": [{}]}}"#,
+            objects.join(",")
+        ))
+        .unwrap()
+    }
+
+    #[test]
+    fn column_goes_back_to_front() {
+        // Three goals straight in front of the home: each nearer one blocks the farther ones'
+        // placing tunnels, so the farthest must be placed first.
+        let s = scene(&[(10.0, 6.0), (10.0, 16.0), (10.0, 11.0)]);
+        let g = goal_dependency_graph(&s);
+        assert_eq!(g[1], vec![0, 2]);
+        assert_eq!(g[2], vec![0]);
+        assert!(g[0].is_empty());
+        assert_eq!(stage_order(&s).unwrap(), vec![1, 2, 0]);
+        assert_eq!(find_cycle(&g), None);
+    }
+
+    #[test]
+    fn independent_goals_follow_longitude() {
+        let s = scene(&[(3.0, 5.0), (17.0, 15.0), (10.0, 10.0)]);
+        assert_eq!(stage_order(&s).unwrap(), vec![1, 2, 0]);
+    }
+
+    #[test]
+    fn cycle_is_named() {
+        let g = vec![vec![1], vec![2], vec![0], vec![]];
+        let c = find_cycle(&g).unwrap();
+        assert_eq!(c.len(), 3);
+        for k in 0..3 {
+            assert!(g[c[k]].contains(&c[(k + 1) % 3]));
+        }
+        assert_eq!(find_cycle(&[vec![1], vec![], vec![0, 1]]), None);
+    }
+}
