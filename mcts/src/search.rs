@@ -1,0 +1,887 @@
+//! The search driver: configuration, budgets, the iteration loop and results.
+
+use std::time::{Duration, Instant};
+
+use rand_chacha::rand_core::SeedableRng;
+use serde::{Deserialize, Serialize};
+
+use crate::backup::{Backup, MeanBackup};
+use crate::expand::{ExpandTiming, ProgressiveWidening};
+use crate::rollout::{Rollout, UniformRollout, uniform_index};
+use crate::select::{ChildStats, SelectContext, Selection, Ucb1Tuned};
+use crate::tree::{
+    FLAG_DEAD, FLAG_EXHAUSTED, FLAG_EXPANDED, FLAG_GOAL, FLAG_TERMINAL, Node, NodeId, NodeStats,
+    Tree,
+};
+use crate::{Domain, SearchRng, StopMode};
+
+/// Limits of one [`Search::run`]. The run stops when any set limit is reached; unset limits
+/// (`None`) do not apply. With no limit at all a run ends only at a goal
+/// ([`StopMode::FirstGoal`]) or when the tree is exhausted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Budget {
+    /// Maximum number of iterations (playouts).
+    pub iterations: Option<u64>,
+    /// Maximum wall-clock time.
+    pub time: Option<Duration>,
+    /// Maximum number of tree nodes.
+    pub nodes: Option<usize>,
+}
+
+impl Default for Budget {
+    /// 10,000 iterations, no time or node limit.
+    fn default() -> Self {
+        Budget {
+            iterations: Some(10_000),
+            time: None,
+            nodes: None,
+        }
+    }
+}
+
+impl Budget {
+    /// A budget of `n` iterations only.
+    pub fn iterations(n: u64) -> Self {
+        Budget {
+            iterations: Some(n),
+            time: None,
+            nodes: None,
+        }
+    }
+}
+
+/// Search settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SearchConfig {
+    /// When a run stops.
+    pub budget: Budget,
+    /// Stop at the first goal node or keep the best solution until the budget ends.
+    pub stop: StopMode,
+    /// Maximum number of moves of one rollout.
+    pub max_rollout_depth: usize,
+    /// Exploration constant `c` of the default selection policy ([`Ucb1Tuned`]).
+    pub exploration: f64,
+    /// When nodes are expanded.
+    pub expand: ExpandTiming,
+    /// Optional progressive widening of the number of children.
+    pub widening: Option<ProgressiveWidening>,
+    /// Whether rollouts that reach the goal are recorded as solutions (the action path is
+    /// kept during each rollout). In [`StopMode::FirstGoal`] a rollout solution is only
+    /// returned if no goal node was created before the budget ended.
+    pub record_rollout_goals: bool,
+    /// Whether exhausted subtrees (terminal nodes already evaluated once, dead ends, and
+    /// nodes whose children are all exhausted) are no longer selected. Terminal returns are
+    /// deterministic, so revisiting them only reinforces statistics; pruning makes small
+    /// problems enumerable (the run stops with [`StopReason::Exhausted`] once the whole tree
+    /// is known, the best solution then being optimal). Default true; plain-UCT benchmarks
+    /// turn it off.
+    pub prune_exhausted: bool,
+}
+
+impl Default for SearchConfig {
+    /// Budget of 10,000 iterations, [`StopMode::Anytime`], rollouts of at most 50 moves,
+    /// `c = 1`, [`ExpandTiming::WhenVisited`], no widening, rollout goals recorded, exhausted subtrees pruned.
+    fn default() -> Self {
+        SearchConfig {
+            budget: Budget::default(),
+            stop: StopMode::Anytime,
+            max_rollout_depth: 50,
+            exploration: 1.0,
+            expand: ExpandTiming::WhenVisited,
+            widening: None,
+            record_rollout_goals: true,
+            prune_exhausted: true,
+        }
+    }
+}
+
+/// A path from the search root that reaches the goal.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Solution<A> {
+    /// The actions, from the root.
+    pub actions: Vec<A>,
+    /// The path's return: the sum of its transition rewards plus the terminal reward of its
+    /// final state.
+    pub reward: f64,
+    /// Whether the goal state is a tree node (otherwise it was reached by a rollout).
+    pub in_tree: bool,
+    /// The iteration (counted over the search's lifetime, from 1) that found it.
+    pub iteration: u64,
+}
+
+/// Why a run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StopReason {
+    /// A goal node was created ([`StopMode::FirstGoal`]), or one was already known.
+    Goal,
+    /// The iteration budget was used.
+    Iterations,
+    /// The time budget was used.
+    Time,
+    /// The node budget was used.
+    Nodes,
+    /// Every branch of the tree is a dead end, or (with
+    /// [`SearchConfig::prune_exhausted`]) the whole tree has been enumerated.
+    Exhausted,
+    /// The root is terminal: there is nothing to search.
+    RootTerminal,
+}
+
+/// Statistics of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SearchStats {
+    /// Iterations (playouts) of this run.
+    pub iterations: u64,
+    /// Nodes in the tree at the end.
+    pub nodes: usize,
+    /// Greatest node depth below the root.
+    pub max_depth: usize,
+    /// Wall-clock time of the run.
+    pub elapsed: Duration,
+    /// Goal states reached (tree nodes created at a goal plus rollouts ending at one) over
+    /// the search's lifetime.
+    pub goals_found: u64,
+    /// Dead-end evaluations (dead-end nodes reached plus rollouts ending at a dead end) over
+    /// the search's lifetime.
+    pub dead_ends: u64,
+    /// Calls of [`Domain::expand`] over the search's lifetime.
+    pub expansions: u64,
+    /// Why the run stopped.
+    pub stop_reason: StopReason,
+}
+
+/// The outcome of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SearchResult<A> {
+    /// The best goal path known (see [`StopMode`]), if any.
+    pub solution: Option<Solution<A>>,
+    /// Run statistics.
+    pub stats: SearchStats,
+    /// The action of the root's most visited child (ties: the earliest), if any.
+    pub best_action: Option<A>,
+    /// Value of the root under the backup policy (0 if unvisited).
+    pub root_value: f64,
+}
+
+#[derive(Debug, Clone)]
+struct BestSolution<A> {
+    leaf: NodeId,
+    tail: Vec<A>,
+    reward: f64,
+    in_tree: bool,
+    iteration: u64,
+}
+
+/// A Monte Carlo tree search over a [`Domain`].
+///
+/// Type parameters: the selection policy `S` (default [`Ucb1Tuned`]), the rollout policy `R`
+/// (default [`UniformRollout`]) and the backup policy `B` (default [`MeanBackup`]); swap them
+/// with [`Search::with_selection`], [`Search::with_rollout`] and [`Search::with_backup`].
+///
+/// Randomness: a tree RNG (`ChaCha8Rng::seed_from_u64(seed)` on stream 1) is passed to
+/// [`Domain::expand`] and breaks exact selection ties; a rollout RNG
+/// (`ChaCha8Rng::seed_from_u64(seed)`) drives rollouts. The same seed gives the same search.
+pub struct Search<'d, D: Domain, S = Ucb1Tuned, R = UniformRollout, B = MeanBackup> {
+    domain: &'d D,
+    config: SearchConfig,
+    tree: Tree<D::State, D::Action>,
+    selection: S,
+    rollout: R,
+    backup: B,
+    tree_rng: SearchRng,
+    rollout_rng: SearchRng,
+    min_ret: f64,
+    max_ret: f64,
+    worst_ret: f64,
+    best: Option<BestSolution<D::Action>>,
+    scratch_actions: Vec<D::Action>,
+    scratch_priors: Vec<f64>,
+    scratch_path: Vec<D::Action>,
+    total_iterations: u64,
+    goals_found: u64,
+    dead_ends: u64,
+    expansions: u64,
+    max_depth: usize,
+}
+
+impl<'d, D: Domain> Search<'d, D> {
+    /// A search from `root` with the default policies: [`Ucb1Tuned`] with
+    /// `c = config.exploration`, [`UniformRollout`] and [`MeanBackup`].
+    pub fn new(domain: &'d D, root: D::State, config: SearchConfig, seed: u64) -> Self {
+        let goal = domain.is_goal(&root);
+        let terminal = goal || domain.is_terminal(&root);
+        let rollout_rng = SearchRng::seed_from_u64(seed);
+        let mut tree_rng = SearchRng::seed_from_u64(seed);
+        tree_rng.set_stream(1);
+        Search {
+            domain,
+            config,
+            tree: Tree::new(root, goal, terminal),
+            selection: Ucb1Tuned::new(config.exploration),
+            rollout: UniformRollout,
+            backup: MeanBackup,
+            tree_rng,
+            rollout_rng,
+            min_ret: f64::INFINITY,
+            max_ret: f64::NEG_INFINITY,
+            worst_ret: f64::INFINITY,
+            best: None,
+            scratch_actions: Vec::new(),
+            scratch_priors: Vec::new(),
+            scratch_path: Vec::new(),
+            total_iterations: 0,
+            goals_found: 0,
+            dead_ends: 0,
+            expansions: 0,
+            max_depth: 0,
+        }
+    }
+}
+
+impl<'d, D: Domain, S, R, B> Search<'d, D, S, R, B> {
+    /// Replaces the selection policy.
+    pub fn with_selection<S2: Selection>(self, selection: S2) -> Search<'d, D, S2, R, B> {
+        Search {
+            domain: self.domain,
+            config: self.config,
+            tree: self.tree,
+            selection,
+            rollout: self.rollout,
+            backup: self.backup,
+            tree_rng: self.tree_rng,
+            rollout_rng: self.rollout_rng,
+            min_ret: self.min_ret,
+            max_ret: self.max_ret,
+            worst_ret: self.worst_ret,
+            best: self.best,
+            scratch_actions: self.scratch_actions,
+            scratch_priors: self.scratch_priors,
+            scratch_path: self.scratch_path,
+            total_iterations: self.total_iterations,
+            goals_found: self.goals_found,
+            dead_ends: self.dead_ends,
+            expansions: self.expansions,
+            max_depth: self.max_depth,
+        }
+    }
+
+    /// Replaces the rollout policy.
+    pub fn with_rollout<R2: Rollout<D>>(self, rollout: R2) -> Search<'d, D, S, R2, B> {
+        Search {
+            domain: self.domain,
+            config: self.config,
+            tree: self.tree,
+            selection: self.selection,
+            rollout,
+            backup: self.backup,
+            tree_rng: self.tree_rng,
+            rollout_rng: self.rollout_rng,
+            min_ret: self.min_ret,
+            max_ret: self.max_ret,
+            worst_ret: self.worst_ret,
+            best: self.best,
+            scratch_actions: self.scratch_actions,
+            scratch_priors: self.scratch_priors,
+            scratch_path: self.scratch_path,
+            total_iterations: self.total_iterations,
+            goals_found: self.goals_found,
+            dead_ends: self.dead_ends,
+            expansions: self.expansions,
+            max_depth: self.max_depth,
+        }
+    }
+
+    /// Replaces the backup policy.
+    pub fn with_backup<B2: Backup>(self, backup: B2) -> Search<'d, D, S, R, B2> {
+        Search {
+            domain: self.domain,
+            config: self.config,
+            tree: self.tree,
+            selection: self.selection,
+            rollout: self.rollout,
+            backup,
+            tree_rng: self.tree_rng,
+            rollout_rng: self.rollout_rng,
+            min_ret: self.min_ret,
+            max_ret: self.max_ret,
+            worst_ret: self.worst_ret,
+            best: self.best,
+            scratch_actions: self.scratch_actions,
+            scratch_priors: self.scratch_priors,
+            scratch_path: self.scratch_path,
+            total_iterations: self.total_iterations,
+            goals_found: self.goals_found,
+            dead_ends: self.dead_ends,
+            expansions: self.expansions,
+            max_depth: self.max_depth,
+        }
+    }
+
+    /// The tree, read-only.
+    pub fn tree(&self) -> &Tree<D::State, D::Action> {
+        &self.tree
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SearchConfig {
+        &self.config
+    }
+
+    /// Changes the configuration for the following runs (e.g. a new budget after
+    /// [`Search::advance`]).
+    pub fn set_config(&mut self, config: SearchConfig) {
+        self.config = config;
+    }
+
+    /// The domain.
+    pub fn domain(&self) -> &'d D {
+        self.domain
+    }
+
+    /// The root state.
+    pub fn root_state(&self) -> &D::State {
+        &self.tree.nodes[0].state
+    }
+
+    /// The range `[min, max]` of returns backed up so far (`None` before the first).
+    pub fn return_range(&self) -> Option<(f64, f64)> {
+        (self.min_ret <= self.max_ret).then_some((self.min_ret, self.max_ret))
+    }
+
+    /// Iterations run over the search's lifetime.
+    pub fn total_iterations(&self) -> u64 {
+        self.total_iterations
+    }
+
+    /// The best solution known so far.
+    pub fn best_solution(&self) -> Option<Solution<D::Action>> {
+        self.best.as_ref().map(|b| {
+            let mut actions = self.tree.path_to(b.leaf);
+            actions.extend(b.tail.iter().cloned());
+            Solution {
+                actions,
+                reward: b.reward,
+                in_tree: b.in_tree,
+                iteration: b.iteration,
+            }
+        })
+    }
+}
+
+impl<'d, D, S, R, B> Search<'d, D, S, R, B>
+where
+    D: Domain,
+    S: Selection,
+    R: Rollout<D>,
+    B: Backup,
+{
+    /// Runs iterations until the budget, the stop mode or an exhausted tree ends the run.
+    /// May be called again to continue the same tree with a fresh budget.
+    pub fn run(&mut self) -> SearchResult<D::Action> {
+        let start = Instant::now();
+        let budget = self.config.budget;
+        let mut iters = 0u64;
+        let reason = loop {
+            let root = &self.tree.nodes[0];
+            if root.flags & FLAG_GOAL != 0 {
+                if self.best.as_ref().is_none_or(|b| !b.in_tree) {
+                    self.best = Some(BestSolution {
+                        leaf: NodeId(0),
+                        tail: Vec::new(),
+                        reward: self.domain.terminal_reward(&root.state),
+                        in_tree: true,
+                        iteration: self.total_iterations,
+                    });
+                }
+                break StopReason::RootTerminal;
+            }
+            if root.flags & FLAG_TERMINAL != 0 {
+                break StopReason::RootTerminal;
+            }
+            if root.flags & (FLAG_DEAD | FLAG_EXHAUSTED) != 0 {
+                break StopReason::Exhausted;
+            }
+            if self.config.stop == StopMode::FirstGoal
+                && self.best.as_ref().is_some_and(|b| b.in_tree)
+            {
+                break StopReason::Goal;
+            }
+            if budget.iterations.is_some_and(|m| iters >= m) {
+                break StopReason::Iterations;
+            }
+            if budget.nodes.is_some_and(|m| self.tree.len() >= m) {
+                break StopReason::Nodes;
+            }
+            if budget.time.is_some_and(|t| start.elapsed() >= t) {
+                break StopReason::Time;
+            }
+            let goal = self.iterate();
+            iters += 1;
+            if goal && self.config.stop == StopMode::FirstGoal {
+                break StopReason::Goal;
+            }
+        };
+        let elapsed = start.elapsed();
+        let root = self.tree.root();
+        SearchResult {
+            solution: self.best_solution(),
+            stats: SearchStats {
+                iterations: iters,
+                nodes: self.tree.len(),
+                max_depth: self.max_depth,
+                elapsed,
+                goals_found: self.goals_found,
+                dead_ends: self.dead_ends,
+                expansions: self.expansions,
+                stop_reason: reason,
+            },
+            best_action: self
+                .tree
+                .most_visited_child(root)
+                .and_then(|c| self.tree.action(c).cloned()),
+            root_value: {
+                let st = &self.tree.node(root).stats;
+                if st.visits == 0 {
+                    0.0
+                } else {
+                    self.backup.value(st)
+                }
+            },
+        }
+    }
+
+    /// Runs exactly one iteration (selection, expansion, rollout, backup) unless the root is
+    /// terminal or exhausted. Returns whether it created a goal node.
+    pub fn step(&mut self) -> bool {
+        let root = &self.tree.nodes[0];
+        if root.flags & (FLAG_TERMINAL | FLAG_DEAD | FLAG_EXHAUSTED) != 0 {
+            return false;
+        }
+        self.iterate()
+    }
+
+    /// One iteration; returns whether a goal node was created.
+    fn iterate(&mut self) -> bool {
+        self.total_iterations += 1;
+        let first_visit = self.config.expand == ExpandTiming::FirstVisit;
+        let mut cur = NodeId(0);
+        let leaf = loop {
+            let n = &self.tree.nodes[cur.index()];
+            if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD) != 0 {
+                break cur;
+            }
+            if n.flags & FLAG_EXPANDED == 0 {
+                if first_visit || n.stats.visits >= 1 {
+                    if !self.expand(cur) {
+                        break cur;
+                    }
+                } else {
+                    break cur;
+                }
+            }
+            let n = &self.tree.nodes[cur.index()];
+            let limit = match self.config.widening {
+                Some(w) => w.limit(n.stats.visits, n.num_actions as usize),
+                None => n.num_actions as usize,
+            };
+            if (n.num_children as usize) < limit {
+                break self.create_child(cur, first_visit);
+            }
+            match self.select_child(cur) {
+                Some(c) => cur = c,
+                None => {
+                    let n = &self.tree.nodes[cur.index()];
+                    if n.num_children < n.num_actions {
+                        break self.create_child(cur, first_visit);
+                    }
+                    // Every child is a dead end or exhausted (normally marked already).
+                    if self.all_children_flagged(cur, FLAG_DEAD) {
+                        self.mark_dead(cur);
+                    } else {
+                        self.mark_exhausted(cur);
+                    }
+                    break cur;
+                }
+            }
+        };
+        let (ret, new_goal) = self.evaluate(leaf);
+        self.backpropagate(leaf, ret);
+        new_goal
+    }
+
+    /// Calls `Domain::expand` on `id`; returns false if it is a dead end.
+    fn expand(&mut self, id: NodeId) -> bool {
+        self.expansions += 1;
+        let Search {
+            domain,
+            tree,
+            tree_rng,
+            scratch_actions,
+            scratch_priors,
+            selection,
+            ..
+        } = self;
+        let n = &tree.nodes[id.index()];
+        scratch_actions.clear();
+        domain.expand(&n.state, n.depth as usize, tree_rng, scratch_actions);
+        let k = scratch_actions.len();
+        if selection.uses_priors() {
+            scratch_priors.clear();
+            domain.priors(&n.state, scratch_actions, scratch_priors);
+            scratch_priors.resize(k, 1.0 / k.max(1) as f64);
+            tree.priors.extend_from_slice(scratch_priors);
+        }
+        let start = tree.actions.len() as u32;
+        tree.actions.append(scratch_actions);
+        tree.child_ids.extend(std::iter::repeat_n(NodeId::NONE, k));
+        let n = &mut tree.nodes[id.index()];
+        n.edge_start = start;
+        n.num_actions = k as u32;
+        n.flags |= FLAG_EXPANDED;
+        if k == 0 {
+            self.mark_dead(id);
+            return false;
+        }
+        true
+    }
+
+    /// Creates the next child of `parent` (expanding it at once in first-visit mode).
+    fn create_child(&mut self, parent: NodeId, expand_now: bool) -> NodeId {
+        let id = NodeId(self.tree.nodes.len() as u32);
+        let p = &self.tree.nodes[parent.index()];
+        let edge = p.edge_start + p.num_children;
+        let action = &self.tree.actions[edge as usize];
+        let r = self.domain.reward(&p.state, action);
+        let state = self.domain.apply(&p.state, action);
+        let goal = self.domain.is_goal(&state);
+        let terminal = goal || self.domain.is_terminal(&state);
+        let depth = p.depth + 1;
+        let path_reward = p.path_reward + r;
+        let mut flags = 0;
+        if goal {
+            flags |= FLAG_GOAL;
+        }
+        if terminal {
+            flags |= FLAG_TERMINAL;
+        }
+        self.tree.nodes.push(Node {
+            state,
+            stats: NodeStats::default(),
+            path_reward,
+            parent,
+            edge,
+            edge_start: 0,
+            num_actions: 0,
+            num_children: 0,
+            depth,
+            flags,
+        });
+        self.tree.child_ids[edge as usize] = id;
+        self.tree.nodes[parent.index()].num_children += 1;
+        self.max_depth = self.max_depth.max(depth as usize);
+        if expand_now && !terminal {
+            self.expand(id);
+        }
+        id
+    }
+
+    fn all_children_flagged(&self, p: NodeId, flag: u8) -> bool {
+        self.tree
+            .children(p)
+            .iter()
+            .all(|&c| self.tree.nodes[c.index()].flags & flag != 0)
+    }
+
+    /// Marks `id` exhausted and propagates to ancestors whose children are all exhausted.
+    fn mark_exhausted(&mut self, id: NodeId) {
+        let mut cur = id;
+        loop {
+            self.tree.nodes[cur.index()].flags |= FLAG_EXHAUSTED;
+            let p = self.tree.nodes[cur.index()].parent;
+            if p == NodeId::NONE {
+                return;
+            }
+            let pn = &self.tree.nodes[p.index()];
+            if pn.flags & FLAG_EXHAUSTED != 0
+                || pn.num_children < pn.num_actions
+                || !self.all_children_flagged(p, FLAG_EXHAUSTED)
+            {
+                return;
+            }
+            cur = p;
+        }
+    }
+
+    /// Marks `id` a dead end and propagates to ancestors whose children are all dead.
+    fn mark_dead(&mut self, id: NodeId) {
+        let mut cur = id;
+        loop {
+            self.tree.nodes[cur.index()].flags |= FLAG_DEAD;
+            let p = self.tree.nodes[cur.index()].parent;
+            if p == NodeId::NONE {
+                break;
+            }
+            let pn = &self.tree.nodes[p.index()];
+            if pn.flags & FLAG_DEAD != 0
+                || pn.num_children < pn.num_actions
+                || !self.all_children_flagged(p, FLAG_DEAD)
+            {
+                break;
+            }
+            cur = p;
+        }
+        if self.config.prune_exhausted {
+            self.mark_exhausted(cur);
+        }
+    }
+
+    /// The selection step at an expanded node whose allowed children all exist.
+    fn select_child(&mut self, id: NodeId) -> Option<NodeId> {
+        let tree = &self.tree;
+        let p = &tree.nodes[id.index()];
+        let ctx = SelectContext::new(p.stats.visits, self.min_ret, self.max_ret);
+        let start = p.edge_start as usize;
+        let kids = &tree.child_ids[start..start + p.num_children as usize];
+        let uniform_prior = 1.0 / p.num_actions as f64;
+        let has_priors = !tree.priors.is_empty();
+        let mut best = f64::NEG_INFINITY;
+        let mut best_id = None;
+        let mut first_live = None;
+        let mut ties = 0usize;
+        let skip = if self.config.prune_exhausted {
+            FLAG_DEAD | FLAG_EXHAUSTED
+        } else {
+            FLAG_DEAD
+        };
+        for (k, &c) in kids.iter().enumerate() {
+            let n = &tree.nodes[c.index()];
+            if n.flags & skip != 0 {
+                continue;
+            }
+            if n.stats.visits == 0 {
+                return Some(c);
+            }
+            first_live.get_or_insert(c);
+            let inv = 1.0 / n.stats.visits as f64;
+            let cs = ChildStats {
+                visits: n.stats.visits,
+                value: self.backup.value(&n.stats),
+                mean: n.stats.sum * inv,
+                mean_sq: n.stats.sum_sq * inv,
+                prior: if has_priors {
+                    tree.priors[start + k]
+                } else {
+                    uniform_prior
+                },
+            };
+            let s = self.selection.score(&ctx, &cs);
+            if s > best {
+                best = s;
+                best_id = Some(c);
+                ties = 1;
+            } else if s == best {
+                ties += 1;
+                if uniform_index(&mut self.tree_rng, ties) == 0 {
+                    best_id = Some(c);
+                }
+            }
+        }
+        best_id.or(first_live)
+    }
+
+    /// The return of an iteration ending at `leaf`, and whether a goal node was new.
+    fn evaluate(&mut self, leaf: NodeId) -> (f64, bool) {
+        let n = &self.tree.nodes[leaf.index()];
+        if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD) != 0 {
+            let ret = n.path_reward + self.domain.terminal_reward(&n.state);
+            if self.config.prune_exhausted && n.flags & FLAG_EXHAUSTED == 0 {
+                self.mark_exhausted(leaf);
+            }
+            let n = &self.tree.nodes[leaf.index()];
+            if n.flags & FLAG_GOAL != 0 {
+                let new = n.stats.visits == 0;
+                if new {
+                    self.goals_found += 1;
+                }
+                let first_goal = self.config.stop == StopMode::FirstGoal;
+                if self
+                    .best
+                    .as_ref()
+                    .is_none_or(|b| ret > b.reward || (first_goal && !b.in_tree))
+                {
+                    self.best = Some(BestSolution {
+                        leaf,
+                        tail: Vec::new(),
+                        reward: ret,
+                        in_tree: true,
+                        iteration: self.total_iterations,
+                    });
+                }
+                self.note_return(ret);
+                return (ret, new);
+            }
+            if n.flags & FLAG_DEAD != 0 {
+                self.dead_ends += 1;
+                return (self.dead_end_score(ret), false);
+            }
+            self.note_return(ret);
+            return (ret, false);
+        }
+        self.rollout_from(leaf)
+    }
+
+    fn rollout_from(&mut self, leaf: NodeId) -> (f64, bool) {
+        let Search {
+            domain,
+            tree,
+            rollout,
+            rollout_rng,
+            scratch_actions,
+            scratch_path,
+            config,
+            ..
+        } = self;
+        let n = &tree.nodes[leaf.index()];
+        let record = config.record_rollout_goals;
+        let max_steps = config.max_rollout_depth;
+        let depth0 = n.depth as usize;
+        let mut ret = n.path_reward;
+        scratch_path.clear();
+        let mut state = n.state.clone();
+        let mut steps = 0usize;
+        let mut goal = false;
+        let mut dead = false;
+        loop {
+            if steps > 0 {
+                if domain.is_goal(&state) {
+                    goal = true;
+                    break;
+                }
+                if domain.is_terminal(&state) {
+                    break;
+                }
+            }
+            if steps >= max_steps {
+                break;
+            }
+            scratch_actions.clear();
+            domain.rollout_actions(&state, depth0 + steps, rollout_rng, scratch_actions);
+            if scratch_actions.is_empty() {
+                dead = true;
+                break;
+            }
+            let i = rollout.choose(domain, &state, depth0 + steps, scratch_actions, rollout_rng);
+            let a = &scratch_actions[i];
+            ret += domain.reward(&state, a);
+            state = domain.apply(&state, a);
+            if record {
+                scratch_path.push(a.clone());
+            }
+            steps += 1;
+        }
+        ret += domain.terminal_reward(&state);
+        if dead {
+            self.dead_ends += 1;
+            return (self.dead_end_score(ret), false);
+        }
+        if goal {
+            self.goals_found += 1;
+            if record
+                && self.best.as_ref().is_none_or(|b| {
+                    ret > b.reward && !(self.config.stop == StopMode::FirstGoal && b.in_tree)
+                })
+            {
+                self.best = Some(BestSolution {
+                    leaf,
+                    tail: scratch_path.clone(),
+                    reward: ret,
+                    in_tree: false,
+                    iteration: self.total_iterations,
+                });
+            }
+        }
+        self.note_return(ret);
+        (ret, false)
+    }
+
+    #[inline]
+    fn note_return(&mut self, ret: f64) {
+        if ret < self.worst_ret {
+            self.worst_ret = ret;
+        }
+    }
+
+    fn dead_end_score(&self, own: f64) -> f64 {
+        match self.domain.dead_end_penalty() {
+            Some(p) => self.worst_ret.min(own) - p,
+            None => own,
+        }
+    }
+
+    fn backpropagate(&mut self, leaf: NodeId, ret: f64) {
+        if ret < self.min_ret {
+            self.min_ret = ret;
+        }
+        if ret > self.max_ret {
+            self.max_ret = ret;
+        }
+        let mut cur = leaf;
+        loop {
+            let n = &mut self.tree.nodes[cur.index()];
+            self.backup.update(&mut n.stats, ret);
+            if n.parent == NodeId::NONE {
+                break;
+            }
+            cur = n.parent;
+        }
+    }
+
+    /// Commits the root action with index `action_index` (among the root's actions): the
+    /// child becomes the new root, its subtree is kept (compacted, statistics re-based so
+    /// returns are measured from the new root) and the rest is dropped. Expands the root
+    /// and creates the child if needed. Returns the new root's old id, or `None` if the root
+    /// has no such action.
+    pub fn advance(&mut self, action_index: usize) -> Option<NodeId> {
+        let root = NodeId(0);
+        let n = &self.tree.nodes[0];
+        if n.flags & FLAG_TERMINAL != 0 {
+            return None;
+        }
+        if n.flags & FLAG_EXPANDED == 0 && !self.expand(root) {
+            return None;
+        }
+        if action_index >= self.tree.nodes[0].num_actions as usize {
+            return None;
+        }
+        while (self.tree.nodes[0].num_children as usize) <= action_index {
+            self.create_child(root, false);
+        }
+        let child = self.tree.children(root)[action_index];
+        self.advance_to(child);
+        Some(child)
+    }
+
+    /// Commits the root child `child` (see [`Search::advance`]). Returns false (and does
+    /// nothing) if `child` is not a child of the root.
+    pub fn advance_to(&mut self, child: NodeId) -> bool {
+        if self.tree.get(child).is_none_or(|n| n.parent != NodeId(0)) {
+            return false;
+        }
+        let g0 = self.tree.nodes[child.index()].path_reward;
+        let (tree, map) = self.tree.subtree(child);
+        self.tree = tree;
+        self.best = self.best.take().and_then(|mut b| {
+            let l = map[b.leaf.index()];
+            (l != NodeId::NONE).then(|| {
+                b.leaf = l;
+                b.reward -= g0;
+                b
+            })
+        });
+        self.min_ret -= g0;
+        self.max_ret -= g0;
+        self.worst_ret -= g0;
+        self.max_depth = self.tree.max_depth();
+        true
+    }
+}
