@@ -55,6 +55,10 @@ pub struct Constraints<'a> {
     /// Tunnels the buffer disc must not block (the object of interest's picking and placing
     /// tunnels, the dependency objects' picking tunnels).
     pub keep_free: &'a [Tunnel],
+    /// Discs `(centre, radius)` that will stand where they are when the buffered object is
+    /// picked again (the object of interest at its goal): the buffer's own tunnel must avoid
+    /// them, or the object would be cut off at once.
+    pub shadow: &'a [(Point, f64)],
 }
 
 impl BufferProposer {
@@ -127,6 +131,11 @@ impl BufferProposer {
                     continue 'candidates;
                 }
             }
+            for &(q, rq) in constraints.shadow {
+                if place.blocked_by(q, rq, BUFFER_TOL) {
+                    continue 'candidates;
+                }
+            }
             out.push(p);
         }
     }
@@ -162,7 +171,17 @@ mod tests {
             });
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let mut out = Vec::new();
-            prop.propose(&scene, &pos, 0, Constraints { keep_free: &keep }, &mut rng, &mut out);
+            prop.propose(
+                &scene,
+                &pos,
+                0,
+                Constraints {
+                    keep_free: &keep,
+                    shadow: &[],
+                },
+                &mut rng,
+                &mut out,
+            );
             assert_eq!(out.len(), 4);
             let mut last = 0.0;
             for &p in &out {

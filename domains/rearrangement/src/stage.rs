@@ -209,7 +209,19 @@ impl<'a> StageDomain<'a> {
                 keep.push(self.pick_tunnel(s, e));
             }
             points.clear();
-            proposer.propose(sc, &s.pos, i, Constraints { keep_free: keep }, rng, points);
+            let goal_disc = [(sc.goals[ok], sc.radii[ok])];
+            let shadow: &[(Point, f64)] = if i == ok { &[] } else { &goal_disc };
+            proposer.propose(
+                sc,
+                &s.pos,
+                i,
+                Constraints {
+                    keep_free: keep,
+                    shadow,
+                },
+                rng,
+                points,
+            );
             if !points.is_empty() {
                 out.extend(points.iter().map(|&p| Move {
                     object: i,
@@ -245,17 +257,39 @@ impl<'a> StageDomain<'a> {
             }
             return;
         }
-        let mut proposed: u64 = 0;
         if depth >= self.fallback_depth {
-            // No progress for too long: every unplaced object whose picking tunnel is free.
-            for &i in &self.order[self.k..] {
-                let t = self.pick_tunnel(s, i);
-                if !self.tunnel_blocked(s, &t, !s.is_buffered(i), i) {
-                    self.propose_for(s, i, None, rng, out);
-                }
-            }
+            self.expand_all_feasible(s, rng, out);
             return;
         }
+        self.expand_blockers(s, blockers, rng, out);
+        if out.is_empty() {
+            // The hierarchical chase found no move (every blocker is boxed in): fall back to
+            // every feasible object at once rather than declare a dead end.
+            self.expand_all_feasible(s, rng, out);
+        }
+    }
+
+    /// The fall-back: buffers for every unplaced object whose picking tunnel is free.
+    fn expand_all_feasible(&self, s: &Arrangement, rng: &mut SearchRng, out: &mut Vec<Move>) {
+        for &i in &self.order[self.k..] {
+            let t = self.pick_tunnel(s, i);
+            if !self.tunnel_blocked(s, &t, !s.is_buffered(i), i) {
+                self.propose_for(s, i, None, rng, out);
+            }
+        }
+    }
+
+    /// The hierarchical chase of Algorithm 2, lines 3-28: move the blockers whose picking
+    /// tunnel is free; for the others, move what blocks their picking tunnel, level by level.
+    fn expand_blockers(
+        &self,
+        s: &Arrangement,
+        blockers: SmallVec<[usize; 8]>,
+        rng: &mut SearchRng,
+        out: &mut Vec<Move>,
+    ) {
+        let sc = self.scene;
+        let mut proposed: u64 = 0;
         let mut current = blockers;
         let mut seen: u64 = current.iter().fold(0, |m, &i| m | 1 << i);
         loop {
