@@ -108,37 +108,57 @@ impl BufferProposer {
         }
         self.candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
         let start = out.len();
-        'candidates: for &(_, p) in &self.candidates {
+        for &(_, p) in &self.candidates {
             if out.len() - start >= self.params.max_candidates {
                 break;
             }
-            for (j, &q) in positions.iter().enumerate() {
-                if j != i && discs_overlap(p, r, q, scene.radii[j], BUFFER_TOL) {
-                    continue 'candidates;
-                }
+            if admissible(scene, positions, i, p, constraints) {
+                out.push(p);
             }
-            for t in constraints.keep_free {
-                if t.blocked_by(p, r, BUFFER_TOL) {
-                    continue 'candidates;
-                }
-            }
-            let place = scene.tunnel(p, i);
-            if !scene.tunnel_clear_of_walls(&place, BUFFER_TOL) {
-                continue;
-            }
-            for (j, &q) in positions.iter().enumerate() {
-                if j != i && place.blocked_by(q, scene.radii[j], BUFFER_TOL) {
-                    continue 'candidates;
-                }
-            }
-            for &(q, rq) in constraints.shadow {
-                if place.blocked_by(q, rq, BUFFER_TOL) {
-                    continue 'candidates;
-                }
-            }
-            out.push(p);
         }
     }
+}
+
+/// Whether object `i` may be placed at `p` in arrangement `positions` under `constraints`
+/// (Algorithm 1, lines 6-9): inside the floor, overlapping no other object, blocking none of
+/// the tunnels to keep free, with a placing tunnel free of every other object and of the
+/// shadow discs.
+pub fn admissible(
+    scene: &Scene,
+    positions: &[Point],
+    i: usize,
+    p: Point,
+    constraints: Constraints<'_>,
+) -> bool {
+    let r = scene.radii[i];
+    if !scene.inside(i, p, BUFFER_TOL) {
+        return false;
+    }
+    for (j, &q) in positions.iter().enumerate() {
+        if j != i && discs_overlap(p, r, q, scene.radii[j], BUFFER_TOL) {
+            return false;
+        }
+    }
+    if constraints
+        .keep_free
+        .iter()
+        .any(|t| t.blocked_by(p, r, BUFFER_TOL))
+    {
+        return false;
+    }
+    let place = scene.tunnel(p, i);
+    if !scene.tunnel_clear_of_walls(&place, BUFFER_TOL) {
+        return false;
+    }
+    for (j, &q) in positions.iter().enumerate() {
+        if j != i && place.blocked_by(q, scene.radii[j], BUFFER_TOL) {
+            return false;
+        }
+    }
+    !constraints
+        .shadow
+        .iter()
+        .any(|&(q, rq)| place.blocked_by(q, rq, BUFFER_TOL))
 }
 
 #[cfg(test)]
@@ -163,7 +183,10 @@ mod tests {
     fn proposals_respect_every_constraint() {
         let scene = swap_scene();
         let pos = scene.starts.clone();
-        let keep = [scene.tunnel(scene.starts[1], 1), scene.tunnel(scene.goals[1], 1)];
+        let keep = [
+            scene.tunnel(scene.starts[1], 1),
+            scene.tunnel(scene.goals[1], 1),
+        ];
         for (sigma, seed) in [(1.0, 1u64), (0.0, 2)] {
             let mut prop = BufferProposer::new(BufferParams {
                 sigma,

@@ -184,7 +184,13 @@ mod tests {
     #[test]
     fn parry_agrees_on_fixed_points() {
         let t = Tunnel::new(Point::new(10.0, -2.0), Point::new(3.0, 14.0), 1.0, 4.0);
-        for &(x, y) in &[(0.0, 0.0), (5.0, 5.0), (3.0, 15.5), (20.0, 20.0), (10.0, -2.0)] {
+        for &(x, y) in &[
+            (0.0, 0.0),
+            (5.0, 5.0),
+            (3.0, 15.5),
+            (20.0, 20.0),
+            (10.0, -2.0),
+        ] {
             let q = Point::new(x, y);
             assert!((t.distance(q) - t.distance_parry(q)).abs() < 1e-9, "{q:?}");
         }
@@ -207,7 +213,13 @@ mod tests {
     fn overlap_and_floor() {
         let a = Point::new(5.0, 5.0);
         assert!(!discs_overlap(a, 1.0, Point::new(7.0, 5.0), 1.0, TOL));
-        assert!(!discs_overlap(a, 1.0, Point::new(7.0 - 0.5 * TOL, 5.0), 1.0, TOL));
+        assert!(!discs_overlap(
+            a,
+            1.0,
+            Point::new(7.0 - 0.5 * TOL, 5.0),
+            1.0,
+            TOL
+        ));
         assert!(discs_overlap(a, 1.0, Point::new(6.9, 5.0), 1.0, TOL));
         assert!(inside_floor(Point::new(1.0, 19.0), 1.0, 20.0, 20.0, TOL));
         assert!(!inside_floor(Point::new(0.9, 10.0), 1.0, 20.0, 20.0, TOL));

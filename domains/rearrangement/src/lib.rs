@@ -1,5 +1,14 @@
 //! Placeholder lib
+pub mod buffers;
+pub mod generate;
 pub mod geometry;
+pub mod ms_mcts;
 pub mod plan;
 pub mod planner;
+pub mod postopt;
+pub mod registry;
+pub mod render;
 pub mod scene;
+pub mod stage;
+pub mod topology;
+pub mod validate;

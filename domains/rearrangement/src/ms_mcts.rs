@@ -15,7 +15,7 @@ use crate::plan::Action;
 use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner};
 use crate::postopt::post_optimise;
 use crate::scene::Scene;
-use crate::stage::{Arrangement, StageDomain, goal_blocked_by_static};
+use crate::stage::{Arrangement, StageDomain, StageParams, goal_blocked_by_static};
 use crate::topology::stage_order;
 use crate::validate::metrics;
 
@@ -46,9 +46,18 @@ pub struct MsMctsConfig {
     pub fallback_depth_per_object: usize,
     /// Rollout depth limit as a multiple of `n` (3).
     pub rollout_depth_per_object: usize,
-    /// Whether rollouts that reach the stage goal count as solutions (off for the paper's
-    /// algorithm, which stops at the first goal *tree node*).
+    /// Whether a rollout that reached the stage goal is taken as the stage's plan when the
+    /// search ends without a goal *tree node* (the paper stops at the first goal tree node and
+    /// would retry instead; taking the rollout saves the retry).
     pub rollout_solutions: bool,
+    /// Cost per move added to the stage reward (0: the paper's reward, minus the relocation
+    /// distance).
+    pub step_cost: f64,
+    /// Offer a blocker's own goal before its buffers (off in the paper).
+    pub goal_first: bool,
+    /// Run each stage search to its iteration budget and keep its best path, instead of
+    /// stopping at the first goal node (the paper).
+    pub stage_anytime: bool,
     /// Whole plans to build with fresh seeds (best one kept); 1 is the paper's algorithm.
     /// With `--anytime` the planner keeps building plans until the budget ends regardless.
     pub restarts: u32,
@@ -65,7 +74,10 @@ impl MsMctsConfig {
             exploration: 1.0,
             fallback_depth_per_object: 2,
             rollout_depth_per_object: 3,
-            rollout_solutions: false,
+            rollout_solutions: true,
+            step_cost: 0.0,
+            goal_first: false,
+            stage_anytime: false,
             restarts: 1,
         }
     }
@@ -189,7 +201,11 @@ impl MsMcts {
                 order,
                 k,
                 BufferProposer::new(cfg.buffers),
-                cfg.fallback_depth_per_object * n,
+                StageParams {
+                    fallback_depth: cfg.fallback_depth_per_object * n,
+                    step_cost: cfg.step_cost,
+                    goal_first: cfg.goal_first,
+                },
             );
             if mcts::Domain::is_goal(&domain, &state) {
                 continue;
@@ -209,7 +225,11 @@ impl MsMcts {
                         time: allowance.time_left(),
                         nodes: None,
                     },
-                    stop: StopMode::FirstGoal,
+                    stop: if cfg.stage_anytime {
+                        StopMode::Anytime
+                    } else {
+                        StopMode::FirstGoal
+                    },
                     max_rollout_depth: cfg.rollout_depth_per_object * n,
                     exploration: cfg.exploration,
                     record_rollout_goals: cfg.rollout_solutions,
@@ -256,7 +276,12 @@ impl Planner for MsMcts {
         &self.name
     }
 
-    fn plan(&self, scene: &Scene, options: &PlanOptions, seed: u64) -> Result<Planned, PlanFailure> {
+    fn plan(
+        &self,
+        scene: &Scene,
+        options: &PlanOptions,
+        seed: u64,
+    ) -> Result<Planned, PlanFailure> {
         let started = Instant::now();
         let mut allowance = Allowance {
             deadline: options.time_limit.map(|t| started + t),
@@ -298,8 +323,7 @@ impl Planner for MsMcts {
         stats.elapsed = started.elapsed();
         match best {
             Some(actions) => Ok(Planned { actions, stats }),
-            None => Err(last_failure
-                .unwrap_or_else(|| PlanFailure::Budget(allowance.describe()))),
+            None => Err(last_failure.unwrap_or_else(|| PlanFailure::Budget(allowance.describe()))),
         }
     }
 }

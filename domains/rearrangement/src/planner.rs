@@ -69,5 +69,6 @@ pub trait Planner: Send + Sync {
     /// The planner's name as the command line and the benchmark know it.
     fn name(&self) -> &str;
     /// Plans `scene` from its start to its goal arrangement.
-    fn plan(&self, scene: &Scene, options: &PlanOptions, seed: u64) -> Result<Planned, PlanFailure>;
+    fn plan(&self, scene: &Scene, options: &PlanOptions, seed: u64)
+    -> Result<Planned, PlanFailure>;
 }

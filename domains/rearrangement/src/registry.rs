@@ -13,6 +13,9 @@ pub const PLANNER_NAMES: &[&str] = &[
     "ms-mcts-discrete",
     "ms-mcts-random-order",
     "ms-mcts-no-postopt",
+    "ms-mcts-goal-first",
+    "ms-mcts-steps",
+    "ms-mcts-restarts",
 ];
 
 /// What `msmcts bench` runs without `--planners`: `ms-mcts`, its ablations and its variants.
@@ -36,6 +39,23 @@ pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
         },
         "ms-mcts-no-postopt" => MsMctsConfig {
             post_optimise: false,
+            ..paper
+        },
+        "ms-mcts-goal-first" => MsMctsConfig {
+            goal_first: true,
+            ..paper
+        },
+        "ms-mcts-steps" => MsMctsConfig {
+            goal_first: true,
+            step_cost: 20.0,
+            stage_anytime: true,
+            stage_iterations: 300,
+            ..paper
+        },
+        "ms-mcts-restarts" => MsMctsConfig {
+            goal_first: true,
+            step_cost: 20.0,
+            restarts: 8,
             ..paper
         },
         _ => return None,

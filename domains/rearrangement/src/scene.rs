@@ -232,10 +232,7 @@ impl Scene {
                     if discs_overlap(pts[i], scene.radii[i], pts[j], scene.radii[j], TOL) {
                         return Err(SceneError::new(
                             format!("objects[{i}].{name}"),
-                            format!(
-                                "overlaps the {name} of objects[{j}] ({:?})",
-                                scene.ids[j]
-                            ),
+                            format!("overlaps the {name} of objects[{j}] ({:?})", scene.ids[j]),
                         ));
                     }
                 }

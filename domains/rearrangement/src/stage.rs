@@ -8,7 +8,7 @@ use std::cell::RefCell;
 use mcts::{Domain, SearchRng};
 use smallvec::SmallVec;
 
-use crate::buffers::{BufferProposer, Constraints};
+use crate::buffers::{BufferProposer, Constraints, admissible};
 use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, same_position};
 use crate::scene::Scene;
 
@@ -57,6 +57,19 @@ pub struct Move {
     pub buffer: bool,
 }
 
+/// Knobs of the single-stage search beyond the buffer layout.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StageParams {
+    /// Depth after which expansion falls back to every feasible object (SPEC: `2 n`).
+    pub fallback_depth: usize,
+    /// Cost added to every move on top of its relocation distance (the paper: 0, the reward is
+    /// minus the relocation distance only).
+    pub step_cost: f64,
+    /// Whether a blocker's own goal is offered before its buffers when it is admissible
+    /// (a variant: the paper offers buffers only).
+    pub goal_first: bool,
+}
+
 /// The search for one stage: bring `o_k = order[k]` to its goal, moving only objects not yet
 /// placed (`order[k..]`), and leave every other unplaced object reachable.
 pub struct StageDomain<'a> {
@@ -65,7 +78,7 @@ pub struct StageDomain<'a> {
     rank: SmallVec<[usize; 8]>,
     k: usize,
     ok: usize,
-    fallback_depth: usize,
+    params: StageParams,
     penalty: f64,
     proposer: RefCell<BufferProposer>,
     scratch: RefCell<Scratch>,
@@ -78,14 +91,13 @@ struct Scratch {
 }
 
 impl<'a> StageDomain<'a> {
-    /// The stage of `order[k]`; `order[..k]` are placed and static. `fallback_depth` is the depth
-    /// after which expansion falls back to every feasible object (SPEC: `2 n`).
+    /// The stage of `order[k]`; `order[..k]` are placed and static.
     pub fn new(
         scene: &'a Scene,
         order: &'a [usize],
         k: usize,
         proposer: BufferProposer,
-        fallback_depth: usize,
+        params: StageParams,
     ) -> Self {
         let mut rank: SmallVec<[usize; 8]> = SmallVec::from_elem(0, scene.len());
         for (r, &o) in order.iter().enumerate() {
@@ -98,7 +110,7 @@ impl<'a> StageDomain<'a> {
             rank,
             k,
             ok: order[k],
-            fallback_depth,
+            params,
             penalty: n * scene.width.max(scene.depth),
             proposer: RefCell::new(proposer),
             scratch: RefCell::new(Scratch::default()),
@@ -211,18 +223,25 @@ impl<'a> StageDomain<'a> {
             points.clear();
             let goal_disc = [(sc.goals[ok], sc.radii[ok])];
             let shadow: &[(Point, f64)] = if i == ok { &[] } else { &goal_disc };
-            proposer.propose(
-                sc,
-                &s.pos,
-                i,
-                Constraints {
-                    keep_free: keep,
-                    shadow,
-                },
-                rng,
-                points,
-            );
-            if !points.is_empty() {
+            let constraints = Constraints {
+                keep_free: keep,
+                shadow,
+            };
+            let mut found = false;
+            if self.params.goal_first
+                && i != ok
+                && !same_position(s.pos[i], sc.goals[i], TOL)
+                && admissible(sc, &s.pos, i, sc.goals[i], constraints)
+            {
+                out.push(Move {
+                    object: i,
+                    to: sc.goals[i],
+                    buffer: false,
+                });
+                found = true;
+            }
+            proposer.propose(sc, &s.pos, i, constraints, rng, points);
+            if found || !points.is_empty() {
                 out.extend(points.iter().map(|&p| Move {
                     object: i,
                     to: p,
@@ -257,7 +276,7 @@ impl<'a> StageDomain<'a> {
             }
             return;
         }
-        if depth >= self.fallback_depth {
+        if depth >= self.params.fallback_depth {
             self.expand_all_feasible(s, rng, out);
             return;
         }
@@ -349,7 +368,7 @@ impl Domain for StageDomain<'_> {
     }
 
     fn reward(&self, state: &Arrangement, action: &Move) -> f64 {
-        -(action.to - state.pos[action.object]).length()
+        -(action.to - state.pos[action.object]).length() - self.params.step_cost
     }
 
     fn terminal_reward(&self, state: &Arrangement) -> f64 {
@@ -371,7 +390,12 @@ impl Domain for StageDomain<'_> {
 
 /// Whether a static (placed) object blocks the goal tunnel of `o_k`: then no search can finish
 /// the stage (it happens only with stage orders that break the goal dependency graph).
-pub fn goal_blocked_by_static(scene: &Scene, order: &[usize], k: usize, s: &Arrangement) -> Option<usize> {
+pub fn goal_blocked_by_static(
+    scene: &Scene,
+    order: &[usize],
+    k: usize,
+    s: &Arrangement,
+) -> Option<usize> {
     let ok = order[k];
     let t = scene.tunnel(scene.goals[ok], ok);
     order[..k]

@@ -1,0 +1,349 @@
+//! The paper's benchmark suite (SPEC section 6, paper section V-A): seeded random instances that
+//! are the same on every machine, and the goal dependency graph that decides which are valid.
+//!
+//! Instance `index` of object count `objects` depends only on `(params, seed, objects, index)`:
+//! its random stream is a ChaCha8 generator keyed by a SplitMix64 mix of the three numbers, and
+//! coordinates are made from the generator's raw 64-bit words with plain IEEE arithmetic (no
+//! library sampling routine whose algorithm could change between versions).
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng;
+
+use crate::geometry::{Point, TOL};
+use crate::scene::Scene;
+
+/// Difficulty level of the paper's Table I.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Level {
+    /// 4 objects.
+    Easy,
+    /// 5 or 6 objects.
+    Medium,
+    /// 7 or 8 objects.
+    Hard,
+}
+
+impl Level {
+    /// `"easy"`, `"medium"` or `"hard"`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Level::Easy => "easy",
+            Level::Medium => "medium",
+            Level::Hard => "hard",
+        }
+    }
+}
+
+impl std::fmt::Display for Level {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The paper's level of an object count: 4 easy, 5-6 medium, 7-8 hard, otherwise none.
+pub fn level_of(objects: usize) -> Option<Level> {
+    match objects {
+        4 => Some(Level::Easy),
+        5 | 6 => Some(Level::Medium),
+        7 | 8 => Some(Level::Hard),
+        _ => None,
+    }
+}
+
+/// The shape of a generated suite: floor, disc radius, tunnel width, minimum centre spacing and
+/// robot home.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SuiteParams {
+    /// Floor width `W`.
+    pub width: f64,
+    /// Floor depth `D`.
+    pub depth: f64,
+    /// Radius of every disc.
+    pub radius: f64,
+    /// Tunnel width `w`.
+    pub path_width: f64,
+    /// Minimum distance between centres within the start and within the goal arrangement.
+    pub spacing: f64,
+    /// Robot home `p_m`.
+    pub home: [f64; 2],
+}
+
+/// Floor area per object of the paper's densest suite: `20 * 20 / 6`.
+const PAPER_AREA_PER_OBJECT: f64 = 20.0 * 20.0 / 6.0;
+
+impl SuiteParams {
+    /// The paper's suite (section V-A): a 20 x 20 floor, radius 1, path width 4, spacing 4,
+    /// home (10, -2).
+    pub fn paper() -> Self {
+        SuiteParams {
+            width: 20.0,
+            depth: 20.0,
+            radius: 1.0,
+            path_width: 4.0,
+            spacing: 4.0,
+            home: [10.0, -2.0],
+        }
+    }
+
+    /// The paper's suite with the floor grown for larger object counts, keeping the paper's
+    /// density at 6 objects: the floor is square with area `objects * 20 * 20 / 6`, i.e.
+    /// `width = depth = sqrt(objects * 400 / 6)`, but never below 20 (so counts up to 6 give the
+    /// paper's floor exactly); the home stays 2 in front of the middle of the opening,
+    /// `(width / 2, -2)`. Radius, path width and spacing are the paper's.
+    pub fn scaled(objects: usize) -> Self {
+        let side = (PAPER_AREA_PER_OBJECT * objects as f64).sqrt().max(20.0);
+        SuiteParams {
+            width: side,
+            depth: side,
+            home: [0.5 * side, -2.0],
+            ..SuiteParams::paper()
+        }
+    }
+}
+
+/// Why [`try_instance`] gave up: the parameters leave too little room (or are degenerate).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("cannot generate an instance with {objects} objects: {problem}")]
+pub struct GenerateError {
+    /// The requested object count.
+    pub objects: usize,
+    /// What went wrong.
+    pub problem: String,
+}
+
+/// SplitMix64's output function (Steele, Lea, Flood 2014).
+fn splitmix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The generator of instance `(seed, objects, index)`: a 32-byte ChaCha8 key from a SplitMix64
+/// chain over the three numbers.
+fn instance_rng(seed: u64, objects: usize, index: usize) -> ChaCha8Rng {
+    let mut h = splitmix64(seed);
+    h = splitmix64(h ^ (objects as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));
+    h = splitmix64(h ^ (index as u64).wrapping_mul(0x8CB9_2BA7_2F3D_8DD7));
+    let mut key = [0u8; 32];
+    for (k, chunk) in key.chunks_exact_mut(8).enumerate() {
+        h = splitmix64(h.wrapping_add(k as u64));
+        chunk.copy_from_slice(&h.to_le_bytes());
+    }
+    ChaCha8Rng::from_seed(key)
+}
+
+/// A uniform number in `[lo, hi]` from the top 53 bits of one raw word.
+fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
+    let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+    lo + u * (hi - lo)
+}
+
+/// Tries per disc before an arrangement is started again.
+const TRIES_PER_DISC: usize = 1000;
+/// Arrangements started before giving up.
+const ARRANGEMENT_RESTARTS: usize = 200;
+/// Goal arrangements drawn before giving up on an acyclic goal dependency graph.
+const GOAL_DRAWS: usize = 10_000;
+
+/// `objects` centres uniform in `[r, W - r] x [r, D - r]`, pairwise at least `max(spacing, 2r)`
+/// apart, by sequential rejection sampling with restarts.
+fn arrangement(
+    params: &SuiteParams,
+    objects: usize,
+    rng: &mut ChaCha8Rng,
+) -> Result<Vec<Point>, GenerateError> {
+    let r = params.radius;
+    let (x0, x1, y0, y1) = (r, params.width - r, r, params.depth - r);
+    if !(x0 <= x1 && y0 <= y1) {
+        return Err(GenerateError {
+            objects,
+            problem: format!(
+                "a disc of radius {r} does not fit on the {} x {} floor",
+                params.width, params.depth
+            ),
+        });
+    }
+    let min_d = params.spacing.max(2.0 * r);
+    let min_d2 = min_d * min_d;
+    'restart: for _ in 0..ARRANGEMENT_RESTARTS {
+        let mut pts: Vec<Point> = Vec::with_capacity(objects);
+        while pts.len() < objects {
+            let mut placed = false;
+            for _ in 0..TRIES_PER_DISC {
+                let p = Point::new(uniform(rng, x0, x1), uniform(rng, y0, y1));
+                if pts.iter().all(|q| (p - *q).length_squared() >= min_d2) {
+                    pts.push(p);
+                    placed = true;
+                    break;
+                }
+            }
+            if !placed {
+                continue 'restart;
+            }
+        }
+        return Ok(pts);
+    }
+    Err(GenerateError {
+        objects,
+        problem: format!(
+            "no arrangement with centres {min_d} apart found on the {} x {} floor",
+            params.width, params.depth
+        ),
+    })
+}
+
+/// Instance `index` of the suite for `objects` objects and `seed` (SPEC section 6), or why the
+/// parameters leave no room for one. Starts are drawn first, then goal arrangements until the
+/// goal dependency graph is acyclic; both are uniform with the spacing of `params`.
+pub fn try_instance(
+    params: &SuiteParams,
+    objects: usize,
+    seed: u64,
+    index: usize,
+) -> Result<Scene, GenerateError> {
+    let mut rng = instance_rng(seed, objects, index);
+    let starts = arrangement(params, objects, &mut rng)?;
+    let mut scene = Scene {
+        width: params.width,
+        depth: params.depth,
+        home: Point::new(params.home[0], params.home[1]),
+        path_width: params.path_width,
+        ids: (0..objects).map(|i| format!("o{i}")).collect(),
+        radii: vec![params.radius; objects],
+        starts,
+        goals: Vec::new(),
+        check_walls: false,
+    };
+    for _ in 0..GOAL_DRAWS {
+        scene.goals = arrangement(params, objects, &mut rng)?;
+        if find_cycle(&goal_dependency_graph(&scene)).is_none() {
+            return Ok(scene);
+        }
+    }
+    Err(GenerateError {
+        objects,
+        problem: format!(
+            "no goal arrangement with an acyclic dependency graph in {GOAL_DRAWS} draws"
+        ),
+    })
+}
+
+/// Instance `index` of the suite (see [`try_instance`]).
+///
+/// # Panics
+/// When the parameters leave no room for `objects` discs (never for [`SuiteParams::paper`] with
+/// up to 8 objects, nor for [`SuiteParams::scaled`]); use [`try_instance`] for user input.
+pub fn instance(params: &SuiteParams, objects: usize, seed: u64, index: usize) -> Scene {
+    match try_instance(params, objects, seed, index) {
+        Ok(s) => s,
+        Err(e) => panic!("{e}"),
+    }
+}
+
+/// Instance `index` of the paper's suite: [`instance`] with [`SuiteParams::paper`].
+pub fn paper_instance(objects: usize, seed: u64, index: usize) -> Scene {
+    instance(&SuiteParams::paper(), objects, seed, index)
+}
+
+/// The file stem of a generated instance: `paper-n{objects}-s{seed}-{index}`.
+pub fn instance_name(objects: usize, seed: u64, index: usize) -> String {
+    format!("paper-n{objects}-s{seed}-{index}")
+}
+
+/// The goal dependency graph (paper section IV-B) as adjacency lists: an edge `j -> i` when
+/// `o_i` at its goal blocks `T(goal_j)` (tolerance [`TOL`]), i.e. `o_j` must be placed first.
+pub fn goal_dependency_graph(scene: &Scene) -> Vec<Vec<usize>> {
+    let n = scene.len();
+    (0..n)
+        .map(|j| {
+            let t = scene.tunnel(scene.goals[j], j);
+            (0..n)
+                .filter(|&i| i != j && scene.blocks(&t, i, scene.goals[i], TOL))
+                .collect()
+        })
+        .collect()
+}
+
+/// A directed cycle of `graph` as the list of its nodes in order (the last has an edge to the
+/// first), or `None` when the graph is acyclic. Edges to nodes outside the graph are ignored.
+pub fn find_cycle(graph: &[Vec<usize>]) -> Option<Vec<usize>> {
+    let n = graph.len();
+    // 0 = unvisited, 1 = on the stack, 2 = done.
+    let mut state = vec![0u8; n];
+    let mut parent = vec![usize::MAX; n];
+    for root in 0..n {
+        if state[root] != 0 {
+            continue;
+        }
+        // Iterative DFS: (node, index of the next edge to follow).
+        let mut stack = vec![(root, 0usize)];
+        state[root] = 1;
+        while let Some(&mut (v, ref mut next)) = stack.last_mut() {
+            if let Some(&w) = graph[v].get(*next) {
+                *next += 1;
+                if w >= n {
+                    continue;
+                }
+                match state[w] {
+                    0 => {
+                        state[w] = 1;
+                        parent[w] = v;
+                        stack.push((w, 0));
+                    }
+                    1 => {
+                        let mut cycle = vec![v];
+                        let mut u = v;
+                        while u != w {
+                            u = parent[u];
+                            cycle.push(u);
+                        }
+                        cycle.reverse();
+                        return Some(cycle);
+                    }
+                    _ => {}
+                }
+            } else {
+                state[v] = 2;
+                stack.pop();
+            }
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cycles_by_hand() {
+        assert_eq!(find_cycle(&[]), None);
+        assert_eq!(find_cycle(&[vec![1], vec![2], vec![]]), None);
+        assert_eq!(find_cycle(&[vec![0]]), Some(vec![0]));
+        let c = find_cycle(&[vec![1], vec![2], vec![0, 3], vec![]]).unwrap_or_default();
+        assert_eq!(c, vec![0, 1, 2]);
+        // Diamond: no cycle although node 3 is reached twice.
+        assert_eq!(find_cycle(&[vec![1, 2], vec![3], vec![3], vec![]]), None);
+    }
+
+    #[test]
+    fn levels_and_names() {
+        assert_eq!(level_of(4), Some(Level::Easy));
+        assert_eq!(level_of(6), Some(Level::Medium));
+        assert_eq!(level_of(8).map(|l| l.as_str()), Some("hard"));
+        assert_eq!(level_of(9), None);
+        assert_eq!(instance_name(7, 42, 3), "paper-n7-s42-3");
+    }
+
+    #[test]
+    fn scaled_floor() {
+        assert_eq!(SuiteParams::scaled(6), SuiteParams::paper());
+        assert_eq!(SuiteParams::scaled(4), SuiteParams::paper());
+        let p = SuiteParams::scaled(12);
+        assert!((p.width - 800f64.sqrt()).abs() < 1e-12);
+        assert!((p.width * p.depth / 12.0 - 400.0 / 6.0).abs() < 1e-9);
+        assert_eq!(p.home, [0.5 * p.width, -2.0]);
+    }
+}

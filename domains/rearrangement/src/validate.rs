@@ -1,0 +1,518 @@
+//! The plan judge (SPEC sections 3 and 4): the rules an action must keep, the metrics of a plan
+//! and its lower bounds.
+//!
+//! Everything here is written plainly, one rule after another, so that it can be read against
+//! the SPEC line by line; planners must not share code with it beyond the geometric predicates.
+//! Steps are numbered from 0 (the index of the action in the plan); a plan that ends with an
+//! object away from its goal is reported at step `actions.len()`.
+
+use std::fmt::Write as _;
+
+use crate::geometry::{Point, TOL, discs_overlap, same_position};
+use crate::plan::{Action, Metrics, PlanFile};
+use crate::scene::Scene;
+
+/// The rule an action (or the plan as a whole) breaks (SPEC section 3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Rule {
+    /// Rule 1: `from` is not where the object stands.
+    From,
+    /// Rule 2: `to` is outside the floor or overlaps another object.
+    To,
+    /// Rule 3: the picking tunnel `T(from)` is blocked (or crosses a wall when walls are checked).
+    PickTunnel,
+    /// Rule 4: the placing tunnel `T(to)` is blocked (or crosses a wall when walls are checked).
+    PlaceTunnel,
+    /// The final arrangement leaves some object away from its goal.
+    Goal,
+    /// An action names an object the scene does not have.
+    UnknownObject,
+}
+
+impl Rule {
+    /// The rule's name as written in `validate`'s JSON report.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Rule::From => "from",
+            Rule::To => "to",
+            Rule::PickTunnel => "pick-tunnel",
+            Rule::PlaceTunnel => "place-tunnel",
+            Rule::Goal => "goal",
+            Rule::UnknownObject => "unknown-object",
+        }
+    }
+}
+
+impl std::fmt::Display for Rule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The first rule a plan breaks: where, which, between which objects, and a sentence saying so.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct Violation {
+    /// Index of the offending action; `actions.len()` for [`Rule::Goal`].
+    pub step: usize,
+    /// The rule broken.
+    pub rule: Rule,
+    /// Indices of the objects involved: the moved object first, then those in its way (for
+    /// [`Rule::Goal`], every object away from its goal; empty for [`Rule::UnknownObject`]).
+    pub objects: Vec<usize>,
+    /// A message naming the step, the object ids and what blocks what.
+    pub message: String,
+}
+
+impl Violation {
+    /// The report `validate` prints (SPEC section 5):
+    /// `{"valid": false, "step": K, "rule": "...", "message": "..."}`.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "valid": false,
+            "step": self.step,
+            "rule": self.rule.as_str(),
+            "message": self.message,
+        })
+    }
+}
+
+/// A number for a message: integers without decimals, others with at most 6 decimals.
+fn num(v: f64) -> String {
+    if v.is_finite() && (v - v.round()).abs() < 1e-9 {
+        format!("{}", v.round())
+    } else if v.is_finite() {
+        let s = format!("{v:.6}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        if s == "-0" { "0".into() } else { s.into() }
+    } else {
+        format!("{v}")
+    }
+}
+
+/// A point for a message: `(x, y)`.
+fn pt(p: Point) -> String {
+    format!("({}, {})", num(p.x), num(p.y))
+}
+
+/// `"id" at (x, y)` for each listed object, joined with "and".
+fn list_at(scene: &Scene, objs: &[usize], arrangement: &[Point]) -> String {
+    let parts: Vec<String> = objs
+        .iter()
+        .map(|&j| format!("{:?} at {}", scene.ids[j], pt(arrangement[j])))
+        .collect();
+    parts.join(" and ")
+}
+
+/// Checks one action at `arrangement` (rules 1 to 4 of SPEC section 3, in that order), reporting
+/// it as step `step`. The arrangement is not changed.
+pub fn check_action(
+    scene: &Scene,
+    arrangement: &[Point],
+    step: usize,
+    action: &Action,
+) -> Result<(), Violation> {
+    let k = action.object;
+    if k >= scene.len() || k >= arrangement.len() {
+        return Err(Violation {
+            step,
+            rule: Rule::UnknownObject,
+            objects: Vec::new(),
+            message: format!(
+                "step {step}: unknown object index {k} (the scene has {} objects)",
+                scene.len()
+            ),
+        });
+    }
+    let id = &scene.ids[k];
+    // Rule 1: `from` is where the object stands.
+    if !same_position(arrangement[k], action.from, TOL) {
+        return Err(Violation {
+            step,
+            rule: Rule::From,
+            objects: vec![k],
+            message: format!(
+                "step {step}: {id:?} is at {}, not at {}",
+                pt(arrangement[k]),
+                pt(action.from)
+            ),
+        });
+    }
+    // Rule 2: `to` is inside the floor and overlaps no other object.
+    if !scene.inside(k, action.to, TOL) {
+        return Err(Violation {
+            step,
+            rule: Rule::To,
+            objects: vec![k],
+            message: format!(
+                "step {step}: placing {id:?} at {} puts its disc of radius {} outside the floor \
+                 [0, {}] x [0, {}]",
+                pt(action.to),
+                num(scene.radii[k]),
+                num(scene.width),
+                num(scene.depth)
+            ),
+        });
+    }
+    let overlapping: Vec<usize> = (0..scene.len())
+        .filter(|&j| {
+            j != k
+                && discs_overlap(
+                    action.to,
+                    scene.radii[k],
+                    arrangement[j],
+                    scene.radii[j],
+                    TOL,
+                )
+        })
+        .collect();
+    if !overlapping.is_empty() {
+        let mut objects = vec![k];
+        objects.extend(&overlapping);
+        return Err(Violation {
+            step,
+            rule: Rule::To,
+            objects,
+            message: format!(
+                "step {step}: placing {id:?} at {} overlaps {}",
+                pt(action.to),
+                list_at(scene, &overlapping, arrangement)
+            ),
+        });
+    }
+    // Rules 3 and 4: neither tunnel is blocked by an object other than o_k.
+    for (rule, verb, p) in [
+        (Rule::PickTunnel, "picking tunnel of", action.from),
+        (Rule::PlaceTunnel, "placing tunnel of", action.to),
+    ] {
+        let dir = if rule == Rule::PickTunnel {
+            "from"
+        } else {
+            "to"
+        };
+        let t = scene.tunnel(p, k);
+        if !scene.tunnel_clear_of_walls(&t, TOL) {
+            return Err(Violation {
+                step,
+                rule,
+                objects: vec![k],
+                message: format!(
+                    "step {step}: {verb} {id:?} {dir} {} crosses a wall of the shelf",
+                    pt(p)
+                ),
+            });
+        }
+        let blockers: Vec<usize> = scene.blockers(&t, arrangement, Some(k), TOL).collect();
+        if !blockers.is_empty() {
+            let mut objects = vec![k];
+            objects.extend(&blockers);
+            return Err(Violation {
+                step,
+                rule,
+                objects,
+                message: format!(
+                    "step {step}: {verb} {id:?} {dir} {} is blocked by {}",
+                    pt(p),
+                    list_at(scene, &blockers, arrangement)
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Judges a plan (SPEC section 3): the first rule it breaks, or its metrics with every lower
+/// bound (`planning_time_s` is `None`).
+pub fn validate(scene: &Scene, actions: &[Action]) -> Result<Metrics, Violation> {
+    let mut arrangement = scene.starts.clone();
+    for (step, a) in actions.iter().enumerate() {
+        check_action(scene, &arrangement, step, a)?;
+        arrangement[a.object] = a.to;
+    }
+    let off: Vec<usize> = (0..scene.len())
+        .filter(|&i| !same_position(arrangement[i], scene.goals[i], TOL))
+        .collect();
+    if !off.is_empty() {
+        let mut message = format!("after the last step (step {}):", actions.len());
+        for (n, &i) in off.iter().enumerate() {
+            let sep = if n == 0 { " " } else { "; " };
+            let _ = write!(
+                message,
+                "{sep}{:?} is at {}, not at its goal {}",
+                scene.ids[i],
+                pt(arrangement[i]),
+                pt(scene.goals[i])
+            );
+        }
+        return Err(Violation {
+            step: actions.len(),
+            rule: Rule::Goal,
+            objects: off,
+            message,
+        });
+    }
+    Ok(metrics(scene, actions))
+}
+
+/// The metrics of a plan (SPEC section 4) with every lower bound, without checking it.
+pub fn metrics(scene: &Scene, actions: &[Action]) -> Metrics {
+    let lb = lower_bounds(scene);
+    let relocation_distance = actions.iter().map(Action::distance).sum();
+    let gripper_distance = actions
+        .iter()
+        .map(|a| (a.from - scene.home).length() + (a.to - scene.home).length())
+        .sum();
+    Metrics {
+        steps: actions.len(),
+        relocation_distance,
+        gripper_distance,
+        planning_time_s: None,
+        lower_bound_steps: lb.steps,
+        lower_bound_relocation: lb.relocation,
+        lower_bound_steps_tight: Some(lb.steps_tight),
+    }
+}
+
+/// Lower bounds on any valid plan of a scene (SPEC section 4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LowerBounds {
+    /// Objects whose start differs from their goal.
+    pub steps: usize,
+    /// `sum |start_i - goal_i|`.
+    pub relocation: f64,
+    /// `steps` plus the minimum feedback vertex set of the [`precedence_graph`].
+    pub steps_tight: usize,
+}
+
+/// Whether object `i` is away from its goal at the start.
+fn off_goal(scene: &Scene, i: usize) -> bool {
+    !same_position(scene.starts[i], scene.goals[i], TOL)
+}
+
+/// The lower bounds of SPEC section 4.
+pub fn lower_bounds(scene: &Scene) -> LowerBounds {
+    let steps = (0..scene.len()).filter(|&i| off_goal(scene, i)).count();
+    let relocation = (0..scene.len())
+        .map(|i| (scene.goals[i] - scene.starts[i]).length())
+        .sum();
+    let fvs = min_feedback_vertex_set(&precedence_graph(scene)).len();
+    LowerBounds {
+        steps,
+        relocation,
+        steps_tight: steps + fvs,
+    }
+}
+
+/// The precedence graph of SPEC section 4 as adjacency lists indexed by object: an edge `i -> j`
+/// means that, if both move only once (start to goal), `i` must move before `j`. That is the case
+/// when `s_i` blocks `T(s_j)` or `T(g_j)` or overlaps `g_j`, or when `g_j` blocks `T(s_i)` or
+/// `T(g_i)`. Only objects away from their goal take part; the others have no edges.
+pub fn precedence_graph(scene: &Scene) -> Vec<Vec<usize>> {
+    let n = scene.len();
+    let tunnels_s: Vec<_> = (0..n).map(|i| scene.tunnel(scene.starts[i], i)).collect();
+    let tunnels_g: Vec<_> = (0..n).map(|i| scene.tunnel(scene.goals[i], i)).collect();
+    let moving: Vec<bool> = (0..n).map(|i| off_goal(scene, i)).collect();
+    let mut graph = vec![Vec::new(); n];
+    for i in 0..n {
+        for j in 0..n {
+            if i == j || !moving[i] || !moving[j] {
+                continue;
+            }
+            let (si, gj, ri, rj) = (
+                scene.starts[i],
+                scene.goals[j],
+                scene.radii[i],
+                scene.radii[j],
+            );
+            let start_i_in_way = tunnels_s[j].blocked_by(si, ri, TOL)
+                || tunnels_g[j].blocked_by(si, ri, TOL)
+                || discs_overlap(si, ri, gj, rj, TOL);
+            let goal_j_in_way =
+                tunnels_s[i].blocked_by(gj, rj, TOL) || tunnels_g[i].blocked_by(gj, rj, TOL);
+            if start_i_in_way || goal_j_in_way {
+                graph[i].push(j);
+            }
+        }
+    }
+    graph
+}
+
+/// A shortest cycle of `graph` among the nodes not `removed`, as a node list, or `None`.
+fn shortest_cycle(graph: &[Vec<usize>], removed: &[bool]) -> Option<Vec<usize>> {
+    let n = graph.len();
+    let mut best: Option<Vec<usize>> = None;
+    let mut parent = vec![usize::MAX; n];
+    let mut queue = std::collections::VecDeque::new();
+    for s in 0..n {
+        if removed[s] {
+            continue;
+        }
+        parent.iter_mut().for_each(|p| *p = usize::MAX);
+        queue.clear();
+        queue.push_back(s);
+        parent[s] = s;
+        let mut dist = vec![0usize; n];
+        'bfs: while let Some(v) = queue.pop_front() {
+            if best.as_ref().is_some_and(|b| dist[v] + 1 >= b.len()) {
+                break;
+            }
+            for &w in &graph[v] {
+                if w >= n || removed[w] {
+                    continue;
+                }
+                if w == s {
+                    let mut cycle = vec![v];
+                    let mut u = v;
+                    while u != s {
+                        u = parent[u];
+                        cycle.push(u);
+                    }
+                    cycle.reverse();
+                    if best.as_ref().is_none_or(|b| cycle.len() < b.len()) {
+                        best = Some(cycle);
+                    }
+                    break 'bfs;
+                }
+                if parent[w] == usize::MAX {
+                    parent[w] = v;
+                    dist[w] = dist[v] + 1;
+                    queue.push_back(w);
+                }
+            }
+        }
+        if best.as_ref().is_some_and(|b| b.len() == 1) {
+            break;
+        }
+    }
+    best
+}
+
+/// A lower bound on the feedback vertex set still needed: a greedy packing of vertex-disjoint
+/// cycles.
+fn disjoint_cycles(graph: &[Vec<usize>], removed: &[bool]) -> usize {
+    let mut removed = removed.to_vec();
+    let mut count = 0;
+    while let Some(c) = shortest_cycle(graph, &removed) {
+        for v in c {
+            removed[v] = true;
+        }
+        count += 1;
+    }
+    count
+}
+
+/// Branch and bound: one node of any cycle must go; try each node of a shortest cycle in turn,
+/// keeping (forbidding) the ones tried before so that no set is visited twice.
+fn fvs_search(
+    graph: &[Vec<usize>],
+    removed: &mut [bool],
+    forbidden: &mut [bool],
+    current: &mut Vec<usize>,
+    best: &mut Vec<usize>,
+) {
+    let Some(cycle) = shortest_cycle(graph, removed) else {
+        if current.len() < best.len() {
+            *best = current.clone();
+        }
+        return;
+    };
+    if current.len() + disjoint_cycles(graph, removed).max(1) >= best.len() {
+        return;
+    }
+    let mut newly_forbidden = Vec::new();
+    for &v in &cycle {
+        if forbidden[v] {
+            continue;
+        }
+        removed[v] = true;
+        current.push(v);
+        fvs_search(graph, removed, forbidden, current, best);
+        current.pop();
+        removed[v] = false;
+        forbidden[v] = true;
+        newly_forbidden.push(v);
+        if current.len() + 1 >= best.len() {
+            break;
+        }
+    }
+    for v in newly_forbidden {
+        forbidden[v] = false;
+    }
+}
+
+/// A minimum feedback vertex set of a directed graph (adjacency lists; edges to nodes outside the
+/// graph are ignored), found exactly by branch and bound over shortest cycles with a
+/// disjoint-cycle lower bound. Exponential in the worst case; fast up to ~20 nodes. Sorted.
+pub fn min_feedback_vertex_set(graph: &[Vec<usize>]) -> Vec<usize> {
+    let n = graph.len();
+    let mut removed = vec![false; n];
+    // Greedy upper bound: drop the node of a shortest cycle with the most edges.
+    let mut greedy = Vec::new();
+    {
+        let mut indeg = vec![0usize; n];
+        for adj in graph {
+            for &w in adj {
+                if w < n {
+                    indeg[w] += 1;
+                }
+            }
+        }
+        let mut r = vec![false; n];
+        while let Some(c) = shortest_cycle(graph, &r) {
+            let v = c
+                .iter()
+                .copied()
+                .max_by_key(|&v| (graph[v].len() * indeg[v], usize::MAX - v))
+                .unwrap_or(c[0]);
+            r[v] = true;
+            greedy.push(v);
+        }
+    }
+    let mut best = greedy;
+    if !best.is_empty() {
+        let mut forbidden = vec![false; n];
+        let mut current = Vec::new();
+        fvs_search(graph, &mut removed, &mut forbidden, &mut current, &mut best);
+    }
+    best.sort_unstable();
+    best
+}
+
+/// Judges a plan file: object ids are resolved first (an unknown id is
+/// [`Rule::UnknownObject`]), then [`validate`].
+pub fn validate_plan_file(scene: &Scene, plan: &PlanFile) -> Result<Metrics, Violation> {
+    let actions = plan.actions(scene).map_err(|e| Violation {
+        step: e.step,
+        rule: Rule::UnknownObject,
+        objects: Vec::new(),
+        message: e.to_string(),
+    })?;
+    validate(scene, &actions)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_in_messages() {
+        assert_eq!(num(5.0), "5");
+        assert_eq!(num(-2.0), "-2");
+        assert_eq!(num(2.5), "2.5");
+        assert_eq!(num(1.0 / 3.0), "0.333333");
+        assert_eq!(pt(Point::new(5.0, 15.0)), "(5, 15)");
+    }
+
+    #[test]
+    fn fvs_small_graphs() {
+        assert!(min_feedback_vertex_set(&[]).is_empty());
+        assert!(min_feedback_vertex_set(&[vec![1], vec![2], vec![]]).is_empty());
+        assert_eq!(min_feedback_vertex_set(&[vec![0]]), vec![0]);
+        assert_eq!(
+            min_feedback_vertex_set(&[vec![1], vec![2], vec![0]]).len(),
+            1
+        );
+        let two = [vec![1], vec![0], vec![3], vec![2]];
+        assert_eq!(min_feedback_vertex_set(&two).len(), 2);
+    }
+}

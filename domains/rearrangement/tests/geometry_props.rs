@@ -1,0 +1,89 @@
+//! The tunnel predicates against brute force and against parry.
+
+use proptest::prelude::*;
+use rearrangement::geometry::{Point, TOL, Tunnel};
+
+/// Whether `p` lies strictly inside the convex quadrilateral `c` (counter-clockwise).
+fn inside_quad(c: &[Point; 4], p: Point) -> bool {
+    (0..4).all(|k| {
+        let a = c[k];
+        let b = c[(k + 1) % 4];
+        (b - a).perp_dot(p - a) > 0.0
+    })
+}
+
+/// Dense polar sampling of the disc: does any sample point fall inside the rectangle?
+fn brute_force_blocked(t: &Tunnel, q: Point, r: f64) -> bool {
+    let corners = t.corners();
+    const ANGLES: usize = 2048;
+    let mut radii: Vec<f64> = (0..=32).map(|k| r * k as f64 / 32.0).collect();
+    // Fine rings near the rim, where a rectangle corner first enters the disc.
+    radii.extend((1..=12).map(|j| r - 0.002 * j as f64));
+    radii.iter().any(|&rho| {
+        (0..ANGLES).any(|m| {
+            let a = std::f64::consts::TAU * m as f64 / ANGLES as f64;
+            inside_quad(&corners, q + Point::new(a.cos(), a.sin()) * rho)
+        })
+    })
+}
+
+fn tunnel_strategy() -> impl Strategy<Value = Tunnel> {
+    (
+        -5.0..25.0f64,
+        -6.0..-0.1f64,
+        0.0..20.0f64,
+        0.0..20.0f64,
+        0.3..2.0f64,
+        0.0..3.0f64,
+    )
+        .prop_map(|(hx, hy, px, py, r, extra)| {
+            Tunnel::new(Point::new(hx, hy), Point::new(px, py), r, 2.0 * r + extra)
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(160))]
+
+    #[test]
+    fn tunnel_test_agrees_with_brute_force(
+        t in tunnel_strategy(),
+        qx in -6.0..26.0f64,
+        qy in -8.0..24.0f64,
+        r in 0.3..1.5f64,
+    ) {
+        let q = Point::new(qx, qy);
+        let d = t.distance(q);
+        prop_assume!((d - r).abs() >= 1e-2);
+        let brute = brute_force_blocked(&t, q, r);
+        prop_assert_eq!(d < r, brute, "distance {} radius {}", d, r);
+        prop_assert_eq!(t.blocked_by(q, r, TOL), brute);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    #[test]
+    fn fast_distance_agrees_with_parry(
+        t in tunnel_strategy(),
+        qx in -30.0..50.0f64,
+        qy in -30.0..50.0f64,
+    ) {
+        let q = Point::new(qx, qy);
+        let fast = t.distance(q);
+        let parry = t.distance_parry(q);
+        prop_assert!((fast - parry).abs() < 1e-9, "fast {} parry {}", fast, parry);
+    }
+
+    #[test]
+    fn corners_span_the_tunnel(t in tunnel_strategy()) {
+        let c = t.corners();
+        for p in c {
+            prop_assert!(t.distance(p) < 1e-9);
+        }
+        prop_assert!(((c[1] - c[0]).length() - t.length).abs() < 1e-9);
+        prop_assert!(((c[3] - c[0]).length() - 2.0 * t.half_width).abs() < 1e-9);
+        // Counter-clockwise.
+        prop_assert!((c[1] - c[0]).perp_dot(c[2] - c[1]) > 0.0);
+    }
+}
