@@ -1,0 +1,402 @@
+//! `msmcts bench`: every planner on the paper's suite (or on a directory of instances), every
+//! plan checked by the validator, and the paper's Table I in markdown (SPEC section 8).
+//!
+//! Timing fidelity: each instance is planned and timed on one thread; `--jobs N` runs instances
+//! in parallel on a rayon pool of `N` threads, and the table says when timings were taken under
+//! that load. Each instance's planner seed derives from `--seed` and the instance's index only,
+//! so results do not depend on `--jobs`.
+
+mod report;
+mod scaling;
+pub mod stats;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use rearrangement::generate::{SuiteParams, instance_name, level_of, try_instance};
+use rearrangement::planner::{PlanOptions, Planner};
+use rearrangement::registry::BENCH_DEFAULT_PLANNERS;
+use rearrangement::scene::Scene;
+use rearrangement::validate::{lower_bounds, validate};
+
+use self::stats::{PlanFigures, Record};
+use crate::error::{self, CliError};
+
+/// How far past the time limit a plan may come back and still count as within the budget:
+/// planners that stop at their deadline return a few milliseconds late.
+pub const BUDGET_SLACK: Duration = Duration::from_millis(50);
+
+/// Options of `msmcts bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Planners to compare, comma-separated (default: the benchmark's standard set).
+    #[arg(long, value_delimiter = ',')]
+    pub planners: Option<Vec<String>>,
+    /// Instances per object count.
+    #[arg(long, default_value_t = 80)]
+    pub per_count: usize,
+    /// Benchmark every *.json instance of this directory instead of a generated suite.
+    #[arg(long, conflicts_with = "scaling")]
+    pub instances: Option<PathBuf>,
+    /// Wall-clock budget per instance in seconds (the paper: 60).
+    #[arg(long, default_value_t = 10.0)]
+    pub time_limit: f64,
+    /// Seed of the suite and of the planners.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Instances planned in parallel (timings are then taken under load).
+    #[arg(long, default_value_t = 1)]
+    pub jobs: usize,
+    /// Write instances.csv and summary.json (or scaling.csv and scaling.svg) here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Object counts, comma-separated (default 4..=8; with --scaling 4..=16).
+    #[arg(long, value_delimiter = ',')]
+    pub objects: Option<Vec<usize>>,
+    /// Sweep object counts on the scaled suite instead of the paper's table.
+    #[arg(long)]
+    pub scaling: bool,
+    /// Search iterations per instance (a machine-independent budget), besides the time limit.
+    #[arg(long)]
+    pub iterations: Option<u64>,
+}
+
+/// Largest `--jobs`.
+pub const MAX_JOBS: usize = 1024;
+
+/// One instance of the benchmark.
+struct Case {
+    name: String,
+    scene: Scene,
+    level: String,
+    seed: u64,
+}
+
+/// SplitMix64: a deterministic mix of the suite seed and an instance key.
+pub fn derive_seed(seed: u64, key: u64) -> u64 {
+    let mut z = seed
+        ^ key
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .wrapping_add(0x632B_E59B_D9B4_E019);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+fn level_name(objects: usize) -> String {
+    level_of(objects).map_or_else(|| "other".to_string(), |l| l.as_str().to_string())
+}
+
+/// Every `*.json` file of `dir`, sorted by name; a bad file is bad input naming the file.
+fn load_dir(dir: &Path, seed: u64) -> Result<Vec<Case>, CliError> {
+    let entries =
+        std::fs::read_dir(dir).map_err(|e| CliError::io(dir, "read the directory", &e))?;
+    let mut paths = Vec::new();
+    for entry in entries {
+        let entry = entry.map_err(|e| CliError::io(dir, "read the directory", &e))?;
+        let path = entry.path();
+        if path.extension().is_some_and(|x| x == "json") && path.is_file() {
+            paths.push(path);
+        }
+    }
+    paths.sort();
+    if paths.is_empty() {
+        return Err(CliError::usage(format!(
+            "--instances: {}: no *.json instance files",
+            dir.display()
+        )));
+    }
+    paths
+        .iter()
+        .enumerate()
+        .map(|(i, path)| {
+            let scene = error::load_scene(path)?;
+            Ok(Case {
+                name: path
+                    .file_name()
+                    .map_or_else(String::new, |f| f.to_string_lossy().into_owned()),
+                level: level_name(scene.len()),
+                scene,
+                seed: derive_seed(seed, i as u64),
+            })
+        })
+        .collect()
+}
+
+/// The generated suite: `per_count` instances of each count, paper or scaled parameters.
+fn generate_suite(
+    counts: &[usize],
+    per_count: usize,
+    seed: u64,
+    scaled: bool,
+) -> Result<Vec<Case>, CliError> {
+    let mut cases = Vec::new();
+    for &n in counts {
+        for i in 0..per_count {
+            let (name, scene) = if scaled {
+                let scene = try_instance(&SuiteParams::scaled(n), n, seed, i)
+                    .map_err(|e| CliError::usage(format!("--objects: {e}")))?;
+                (format!("scaled-n{n}-s{seed}-{i}"), scene)
+            } else {
+                (
+                    instance_name(n, seed, i),
+                    crate::generate::paper(n, seed, i)?,
+                )
+            };
+            cases.push(Case {
+                name,
+                scene,
+                level: level_name(n),
+                seed: derive_seed(seed, ((n as u64) << 32) | i as u64),
+            });
+        }
+    }
+    Ok(cases)
+}
+
+/// Plans one case on the calling thread, times it and checks the plan.
+fn run_case(
+    planner: &dyn Planner,
+    case: &Case,
+    options: &PlanOptions,
+    bar: &ProgressBar,
+) -> Record {
+    let bounds = lower_bounds(&case.scene);
+    let t0 = Instant::now();
+    let result = planner.plan(&case.scene, options, case.seed);
+    let elapsed = t0.elapsed();
+    let mut record = Record {
+        planner: planner.name().to_string(),
+        instance: case.name.clone(),
+        objects: case.scene.len(),
+        level: case.level.clone(),
+        solved: false,
+        valid: None,
+        time_s: elapsed.as_secs_f64(),
+        plan: None,
+        lb_steps: bounds.steps,
+        lb_relocation: bounds.relocation,
+        lb_steps_tight: bounds.steps_tight,
+    };
+    if let Ok(planned) = result {
+        match validate(&case.scene, &planned.actions) {
+            Ok(m) => {
+                record.valid = Some(true);
+                record.plan = Some(PlanFigures {
+                    steps: m.steps,
+                    relocation: m.relocation_distance,
+                    gripper: m.gripper_distance,
+                });
+                record.solved = options
+                    .time_limit
+                    .is_none_or(|limit| elapsed <= limit + BUDGET_SLACK);
+                if !record.solved {
+                    bar.suspend(|| {
+                        eprintln!(
+                            "warning: {} on {}: plan returned after {:.3} s, over the budget: counted as a failure",
+                            record.planner, record.instance, record.time_s
+                        )
+                    });
+                }
+            }
+            Err(v) => {
+                record.valid = Some(false);
+                bar.suspend(|| {
+                    eprintln!(
+                        "error: INVALID PLAN (a planner bug, counted as a failure): {} on {} (seed {}): step {}: {}: {}",
+                        record.planner,
+                        record.instance,
+                        case.seed,
+                        v.step,
+                        v.rule.as_str(),
+                        v.message
+                    )
+                });
+            }
+        }
+    }
+    record
+}
+
+/// Runs every (planner, case) pair on a pool of `jobs` threads, with a progress bar.
+fn run_all(
+    planners: &[Box<dyn Planner>],
+    cases: &[Case],
+    options: &PlanOptions,
+    jobs: usize,
+) -> Result<Vec<Record>, CliError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| CliError::usage(format!("--jobs: cannot start {jobs} threads: {e}")))?;
+    // Instance-major order, so that the progress bar covers every planner early.
+    let pairs: Vec<(usize, usize)> = (0..cases.len())
+        .flat_map(|c| (0..planners.len()).map(move |p| (p, c)))
+        .collect();
+    let bar = ProgressBar::new(pairs.len() as u64);
+    if let Ok(style) =
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} runs, {msg}")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    let successes = AtomicUsize::new(0);
+    bar.set_message("0 solved");
+    let mut records: Vec<(usize, usize, Record)> = pool.install(|| {
+        pairs
+            .par_iter()
+            .map(|&(p, c)| {
+                let r = run_case(planners[p].as_ref(), &cases[c], options, &bar);
+                let solved =
+                    successes.fetch_add(r.solved as usize, Ordering::Relaxed) + r.solved as usize;
+                bar.set_message(format!("{solved} solved"));
+                bar.inc(1);
+                (p, c, r)
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    records.sort_by_key(|&(p, c, _)| (p, c));
+    Ok(records.into_iter().map(|(_, _, r)| r).collect())
+}
+
+/// Runs `msmcts bench`. Exit 0, or 1 when some planner returned an invalid plan.
+pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
+    let names: Vec<String> = match &args.planners {
+        Some(list) => list.iter().map(|s| s.trim().to_string()).collect(),
+        None => BENCH_DEFAULT_PLANNERS
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+    };
+    if names.is_empty() || names.iter().any(String::is_empty) {
+        return Err(CliError::usage("--planners: an empty planner name"));
+    }
+    let planners = names
+        .iter()
+        .map(|n| {
+            error::planner(n)
+                .map_err(|e| CliError::usage(e.0.replacen("--planner", "--planners", 1)))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let options = PlanOptions {
+        time_limit: Some(error::time_limit(args.time_limit)?),
+        iterations: args.iterations,
+        anytime: false,
+    };
+    if args.jobs == 0 || args.jobs > MAX_JOBS {
+        return Err(CliError::usage(format!(
+            "--jobs: must be between 1 and {MAX_JOBS}, got {}",
+            args.jobs
+        )));
+    }
+    if args.per_count == 0 && args.instances.is_none() {
+        return Err(CliError::usage("--per-count: must be at least 1"));
+    }
+    let counts = match &args.objects {
+        Some(c) => c.clone(),
+        None if args.scaling => (4..=16).collect(),
+        None => (4..=8).collect(),
+    };
+    if args.instances.is_none() {
+        if counts.is_empty() {
+            return Err(CliError::usage("--objects: no object counts"));
+        }
+        for &n in &counts {
+            crate::generate::check_objects("--objects", n)?;
+        }
+    }
+    let cases = match &args.instances {
+        Some(dir) => load_dir(dir, args.seed)?,
+        None => generate_suite(&counts, args.per_count, args.seed, args.scaling)?,
+    };
+    if let Some(out) = &args.out {
+        std::fs::create_dir_all(out).map_err(|e| CliError::io(out, "create the directory", &e))?;
+    }
+
+    let t0 = Instant::now();
+    let records = run_all(&planners, &cases, &options, args.jobs)?;
+    let wall = t0.elapsed();
+    let invalid = records.iter().filter(|r| r.valid == Some(false)).count();
+
+    let suite = match &args.instances {
+        Some(dir) => format!("{} instance files of {}", cases.len(), dir.display()),
+        None => format!(
+            "{} suite ({} instances: {} per count, objects {:?}, seed {})",
+            if args.scaling { "scaled" } else { "paper" },
+            cases.len(),
+            args.per_count,
+            counts,
+            args.seed
+        ),
+    };
+    let load = if args.jobs > 1 {
+        format!(
+            "; timings taken under parallel load ({} instances at a time)",
+            args.jobs
+        )
+    } else {
+        "; each instance timed alone on one thread".to_string()
+    };
+    let header = format!(
+        "Benchmark: {suite}; budget {} s per instance{}{load}; wall time {:.1} s. Means ± sample std over solved instances; ratios are means of per-instance ratios.",
+        args.time_limit,
+        args.iterations
+            .map_or(String::new(), |n| format!(" and {n} iterations")),
+        wall.as_secs_f64()
+    );
+
+    if args.scaling {
+        let mut points = Vec::new();
+        for name in &names {
+            for &n in &counts {
+                let group = records
+                    .iter()
+                    .filter(|r| &r.planner == name && r.objects == n);
+                points.push(scaling::Point {
+                    objects: n,
+                    summary: stats::summarise(name, &n.to_string(), group),
+                });
+            }
+        }
+        error::print(&scaling::markdown(&points, &header));
+        if let Some(out) = &args.out {
+            error::write_text(&out.join("instances.csv"), &report::instances_csv(&records))?;
+            error::write_text(&out.join("scaling.csv"), &scaling::csv(&points))?;
+            let svg = scaling::svg(&points, &names)
+                .map_err(|e| CliError::usage(format!("scaling.svg: cannot draw the plot: {e}")))?;
+            error::write_text(&out.join("scaling.svg"), &svg)?;
+        }
+    } else {
+        let summaries = stats::summaries(&names, &records);
+        error::print(&report::markdown(&summaries, &header));
+        if let Some(out) = &args.out {
+            error::write_text(&out.join("instances.csv"), &report::instances_csv(&records))?;
+            error::write_text(
+                &out.join("summary.json"),
+                &format!("{}\n", report::summary_json(&summaries)),
+            )?;
+        }
+    }
+    if invalid > 0 {
+        eprintln!("error: {invalid} invalid plan(s): see the messages above");
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seeds_depend_on_seed_and_index_only() {
+        assert_eq!(derive_seed(7, 3), derive_seed(7, 3));
+        assert_ne!(derive_seed(7, 3), derive_seed(7, 4));
+        assert_ne!(derive_seed(7, 3), derive_seed(8, 3));
+    }
+}

@@ -1,0 +1,54 @@
+//! `msmcts render`: a picture of the scene, or of a plan step by step (the plan is validated
+//! first: an invalid plan is not drawn).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+use rearrangement::render::{scene_svg, storyboard_svg};
+use rearrangement::validate::validate;
+
+use crate::error::{self, CliError};
+
+/// Options of `msmcts render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The instance file (SPEC section 5).
+    pub instance: PathBuf,
+    /// A plan file to draw step by step; without it, the scene alone.
+    pub plan: Option<PathBuf>,
+    /// Where to write the SVG.
+    #[arg(long)]
+    pub svg: PathBuf,
+}
+
+/// Runs `msmcts render`.
+pub fn run(args: &RenderArgs) -> Result<ExitCode, CliError> {
+    let scene = error::load_scene(&args.instance)?;
+    let svg = match &args.plan {
+        None => scene_svg(&scene),
+        Some(path) => {
+            let plan = error::load_plan(path)?;
+            let actions = match plan.actions(&scene) {
+                Ok(actions) => actions,
+                Err(unknown) => {
+                    eprintln!("{}: invalid plan: {unknown}", path.display());
+                    return Ok(ExitCode::from(1));
+                }
+            };
+            if let Err(v) = validate(&scene, &actions) {
+                eprintln!(
+                    "{}: invalid plan: step {}: {}: {}",
+                    path.display(),
+                    v.step,
+                    v.rule.as_str(),
+                    v.message
+                );
+                return Ok(ExitCode::from(1));
+            }
+            storyboard_svg(&scene, &actions)
+        }
+    };
+    error::write_text(&args.svg, &svg)?;
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,929 @@
+//! The command line's contract (SPEC sections 5 and 8): exit statuses, outputs, and one message
+//! naming the file, the field and the problem for every kind of bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+use serde_json::{Value, json};
+
+/// The instance of SPEC section 5: `a` and `b` each block the other's goal tunnel from the start.
+fn spec_instance() -> Value {
+    json!({
+        "workspace": {"width": 20.0, "depth": 20.0},
+        "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+        "object_radius": 1.0,
+        "objects": [
+            {"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},
+            {"id": "b", "start": [15.0, 5.0], "goal": [5.0, 15.0], "radius": 0.9}
+        ]
+    })
+}
+
+/// `c` stands in front of `d`: `d` cannot be picked first.
+fn line_instance() -> Value {
+    json!({
+        "workspace": {"width": 20.0, "depth": 20.0},
+        "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+        "object_radius": 1.0,
+        "objects": [
+            {"id": "c", "start": [10.0, 3.0], "goal": [3.0, 3.0]},
+            {"id": "d", "start": [10.0, 8.0], "goal": [17.0, 8.0]}
+        ]
+    })
+}
+
+/// A cyclic goal dependency: `a` at its goal blocks the goal tunnel of `b` and vice versa, so
+/// whichever is placed last cannot be placed. No plan exists.
+fn cyclic_instance() -> Value {
+    json!({
+        "workspace": {"width": 20.0, "depth": 20.0},
+        "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+        "object_radius": 1.0,
+        "objects": [
+            {"id": "a", "start": [3.0, 15.0], "goal": [10.0, 6.0]},
+            {"id": "b", "start": [17.0, 15.0], "goal": [11.9, 6.7]}
+        ]
+    })
+}
+
+/// A fresh directory for one test.
+fn scratch(test: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("cli")
+        .join(test);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch directory");
+    dir
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).expect("write fixture");
+    path
+}
+
+fn write_json(dir: &Path, name: &str, value: &Value) -> PathBuf {
+    write(
+        dir,
+        name,
+        &serde_json::to_string_pretty(value).expect("json"),
+    )
+}
+
+fn msmcts<I, S>(args: I) -> Output
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<std::ffi::OsStr>,
+{
+    Command::new(env!("CARGO_BIN_EXE_msmcts"))
+        .args(args)
+        .output()
+        .expect("run msmcts")
+}
+
+fn code(out: &Output) -> i32 {
+    out.status.code().expect("exit status")
+}
+
+fn stdout(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn stdout_json(out: &Output) -> Value {
+    serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("stdout is not JSON ({e}): {}", stdout(out)))
+}
+
+/// Exit 2, nothing on stdout, one `error:` line on stderr that mentions every `needle`.
+fn assert_bad_input(out: &Output, needles: &[&str]) {
+    assert_eq!(code(out), 2, "stderr: {}", stderr(out));
+    assert!(out.stdout.is_empty(), "stdout not empty: {}", stdout(out));
+    let err = stderr(out);
+    assert!(err.starts_with("error: "), "stderr: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "one message: {err}");
+    for n in needles {
+        assert!(err.contains(n), "stderr {err:?} lacks {n:?}");
+    }
+}
+
+/// Plans `instance` with the given instance edit and expects bad input naming `needles`.
+fn bad_instance(test: &str, edit: impl FnOnce(&mut Value), needles: &[&str]) {
+    let dir = scratch(test);
+    let mut inst = spec_instance();
+    edit(&mut inst);
+    let path = write_json(&dir, "scene.json", &inst);
+    let out = msmcts([
+        "plan".as_ref(),
+        path.as_os_str(),
+        "--time-limit".as_ref(),
+        "2".as_ref(),
+    ]);
+    let mut all = vec!["scene.json"];
+    all.extend_from_slice(needles);
+    assert_bad_input(&out, &all);
+}
+
+// ---- exit 0 -------------------------------------------------------------------------------
+
+#[test]
+fn no_arguments_runs_the_demo() {
+    let out = msmcts::<_, &str>([]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let text = stdout(&out);
+    for needle in [
+        "step",
+        "object",
+        "from",
+        "to",
+        "distance",
+        "lower bound",
+        "tight bound",
+    ] {
+        assert!(
+            text.contains(needle),
+            "demo output lacks {needle:?}:\n{text}"
+        );
+    }
+}
+
+#[test]
+fn demo_writes_an_svg() {
+    let dir = scratch("demo_svg");
+    let svg = dir.join("demo.svg");
+    let out = msmcts(["demo".as_ref(), "--svg".as_ref(), svg.as_os_str()]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let text = std::fs::read_to_string(&svg).expect("svg written");
+    assert!(text.contains("<svg"));
+}
+
+#[test]
+fn plan_then_validate() {
+    let dir = scratch("plan_then_validate");
+    let inst = write_json(&dir, "scene.json", &spec_instance());
+    let out = msmcts([
+        "plan".as_ref(),
+        inst.as_os_str(),
+        "--iterations".as_ref(),
+        "20000".as_ref(),
+        "--time-limit".as_ref(),
+        "20".as_ref(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let plan = stdout_json(&out);
+    assert_eq!(plan["solved"], json!(true));
+    let m = &plan["metrics"];
+    for key in [
+        "steps",
+        "relocation_distance",
+        "gripper_distance",
+        "planning_time_s",
+        "lower_bound_steps",
+        "lower_bound_relocation",
+        "lower_bound_steps_tight",
+    ] {
+        assert!(m.get(key).is_some(), "metrics lack {key}: {m}");
+    }
+    assert_eq!(m["lower_bound_steps"], json!(2));
+    assert!(
+        m["steps"].as_u64().unwrap_or(0) >= 3,
+        "a needs a buffer: {m}"
+    );
+
+    let plan_path = write(&dir, "plan.json", &stdout(&out));
+    let out = msmcts(["validate".as_ref(), inst.as_os_str(), plan_path.as_os_str()]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    assert!(out.stderr.is_empty());
+    let v = stdout_json(&out);
+    assert_eq!(v["steps"], m["steps"]);
+    assert_eq!(v["lower_bound_steps"], json!(2));
+    assert!(v.get("lower_bound_relocation").is_some());
+    assert!(v.get("lower_bound_steps_tight").is_some());
+}
+
+#[test]
+fn plan_is_deterministic_with_an_iteration_budget() {
+    let dir = scratch("plan_deterministic");
+    let inst = write_json(&dir, "scene.json", &spec_instance());
+    let run = || {
+        let out = msmcts([
+            "plan".as_ref(),
+            inst.as_os_str(),
+            "--seed".as_ref(),
+            "3".as_ref(),
+            "--iterations".as_ref(),
+            "5000".as_ref(),
+        ]);
+        assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+        stdout_json(&out)["actions"].clone()
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn plan_writes_output_and_svg() {
+    let dir = scratch("plan_output");
+    let inst = write_json(&dir, "scene.json", &spec_instance());
+    let plan = dir.join("plan.json");
+    let svg = dir.join("plan.svg");
+    let out = msmcts([
+        "plan".as_ref(),
+        inst.as_os_str(),
+        "--output".as_ref(),
+        plan.as_os_str(),
+        "--svg".as_ref(),
+        svg.as_os_str(),
+        "--time-limit".as_ref(),
+        "10".as_ref(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    assert!(out.stdout.is_empty(), "the plan went to --output");
+    let text = std::fs::read_to_string(&plan).expect("plan written");
+    let v: Value = serde_json::from_str(&text).expect("plan JSON");
+    assert_eq!(v["solved"], json!(true));
+    assert!(std::fs::read_to_string(&svg).expect("svg").contains("<svg"));
+}
+
+#[test]
+fn anytime_uses_the_budget_and_stops_in_time() {
+    let dir = scratch("anytime");
+    let inst = write_json(&dir, "scene.json", &spec_instance());
+    let t0 = Instant::now();
+    let out = msmcts([
+        "plan".as_ref(),
+        inst.as_os_str(),
+        "--anytime".as_ref(),
+        "--time-limit".as_ref(),
+        "0.5".as_ref(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    assert!(
+        t0.elapsed() < Duration::from_millis(1500),
+        "took {:?}",
+        t0.elapsed()
+    );
+    assert_eq!(stdout_json(&out)["solved"], json!(true));
+}
+
+#[test]
+fn empty_instance_has_an_empty_plan() {
+    let dir = scratch("empty_instance");
+    let mut inst = spec_instance();
+    inst["objects"] = json!([]);
+    let path = write_json(&dir, "scene.json", &inst);
+    let out = msmcts(["plan".as_ref(), path.as_os_str()]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let plan = stdout_json(&out);
+    assert_eq!(plan["actions"], json!([]));
+    assert_eq!(plan["metrics"]["steps"], json!(0));
+}
+
+// ---- exit 1 -------------------------------------------------------------------------------
+
+#[test]
+fn unsolvable_instance_exits_1_within_the_time_limit() {
+    let dir = scratch("unsolvable");
+    let path = write_json(&dir, "cyclic.json", &cyclic_instance());
+    let t0 = Instant::now();
+    let out = msmcts([
+        "plan".as_ref(),
+        path.as_os_str(),
+        "--time-limit".as_ref(),
+        "2".as_ref(),
+    ]);
+    let elapsed = t0.elapsed();
+    assert_eq!(code(&out), 1, "stderr: {}", stderr(&out));
+    assert!(elapsed < Duration::from_secs(3), "took {elapsed:?}");
+    let plan = stdout_json(&out);
+    assert_eq!(plan["solved"], json!(false));
+    assert_eq!(plan["actions"], json!([]));
+    let reason = plan["reason"].as_str().expect("a reason");
+    assert!(!reason.is_empty());
+    assert!(stderr(&out).contains(reason), "stderr gives the reason");
+}
+
+#[test]
+fn unsolved_plan_goes_to_output() {
+    let dir = scratch("unsolved_output");
+    let path = write_json(&dir, "cyclic.json", &cyclic_instance());
+    let plan = dir.join("plan.json");
+    let out = msmcts([
+        "plan".as_ref(),
+        path.as_os_str(),
+        "--time-limit".as_ref(),
+        "1".as_ref(),
+        "--output".as_ref(),
+        plan.as_os_str(),
+    ]);
+    assert_eq!(code(&out), 1);
+    assert!(out.stdout.is_empty());
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(&plan).expect("written")).expect("plan JSON");
+    assert_eq!(v["solved"], json!(false));
+}
+
+/// Validates `actions` against `instance`, expecting rule `rule` broken at `step`.
+fn broken(test: &str, instance: Value, actions: Value, step: u64, rule: &str) {
+    let dir = scratch(test);
+    let inst = write_json(&dir, "scene.json", &instance);
+    let plan = write_json(
+        &dir,
+        "plan.json",
+        &json!({"solved": true, "actions": actions}),
+    );
+    let out = msmcts(["validate".as_ref(), inst.as_os_str(), plan.as_os_str()]);
+    assert_eq!(code(&out), 1, "stderr: {}", stderr(&out));
+    let v = stdout_json(&out);
+    assert_eq!(v["valid"], json!(false), "{v}");
+    assert_eq!(v["step"], json!(step), "{v}");
+    assert_eq!(v["rule"], json!(rule), "{v}");
+    let message = v["message"].as_str().expect("a message");
+    assert!(!message.is_empty());
+    assert_eq!(stderr(&out).trim_end(), message);
+}
+
+#[test]
+fn validate_from_rule() {
+    broken(
+        "rule_from",
+        spec_instance(),
+        json!([{"object": "a", "from": [6.0, 5.0], "to": [2.0, 8.0]}]),
+        0,
+        "from",
+    );
+}
+
+#[test]
+fn validate_to_rule_outside_the_floor() {
+    broken(
+        "rule_to_outside",
+        spec_instance(),
+        json!([{"object": "a", "from": [5.0, 5.0], "to": [0.5, 8.0]}]),
+        0,
+        "to",
+    );
+}
+
+#[test]
+fn validate_to_rule_overlap() {
+    broken(
+        "rule_to_overlap",
+        spec_instance(),
+        json!([
+            {"object": "a", "from": [5.0, 5.0], "to": [2.0, 8.0]},
+            {"object": "b", "from": [15.0, 5.0], "to": [3.0, 8.5]}
+        ]),
+        1,
+        "to",
+    );
+}
+
+#[test]
+fn validate_pick_tunnel_rule() {
+    broken(
+        "rule_pick",
+        line_instance(),
+        json!([{"object": "d", "from": [10.0, 8.0], "to": [17.0, 8.0]}]),
+        0,
+        "pick-tunnel",
+    );
+}
+
+#[test]
+fn validate_place_tunnel_rule() {
+    // Placing a at its goal sweeps through b at its start (SPEC section 5).
+    broken(
+        "rule_place",
+        spec_instance(),
+        json!([{"object": "a", "from": [5.0, 5.0], "to": [15.0, 15.0]}]),
+        0,
+        "place-tunnel",
+    );
+}
+
+#[test]
+fn validate_goal_rule() {
+    broken("rule_goal", spec_instance(), json!([]), 0, "goal");
+}
+
+#[test]
+fn validate_unknown_object() {
+    broken(
+        "rule_unknown",
+        spec_instance(),
+        json!([{"object": "zz", "from": [5.0, 5.0], "to": [2.0, 8.0]}]),
+        0,
+        "unknown-object",
+    );
+}
+
+#[test]
+fn validate_unsolved_plan_is_a_goal_violation_at_step_0() {
+    let dir = scratch("unsolved_goal");
+    let inst = write_json(&dir, "scene.json", &spec_instance());
+    let plan = write_json(
+        &dir,
+        "plan.json",
+        &json!({"solved": false, "actions": [], "reason": "time limit reached", "extra": 1}),
+    );
+    let out = msmcts(["validate".as_ref(), inst.as_os_str(), plan.as_os_str()]);
+    assert_eq!(code(&out), 1);
+    let v = stdout_json(&out);
+    assert_eq!(v["rule"], json!("goal"));
+    assert_eq!(v["step"], json!(0));
+}
+
+#[test]
+fn render_rejects_an_invalid_plan() {
+    let dir = scratch("render_invalid");
+    let inst = write_json(&dir, "scene.json", &spec_instance());
+    let plan = write_json(
+        &dir,
+        "plan.json",
+        &json!({"solved": true, "actions": [{"object": "a", "from": [5.0, 5.0], "to": [15.0, 15.0]}]}),
+    );
+    let svg = dir.join("out.svg");
+    let out = msmcts([
+        "render".as_ref(),
+        inst.as_os_str(),
+        plan.as_os_str(),
+        "--svg".as_ref(),
+        svg.as_os_str(),
+    ]);
+    assert_eq!(code(&out), 1);
+    assert!(stderr(&out).contains("place-tunnel"), "{}", stderr(&out));
+    assert!(!svg.exists());
+}
+
+// ---- exit 2: bad input --------------------------------------------------------------------
+
+#[test]
+fn unknown_field() {
+    bad_instance(
+        "unknown_field",
+        |v| v["objects"][0]["colour"] = json!("red"),
+        &["colour"],
+    );
+}
+
+#[test]
+fn unknown_top_level_field() {
+    bad_instance("unknown_top_field", |v| v["shelf"] = json!(1), &["shelf"]);
+}
+
+#[test]
+fn missing_field() {
+    bad_instance(
+        "missing_field",
+        |v| {
+            v["objects"][1]
+                .as_object_mut()
+                .expect("object")
+                .remove("goal");
+        },
+        &["objects[1]", "goal"],
+    );
+}
+
+#[test]
+fn wrong_type() {
+    bad_instance(
+        "wrong_type",
+        |v| v["workspace"]["width"] = json!("20"),
+        &["workspace.width"],
+    );
+}
+
+#[test]
+fn number_out_of_range() {
+    bad_instance(
+        "out_of_range",
+        |v| v["objects"][0]["goal"] = json!([1e7, 15.0]),
+        &["objects[0].goal", "range"],
+    );
+}
+
+#[test]
+fn non_finite_number() {
+    let dir = scratch("non_finite");
+    let text = serde_json::to_string(&spec_instance())
+        .expect("json")
+        .replace("20.0", "1e400");
+    let path = write(&dir, "scene.json", &text);
+    let out = msmcts(["plan".as_ref(), path.as_os_str()]);
+    assert_bad_input(&out, &["scene.json"]);
+}
+
+#[test]
+fn non_positive_size() {
+    bad_instance(
+        "zero_radius",
+        |v| v["object_radius"] = json!(0.0),
+        &["object_radius"],
+    );
+    bad_instance(
+        "negative_depth",
+        |v| v["workspace"]["depth"] = json!(-1.0),
+        &["workspace.depth"],
+    );
+    bad_instance(
+        "zero_own_radius",
+        |v| v["objects"][1]["radius"] = json!(0.0),
+        &["objects[1].radius"],
+    );
+}
+
+#[test]
+fn path_width_below_diameter() {
+    bad_instance(
+        "narrow_path",
+        |v| v["robot"]["path_width"] = json!(1.5),
+        &["robot.path_width"],
+    );
+}
+
+#[test]
+fn empty_id() {
+    bad_instance(
+        "empty_id",
+        |v| v["objects"][0]["id"] = json!(""),
+        &["objects[0].id"],
+    );
+}
+
+#[test]
+fn duplicate_id() {
+    bad_instance(
+        "duplicate_id",
+        |v| v["objects"][1]["id"] = json!("a"),
+        &["objects[1].id", "duplicate"],
+    );
+}
+
+#[test]
+fn disc_outside_the_floor() {
+    bad_instance(
+        "outside",
+        |v| v["objects"][0]["start"] = json!([0.5, 5.0]),
+        &["objects[0].start"],
+    );
+}
+
+#[test]
+fn overlapping_starts() {
+    bad_instance(
+        "overlapping_starts",
+        |v| v["objects"][1]["start"] = json!([6.0, 5.5]),
+        &["objects[1].start", "objects[0]"],
+    );
+}
+
+#[test]
+fn overlapping_goals() {
+    bad_instance(
+        "overlapping_goals",
+        |v| v["objects"][1]["goal"] = json!([14.0, 15.0]),
+        &["objects[1].goal", "objects[0]"],
+    );
+}
+
+#[test]
+fn robot_home_inside_the_shelf() {
+    bad_instance(
+        "home_inside",
+        |v| v["robot"]["home"] = json!([10.0, 0.0]),
+        &["robot.home"],
+    );
+}
+
+#[test]
+fn malformed_json() {
+    let dir = scratch("malformed");
+    let path = write(&dir, "scene.json", "{\"workspace\": {\"width\": 20.0,");
+    assert_bad_input(
+        &msmcts(["plan".as_ref(), path.as_os_str()]),
+        &["scene.json"],
+    );
+    let svg = dir.join("x.svg");
+    let out = msmcts([
+        "render".as_ref(),
+        path.as_os_str(),
+        "--svg".as_ref(),
+        svg.as_os_str(),
+    ]);
+    assert_bad_input(&out, &["scene.json"]);
+    assert!(!svg.exists());
+    // A malformed plan file is bad input too.
+    let inst = write_json(&dir, "good.json", &spec_instance());
+    let plan = write(&dir, "plan.json", "[1, 2");
+    let out = msmcts(["validate".as_ref(), inst.as_os_str(), plan.as_os_str()]);
+    assert_bad_input(&out, &["plan.json"]);
+}
+
+#[test]
+fn plan_with_a_wrong_type() {
+    let dir = scratch("plan_wrong_type");
+    let inst = write_json(&dir, "scene.json", &spec_instance());
+    let plan = write_json(
+        &dir,
+        "plan.json",
+        &json!({"solved": true, "actions": [{"object": "a", "from": "here", "to": [1.0, 1.0]}]}),
+    );
+    let out = msmcts(["validate".as_ref(), inst.as_os_str(), plan.as_os_str()]);
+    assert_bad_input(&out, &["plan.json", "actions[0].from"]);
+}
+
+#[test]
+fn missing_file() {
+    let dir = scratch("missing_file");
+    let path = dir.join("nope.json");
+    assert_bad_input(&msmcts(["plan".as_ref(), path.as_os_str()]), &["nope.json"]);
+    let inst = write_json(&dir, "scene.json", &spec_instance());
+    assert_bad_input(
+        &msmcts(["validate".as_ref(), inst.as_os_str(), path.as_os_str()]),
+        &["nope.json"],
+    );
+}
+
+#[test]
+fn unknown_planner() {
+    let dir = scratch("unknown_planner");
+    let inst = write_json(&dir, "scene.json", &spec_instance());
+    let out = msmcts([
+        "plan".as_ref(),
+        inst.as_os_str(),
+        "--planner".as_ref(),
+        "nope".as_ref(),
+    ]);
+    assert_bad_input(&out, &["--planner", "nope", "ms-mcts"]);
+    let out = msmcts(["bench", "--planners", "ms-mcts,nope", "--per-count", "1"]);
+    assert_bad_input(&out, &["--planners", "nope"]);
+}
+
+#[test]
+fn bad_usage_exits_2() {
+    let out = msmcts(["plan"]);
+    assert_eq!(code(&out), 2);
+    assert!(out.stdout.is_empty());
+    let out = msmcts(["frobnicate"]);
+    assert_eq!(code(&out), 2);
+    let dir = scratch("bad_usage");
+    let inst = write_json(&dir, "scene.json", &spec_instance());
+    for limit in ["0", "-1", "nan", "1e300"] {
+        let out = msmcts([
+            "plan".as_ref(),
+            inst.as_os_str(),
+            "--time-limit".as_ref(),
+            limit.as_ref(),
+        ]);
+        assert_eq!(code(&out), 2, "--time-limit {limit}");
+        assert!(out.stdout.is_empty());
+    }
+}
+
+// ---- generate -----------------------------------------------------------------------------
+
+#[test]
+fn generate_is_deterministic() {
+    let a = msmcts(["generate", "--objects", "5", "--seed", "7"]);
+    let b = msmcts(["generate", "--objects", "5", "--seed", "7"]);
+    assert_eq!(code(&a), 0, "stderr: {}", stderr(&a));
+    assert_eq!(a.stdout, b.stdout);
+    let c = msmcts(["generate", "--objects", "5", "--seed", "8"]);
+    assert_ne!(a.stdout, c.stdout);
+    let inst = stdout_json(&a);
+    assert_eq!(inst["objects"].as_array().map(Vec::len), Some(5));
+}
+
+#[test]
+fn generate_count_writes_named_files() {
+    let dir = scratch("generate_count");
+    let out = msmcts([
+        "generate".as_ref(),
+        "--objects".as_ref(),
+        "4".as_ref(),
+        "--seed".as_ref(),
+        "3".as_ref(),
+        "--count".as_ref(),
+        "3".as_ref(),
+        "--out".as_ref(),
+        dir.join("suite").as_os_str(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let mut names: Vec<String> = std::fs::read_dir(dir.join("suite"))
+        .expect("dir")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "paper-n4-s3-0.json",
+            "paper-n4-s3-1.json",
+            "paper-n4-s3-2.json"
+        ]
+    );
+    // Instance 0 is what stdout gets.
+    let single = msmcts(["generate", "--objects", "4", "--seed", "3"]);
+    let file = std::fs::read(dir.join("suite").join("paper-n4-s3-0.json")).expect("file");
+    assert_eq!(single.stdout, file);
+}
+
+#[test]
+fn generate_many_without_out_is_bad_usage() {
+    let out = msmcts(["generate", "--objects", "4", "--seed", "1", "--count", "2"]);
+    assert_bad_input(&out, &["--count"]);
+    let out = msmcts(["generate", "--objects", "0", "--seed", "1"]);
+    assert_bad_input(&out, &["--objects"]);
+}
+
+// ---- render -------------------------------------------------------------------------------
+
+#[test]
+fn render_scene_and_storyboard() {
+    let dir = scratch("render");
+    let inst = write_json(&dir, "scene.json", &spec_instance());
+    let svg = dir.join("scene.svg");
+    let out = msmcts([
+        "render".as_ref(),
+        inst.as_os_str(),
+        "--svg".as_ref(),
+        svg.as_os_str(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    assert!(std::fs::read_to_string(&svg).expect("svg").contains("<svg"));
+
+    let plan = dir.join("plan.json");
+    let out = msmcts([
+        "plan".as_ref(),
+        inst.as_os_str(),
+        "--output".as_ref(),
+        plan.as_os_str(),
+        "--time-limit".as_ref(),
+        "10".as_ref(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let story = dir.join("story.svg");
+    let out = msmcts([
+        "render".as_ref(),
+        inst.as_os_str(),
+        plan.as_os_str(),
+        "--svg".as_ref(),
+        story.as_os_str(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    assert!(
+        std::fs::read_to_string(&story)
+            .expect("svg")
+            .contains("<svg")
+    );
+}
+
+// ---- bench --------------------------------------------------------------------------------
+
+#[test]
+fn bench_writes_csv_and_summary() {
+    let dir = scratch("bench");
+    let out = msmcts([
+        "bench".as_ref(),
+        "--planners".as_ref(),
+        "ms-mcts".as_ref(),
+        "--per-count".as_ref(),
+        "2".as_ref(),
+        "--objects".as_ref(),
+        "4,5".as_ref(),
+        "--time-limit".as_ref(),
+        "5".as_ref(),
+        "--jobs".as_ref(),
+        "2".as_ref(),
+        "--out".as_ref(),
+        dir.as_os_str(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let table = stdout(&out);
+    assert!(table.contains("| ms-mcts | easy |"), "{table}");
+    assert!(table.contains("| ms-mcts | easy+medium |"), "{table}");
+    assert!(table.contains("parallel load"), "{table}");
+    let csv = std::fs::read_to_string(dir.join("instances.csv")).expect("csv");
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some(
+            "planner,instance,objects,level,solved,valid,time_s,steps,relocation,gripper,lb_steps,lb_relocation"
+        )
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 4);
+    assert!(
+        rows[0].starts_with("ms-mcts,paper-n4-s0-0,4,easy,"),
+        "{}",
+        rows[0]
+    );
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("json"))
+            .expect("summary JSON");
+    let rows = summary.as_array().expect("a list");
+    let levels: Vec<&str> = rows.iter().filter_map(|r| r["level"].as_str()).collect();
+    assert_eq!(levels, ["easy", "medium", "easy+medium"]);
+    for key in [
+        "planner",
+        "level",
+        "instances",
+        "solved",
+        "success_rate",
+        "time_mean",
+        "time_std",
+        "steps_mean",
+        "steps_std",
+        "relocation_mean",
+        "relocation_std",
+        "gripper_mean",
+        "gripper_std",
+        "steps_lb_ratio",
+        "relocation_lb_ratio",
+        "steps_tight_lb_ratio",
+        "optimal_steps",
+    ] {
+        assert!(rows[0].get(key).is_some(), "summary lacks {key}");
+    }
+}
+
+#[test]
+fn bench_on_a_directory() {
+    let dir = scratch("bench_dir");
+    let suite = dir.join("suite");
+    std::fs::create_dir_all(&suite).expect("dir");
+    write_json(&suite, "b-spec.json", &spec_instance());
+    write_json(&suite, "a-line.json", &line_instance());
+    let out = msmcts([
+        "bench".as_ref(),
+        "--planners".as_ref(),
+        "ms-mcts".as_ref(),
+        "--instances".as_ref(),
+        suite.as_os_str(),
+        "--time-limit".as_ref(),
+        "5".as_ref(),
+        "--out".as_ref(),
+        dir.join("out").as_os_str(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    assert!(
+        stdout(&out).contains("| ms-mcts | other |"),
+        "{}",
+        stdout(&out)
+    );
+    let csv = std::fs::read_to_string(dir.join("out").join("instances.csv")).expect("csv");
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert!(
+        rows[0].starts_with("ms-mcts,a-line.json,2,other,true,true,"),
+        "{}",
+        rows[0]
+    );
+    assert!(
+        rows[1].starts_with("ms-mcts,b-spec.json,2,other,true,true,"),
+        "{}",
+        rows[1]
+    );
+
+    // A bad file is bad input naming the file.
+    write(&suite, "c-bad.json", "{}");
+    let out = msmcts([
+        "bench".as_ref(),
+        "--planners".as_ref(),
+        "ms-mcts".as_ref(),
+        "--instances".as_ref(),
+        suite.as_os_str(),
+    ]);
+    assert_bad_input(&out, &["c-bad.json"]);
+}
+
+#[test]
+fn bench_scaling_writes_csv_and_svg() {
+    let dir = scratch("bench_scaling");
+    let out = msmcts([
+        "bench".as_ref(),
+        "--scaling".as_ref(),
+        "--planners".as_ref(),
+        "ms-mcts".as_ref(),
+        "--objects".as_ref(),
+        "3,4".as_ref(),
+        "--per-count".as_ref(),
+        "1".as_ref(),
+        "--time-limit".as_ref(),
+        "5".as_ref(),
+        "--out".as_ref(),
+        dir.as_os_str(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let csv = std::fs::read_to_string(dir.join("scaling.csv")).expect("csv");
+    assert_eq!(csv.lines().count(), 3, "{csv}");
+    assert!(
+        std::fs::read_to_string(dir.join("scaling.svg"))
+            .expect("svg")
+            .contains("<svg")
+    );
+}
