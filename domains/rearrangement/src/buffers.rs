@@ -34,11 +34,43 @@ impl Default for BufferParams {
     }
 }
 
-/// A standard normal draw (Box-Muller on two uniform draws of 53 bits).
-pub fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+/// Two independent standard normal draws (Box-Muller on two uniform draws of 53 bits).
+pub fn standard_normal_pair<R: Rng + ?Sized>(rng: &mut R) -> (f64, f64) {
     let u1 = ((rng.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
     let u2 = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    let radius = (-2.0 * u1.ln()).sqrt();
+    let (sin, cos) = (std::f64::consts::TAU * u2).sin_cos();
+    (radius * cos, radius * sin)
+}
+
+/// The candidate set `P` of Algorithm 1 for object `i`: the grid of spacing
+/// `params.spacing * r` over the floor, each point moved by `N(0, (params.sigma * r)^2 I)`,
+/// keeping the points whose disc lies inside the floor (with the buffer margin).
+pub fn jittered_grid<R: Rng + ?Sized>(
+    scene: &Scene,
+    i: usize,
+    params: &BufferParams,
+    rng: &mut R,
+    out: &mut Vec<Point>,
+) {
+    let r = scene.radii[i];
+    let step = params.spacing * r;
+    let sigma = params.sigma * r;
+    let nx = (scene.width / step).floor() as usize;
+    let ny = (scene.depth / step).floor() as usize;
+    for gy in 1..ny.max(1) {
+        for gx in 1..nx.max(1) {
+            let mut p = Point::new(gx as f64 * step, gy as f64 * step);
+            if sigma > 0.0 {
+                let (dx, dy) = standard_normal_pair(rng);
+                p.x += sigma * dx;
+                p.y += sigma * dy;
+            }
+            if scene.inside(i, p, BUFFER_TOL) {
+                out.push(p);
+            }
+        }
+    }
 }
 
 /// Reusable buffer proposer: holds the candidate scratch space so that proposing allocates
@@ -46,6 +78,7 @@ pub fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
 #[derive(Debug, Clone)]
 pub struct BufferProposer {
     params: BufferParams,
+    grid: Vec<Point>,
     candidates: Vec<(f64, Point)>,
 }
 
@@ -66,6 +99,7 @@ impl BufferProposer {
     pub fn new(params: BufferParams) -> Self {
         BufferProposer {
             params,
+            grid: Vec::new(),
             candidates: Vec::new(),
         }
     }
@@ -86,26 +120,12 @@ impl BufferProposer {
         rng: &mut R,
         out: &mut Vec<Point>,
     ) {
-        let r = scene.radii[i];
-        let step = self.params.spacing * r;
-        let sigma = self.params.sigma * r;
         let here = positions[i];
+        self.grid.clear();
+        jittered_grid(scene, i, &self.params, rng, &mut self.grid);
         self.candidates.clear();
-        let nx = (scene.width / step).floor() as usize;
-        let ny = (scene.depth / step).floor() as usize;
-        for gy in 1..ny.max(1) {
-            for gx in 1..nx.max(1) {
-                let mut p = Point::new(gx as f64 * step, gy as f64 * step);
-                if sigma > 0.0 {
-                    p.x += sigma * standard_normal(rng);
-                    p.y += sigma * standard_normal(rng);
-                }
-                // Keep the extra margin: the disc must be inside the floor by BUFFER_TOL.
-                if scene.inside(i, p, BUFFER_TOL) {
-                    self.candidates.push(((p - here).length_squared(), p));
-                }
-            }
-        }
+        self.candidates
+            .extend(self.grid.iter().map(|&p| ((p - here).length_squared(), p)));
         self.candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
         let start = out.len();
         for &(_, p) in &self.candidates {
@@ -228,7 +248,12 @@ mod tests {
     fn normal_draws_have_unit_variance() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let n = 20000;
-        let xs: Vec<f64> = (0..n).map(|_| standard_normal(&mut rng)).collect();
+        let xs: Vec<f64> = (0..n / 2)
+            .flat_map(|_| {
+                let (a, b) = standard_normal_pair(&mut rng);
+                [a, b]
+            })
+            .collect();
         let mean = xs.iter().sum::<f64>() / n as f64;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
         assert!(mean.abs() < 0.03, "{mean}");

@@ -1,5 +1,6 @@
 //! Placeholder lib
 pub mod buffers;
+pub mod fvs;
 pub mod generate;
 pub mod geometry;
 pub mod ms_mcts;

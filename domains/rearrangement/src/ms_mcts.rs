@@ -11,6 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
 use crate::buffers::{BufferParams, BufferProposer};
+use crate::fvs::tight_plan;
 use crate::plan::Action;
 use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner};
 use crate::postopt::post_optimise;
@@ -58,6 +59,9 @@ pub struct MsMctsConfig {
     /// Run each stage search to its iteration budget and keep its best path, instead of
     /// stopping at the first goal node (the paper).
     pub stage_anytime: bool,
+    /// First try the constructive plan of [`crate::fvs`], which meets the tight step bound
+    /// when it succeeds (a variant; the paper has no such step).
+    pub tight_first: bool,
     /// Whole plans to build with fresh seeds (best one kept); 1 is the paper's algorithm.
     /// With `--anytime` the planner keeps building plans until the budget ends regardless.
     pub restarts: u32,
@@ -78,6 +82,7 @@ impl MsMctsConfig {
             step_cost: 0.0,
             goal_first: false,
             stage_anytime: false,
+            tight_first: false,
             restarts: 1,
         }
     }
@@ -175,19 +180,23 @@ impl MsMcts {
     }
 
     /// Runs every stage once, retrying a failed stage with fresh seeds within the allowance.
-    fn build(
+    /// Runs stages `first..n` of `order` from `state` (objects `order[..first]` are placed and
+    /// static), retrying a failed stage with fresh seeds within the allowance.
+    #[allow(clippy::too_many_arguments)]
+    fn build_from(
         &self,
         scene: &Scene,
         order: &[usize],
+        mut state: Arrangement,
+        first: usize,
         seed: u64,
         allowance: &mut Allowance,
         stats: &mut PlanStats,
     ) -> Attempt {
         let n = scene.len();
         let cfg = &self.config;
-        let mut state = Arrangement::start(scene);
         let mut actions = Vec::new();
-        for k in 0..n {
+        for k in first..n {
             if let Some(j) = goal_blocked_by_static(scene, order, k, &state) {
                 let ok = order[k];
                 return Attempt::Failed(PlanFailure::Budget(format!(
@@ -288,13 +297,67 @@ impl Planner for MsMcts {
             iterations_left: options.iterations,
         };
         let mut stats = PlanStats::default();
+        // The constructive head (variant `tight_first`): a complete plan is returned at once;
+        // a partial one is completed by the stages.
+        let mut head = None;
+        if self.config.tight_first {
+            stage_order(scene).map_err(|e| PlanFailure::Unsolvable(e.to_string()))?;
+            let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX - 2, 0));
+            if let Some(progress) = tight_plan(scene, &BufferParams { spacing: 0.5, ..self.config.buffers }, 1024, &mut rng) {
+                if progress.complete() {
+                    stats.elapsed = started.elapsed();
+                    return Ok(Planned {
+                        actions: progress.actions,
+                        stats,
+                    });
+                }
+                let mut state = Arrangement::start(scene);
+                state.pos = progress.positions.iter().copied().collect();
+                state.buffered = (0..scene.len())
+                    .filter(|&i| progress.buffered[i])
+                    .fold(0, |m, i| m | 1 << i);
+                head = Some((progress.actions, state, progress.placed));
+            }
+        }
         let mut best: Option<Vec<Action>> = None;
         let mut last_failure = None;
         let mut round = 0u64;
         loop {
             let round_seed = derive_seed(seed, u64::MAX - 1, round);
             let order = self.order(scene, round_seed)?;
-            match self.build(scene, &order, round_seed, &mut allowance, &mut stats) {
+            let attempt = match &head {
+                Some((prefix, state, placed)) => {
+                    // Placed objects first, then the rest in stage order.
+                    let mut order2: Vec<usize> =
+                        order.iter().copied().filter(|&o| placed[o]).collect();
+                    let first = order2.len();
+                    order2.extend(order.iter().copied().filter(|&o| !placed[o]));
+                    match self.build_from(
+                        scene,
+                        &order2,
+                        state.clone(),
+                        first,
+                        round_seed,
+                        &mut allowance,
+                        &mut stats,
+                    ) {
+                        Attempt::Plan(rest) => {
+                            Attempt::Plan(prefix.iter().copied().chain(rest).collect())
+                        }
+                        f => f,
+                    }
+                }
+                None => self.build_from(
+                    scene,
+                    &order,
+                    Arrangement::start(scene),
+                    0,
+                    round_seed,
+                    &mut allowance,
+                    &mut stats,
+                ),
+            };
+            match attempt {
                 Attempt::Plan(actions) => {
                     let actions = if self.config.post_optimise {
                         post_optimise(scene, &actions)

@@ -16,6 +16,8 @@ pub const PLANNER_NAMES: &[&str] = &[
     "ms-mcts-goal-first",
     "ms-mcts-steps",
     "ms-mcts-restarts",
+    "ms-mcts-fvs",
+    "ms-mcts-fvs-restarts",
 ];
 
 /// What `msmcts bench` runs without `--planners`: `ms-mcts`, its ablations and its variants.
@@ -53,6 +55,17 @@ pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
             ..paper
         },
         "ms-mcts-restarts" => MsMctsConfig {
+            goal_first: true,
+            step_cost: 20.0,
+            restarts: 8,
+            ..paper
+        },
+        "ms-mcts-fvs" => MsMctsConfig {
+            tight_first: true,
+            ..paper
+        },
+        "ms-mcts-fvs-restarts" => MsMctsConfig {
+            tight_first: true,
             goal_first: true,
             step_cost: 20.0,
             restarts: 8,

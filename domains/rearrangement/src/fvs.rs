@@ -1,0 +1,345 @@
+//! A constructive planner that reaches the fewest steps its model allows (used by the variant
+//! `ms-mcts-fvs`, which falls back to MS-MCTS when it finds nothing).
+//!
+//! SPEC section 4: objects that move only once must induce an acyclic subgraph of the precedence
+//! graph, so some set `F` of objects moves twice (start to a buffer, buffer to goal). This module
+//! makes that exact as a schedule of *events*: an object outside `F` has one event `M` (start to
+//! goal); an object of `F` has `L` (leave its start for a buffer) and then `A` (arrive at its
+//! goal). An object's start must be left before any event whose tunnels or target it is in the
+//! way of; an event whose tunnels or target a goal is in the way of must come before that goal is
+//! taken. Buffers are assumed to be in nobody's way (they are chosen so). `F` is searched
+//! smallest first, starting from the minimum feedback vertex set size; the first `F` whose event
+//! graph is acyclic *and* whose schedule finds buffers gives a plan of `n_off + |F|` steps, which
+//! meets the tight bound whenever `|F|` equals the minimum feedback vertex set.
+
+use rand::Rng;
+
+use crate::buffers::{BufferParams, jittered_grid};
+use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap, same_position};
+use crate::plan::Action;
+use crate::scene::Scene;
+use crate::validate::{check_action, min_feedback_vertex_set, precedence_graph};
+
+/// What an event does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    /// Start to goal, the object's only move.
+    Move,
+    /// Start to a buffer.
+    Leave,
+    /// Buffer to goal.
+    Arrive,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Event {
+    object: usize,
+    kind: Kind,
+}
+
+/// Whether a disc of object `i` at `p` is in the way of the tunnel to `to` for object `j`, or of
+/// `j`'s disc at `to`.
+fn in_way(scene: &Scene, i: usize, p: Point, j: usize, to: Point, tol: f64) -> bool {
+    scene.tunnel(to, j).blocked_by(p, scene.radii[i], tol)
+        || discs_overlap(p, scene.radii[i], to, scene.radii[j], tol)
+}
+
+/// The event graph for the set `twice` (bit `i` set: object `i` moves twice), as adjacency lists
+/// over event indices, or `None` when an object that never moves is in the way of an event.
+fn event_graph(scene: &Scene, twice: u64, off: &[bool]) -> Option<(Vec<Event>, Vec<Vec<usize>>)> {
+    let n = scene.len();
+    let mut events = Vec::new();
+    let mut first = vec![usize::MAX; n]; // the event that leaves the start
+    let mut last = vec![usize::MAX; n]; // the event that takes the goal
+    for i in 0..n {
+        if twice >> i & 1 == 1 {
+            first[i] = events.len();
+            events.push(Event {
+                object: i,
+                kind: Kind::Leave,
+            });
+            last[i] = events.len();
+            events.push(Event {
+                object: i,
+                kind: Kind::Arrive,
+            });
+        } else if off[i] {
+            first[i] = events.len();
+            last[i] = first[i];
+            events.push(Event {
+                object: i,
+                kind: Kind::Move,
+            });
+        }
+    }
+    let mut graph = vec![Vec::new(); events.len()];
+    for i in 0..n {
+        if twice >> i & 1 == 1 {
+            graph[first[i]].push(last[i]);
+        }
+    }
+    for (x, e) in events.iter().enumerate() {
+        let j = e.object;
+        // The fixed positions this event sweeps through: the start tunnel for Move and Leave,
+        // the goal tunnel and goal disc for Move and Arrive (buffers are nobody's way).
+        let touches_start = matches!(e.kind, Kind::Move | Kind::Leave);
+        let touches_goal = matches!(e.kind, Kind::Move | Kind::Arrive);
+        for i in 0..n {
+            if i == j {
+                continue;
+            }
+            let start_in_way = (touches_start
+                && scene.tunnel(scene.starts[j], j).blocked_by(
+                    scene.starts[i],
+                    scene.radii[i],
+                    TOL,
+                ))
+                || (touches_goal && in_way(scene, i, scene.starts[i], j, scene.goals[j], TOL));
+            let goal_in_way = (touches_start
+                && scene.tunnel(scene.starts[j], j).blocked_by(
+                    scene.goals[i],
+                    scene.radii[i],
+                    TOL,
+                ))
+                || (touches_goal && in_way(scene, i, scene.goals[i], j, scene.goals[j], TOL));
+            let moves = first[i] != usize::MAX;
+            if start_in_way {
+                if !moves {
+                    return None;
+                }
+                graph[first[i]].push(x);
+            }
+            if goal_in_way && moves {
+                graph[x].push(last[i]);
+            }
+        }
+    }
+    Some((events, graph))
+}
+
+/// A topological order of the event graph: goal-taking events before leaving ones, then the
+/// farthest goal first; `None` when the graph has a cycle.
+fn schedule(scene: &Scene, events: &[Event], graph: &[Vec<usize>]) -> Option<Vec<usize>> {
+    let m = events.len();
+    let mut indegree = vec![0usize; m];
+    for targets in graph {
+        for &y in targets {
+            indegree[y] += 1;
+        }
+    }
+    let key = |x: usize| {
+        let e = events[x];
+        (
+            e.kind != Kind::Leave,
+            scene.goals[e.object].y - scene.home.y,
+        )
+    };
+    let mut done = vec![false; m];
+    let mut order = Vec::with_capacity(m);
+    for _ in 0..m {
+        let next = (0..m)
+            .filter(|&x| !done[x] && indegree[x] == 0)
+            .max_by(|&a, &b| {
+                let (ka, kb) = (key(a), key(b));
+                ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1)).then(b.cmp(&a))
+            })?;
+        done[next] = true;
+        order.push(next);
+        for &y in &graph[next] {
+            indegree[y] -= 1;
+        }
+    }
+    Some(order)
+}
+
+/// How far a schedule got: its actions, the arrangement they leave, which objects stand in a
+/// buffer there, and which stand at their goal for good.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Progress {
+    /// The actions realised, in order.
+    pub actions: Vec<Action>,
+    /// The arrangement after them.
+    pub positions: Vec<Point>,
+    /// Objects waiting in a buffer.
+    pub buffered: Vec<bool>,
+    /// Objects at their goal whose goal is in the way of nothing still to happen.
+    pub placed: Vec<bool>,
+}
+
+impl Progress {
+    /// Whether every object is placed.
+    pub fn complete(&self) -> bool {
+        self.placed.iter().all(|&p| p)
+    }
+}
+
+/// Turns an event order into actions, choosing each buffer so that it is in the way of nothing
+/// that happens while the object waits there; stops at the first event that cannot be realised
+/// (no buffer fits, or the action is not valid) and reports how far it got.
+fn realise<R: Rng + ?Sized>(
+    scene: &Scene,
+    events: &[Event],
+    order: &[usize],
+    buffers: &BufferParams,
+    rng: &mut R,
+) -> Progress {
+    let n = scene.len();
+    let mut progress = Progress {
+        actions: Vec::with_capacity(order.len()),
+        positions: scene.starts.clone(),
+        buffered: vec![false; n],
+        placed: (0..n)
+            .map(|i| same_position(scene.starts[i], scene.goals[i], TOL))
+            .collect(),
+    };
+    // An object on its goal that must leave it is not placed until it comes back.
+    for e in events {
+        progress.placed[e.object] = false;
+    }
+    let mut grid = Vec::new();
+    for (t, &x) in order.iter().enumerate() {
+        let e = events[x];
+        let i = e.object;
+        let pos = &progress.positions;
+        let to = match e.kind {
+            Kind::Move | Kind::Arrive => scene.goals[i],
+            Kind::Leave => {
+                let Some(t2) = order[t + 1..]
+                    .iter()
+                    .position(|&y| events[y].object == i)
+                    .map(|d| t + 1 + d)
+                else {
+                    break;
+                };
+                grid.clear();
+                jittered_grid(scene, i, buffers, rng, &mut grid);
+                let from = pos[i];
+                let goal = scene.goals[i];
+                let detour = |p: Point| (p - from).length() + (goal - p).length();
+                grid.sort_by(|&a, &b| detour(a).total_cmp(&detour(b)));
+                match grid
+                    .iter()
+                    .copied()
+                    .find(|&b| buffer_fits(scene, events, order, pos, t, t2, b))
+                {
+                    Some(b) => b,
+                    None => break,
+                }
+            }
+        };
+        let action = Action {
+            object: i,
+            from: pos[i],
+            to,
+        };
+        if check_action(scene, pos, t, &action).is_err() {
+            break;
+        }
+        progress.positions[i] = to;
+        progress.buffered[i] = e.kind == Kind::Leave;
+        progress.placed[i] = e.kind != Kind::Leave;
+        progress.actions.push(action);
+    }
+    progress
+}
+
+/// Whether object `events[order[t]].object` may wait at `b` from step `t` to its arrival at step
+/// `t2`: `b` overlaps nothing and blocks no tunnel of the steps in between, and its own tunnel is
+/// free when it is entered and when it is left. Buffers of other objects chosen later are checked
+/// against `b` when they are chosen (and are skipped here).
+fn buffer_fits(
+    scene: &Scene,
+    events: &[Event],
+    order: &[usize],
+    pos: &[Point],
+    t: usize,
+    t2: usize,
+    b: Point,
+) -> bool {
+    let i = events[order[t]].object;
+    let r = scene.radii[i];
+    let tb = scene.tunnel(b, i);
+    let mut known: Vec<Option<Point>> = pos.iter().map(|&p| Some(p)).collect();
+    let free = |tunnel: &Tunnel, known: &[Option<Point>]| {
+        known.iter().enumerate().all(|(j, q)| {
+            j == i || q.is_none_or(|q| !tunnel.blocked_by(q, scene.radii[j], BUFFER_TOL))
+        })
+    };
+    if !scene.inside(i, b, BUFFER_TOL)
+        || !scene.tunnel_clear_of_walls(&tb, BUFFER_TOL)
+        || !free(&tb, &known)
+        || known.iter().enumerate().any(|(j, q)| {
+            j != i && q.is_some_and(|q| discs_overlap(b, r, q, scene.radii[j], BUFFER_TOL))
+        })
+    {
+        return false;
+    }
+    for &y in &order[t + 1..t2] {
+        let e = events[y];
+        let j = e.object;
+        if let Some(from) = known[j]
+            && scene.tunnel(from, j).blocked_by(b, r, BUFFER_TOL)
+        {
+            return false;
+        }
+        match e.kind {
+            Kind::Move | Kind::Arrive => {
+                let g = scene.goals[j];
+                if in_way(scene, i, b, j, g, BUFFER_TOL) {
+                    return false;
+                }
+                known[j] = Some(g);
+            }
+            Kind::Leave => known[j] = None,
+        }
+    }
+    free(&tb, &known)
+}
+
+/// The smallest plan this model finds, trying sets `F` of objects that move twice in order of
+/// size (from the minimum feedback vertex set of the precedence graph up), realising at most
+/// `max_sets` of them. Returns the first complete plan, or else the schedule that placed the
+/// most objects (a good start for the search), or `None` for scenes of more than 16 objects.
+pub fn tight_plan<R: Rng + ?Sized>(
+    scene: &Scene,
+    buffers: &BufferParams,
+    max_sets: usize,
+    rng: &mut R,
+) -> Option<Progress> {
+    let n = scene.len();
+    if n > 16 {
+        return None;
+    }
+    let off: Vec<bool> = (0..n)
+        .map(|i| !same_position(scene.starts[i], scene.goals[i], TOL))
+        .collect();
+    let min_size = min_feedback_vertex_set(&precedence_graph(scene)).len();
+    let mut tried = 0;
+    let mut best: Option<Progress> = None;
+    let placed = |p: &Progress| p.placed.iter().filter(|&&x| x).count();
+    for size in min_size..=n {
+        for twice in 0u64..1 << n {
+            if twice.count_ones() as usize != size {
+                continue;
+            }
+            let Some((events, graph)) = event_graph(scene, twice, &off) else {
+                continue;
+            };
+            let Some(order) = schedule(scene, &events, &graph) else {
+                continue;
+            };
+            tried += 1;
+            let progress = realise(scene, &events, &order, buffers, rng);
+            if progress.complete() {
+                return Some(progress);
+            }
+            if best.as_ref().is_none_or(|b| placed(&progress) > placed(b)) {
+                best = Some(progress);
+            }
+            if tried >= max_sets {
+                return best;
+            }
+        }
+    }
+    best
+}
