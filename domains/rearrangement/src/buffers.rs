@@ -7,7 +7,8 @@
 //! of the dependency objects, and its own placing tunnel `T(p)` is free; at most `m` are kept.
 //! Every predicate here involves the planner-chosen `p`, so all use [`BUFFER_TOL`].
 
-use rand::Rng;
+use rand::{Rng, RngExt};
+use rand_distr::StandardNormal;
 
 use crate::geometry::{BUFFER_TOL, Point, Tunnel, discs_overlap};
 use crate::scene::Scene;
@@ -34,13 +35,11 @@ impl Default for BufferParams {
     }
 }
 
-/// Two independent standard normal draws (Box-Muller on two uniform draws of 53 bits).
-pub fn standard_normal_pair<R: Rng + ?Sized>(rng: &mut R) -> (f64, f64) {
-    let u1 = ((rng.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
-    let u2 = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-    let radius = (-2.0 * u1.ln()).sqrt();
-    let (sin, cos) = (std::f64::consts::TAU * u2).sin_cos();
-    (radius * cos, radius * sin)
+/// A standard normal draw (rand_distr's ziggurat sampler: no logarithm or trigonometry on the
+/// common path, which matters because every proposal draws two per grid point).
+#[inline]
+pub fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    rng.sample(StandardNormal)
 }
 
 /// The candidate set `P` of Algorithm 1 for object `i`: the grid of spacing
@@ -62,9 +61,8 @@ pub fn jittered_grid<R: Rng + ?Sized>(
         for gx in 1..nx.max(1) {
             let mut p = Point::new(gx as f64 * step, gy as f64 * step);
             if sigma > 0.0 {
-                let (dx, dy) = standard_normal_pair(rng);
-                p.x += sigma * dx;
-                p.y += sigma * dy;
+                p.x += sigma * standard_normal(rng);
+                p.y += sigma * standard_normal(rng);
             }
             if scene.inside(i, p, BUFFER_TOL) {
                 out.push(p);
@@ -79,7 +77,12 @@ pub fn jittered_grid<R: Rng + ?Sized>(
 pub struct BufferProposer {
     params: BufferParams,
     grid: Vec<Point>,
-    candidates: Vec<(f64, Point)>,
+    candidates: Vec<(f64, Point, u8)>,
+    sorted: usize,
+    block: usize,
+    object: usize,
+    positions: Vec<Point>,
+    shadow: Vec<(Point, f64)>,
 }
 
 /// What a proposal must respect, besides the arrangement.
@@ -101,6 +104,11 @@ impl BufferProposer {
             params,
             grid: Vec::new(),
             candidates: Vec::new(),
+            sorted: 0,
+            block: 32,
+            object: 0,
+            positions: Vec::new(),
+            shadow: Vec::new(),
         }
     }
 
@@ -110,7 +118,8 @@ impl BufferProposer {
     }
 
     /// Pushes onto `out` at most `m` buffer positions for object `i` of `scene` in arrangement
-    /// `positions`, nearest first (Algorithm 1).
+    /// `positions`, nearest first (Algorithm 1): [`BufferProposer::prepare`] then
+    /// [`BufferProposer::scan`].
     pub fn propose<R: Rng + ?Sized>(
         &mut self,
         scene: &Scene,
@@ -120,24 +129,108 @@ impl BufferProposer {
         rng: &mut R,
         out: &mut Vec<Point>,
     ) {
-        let here = positions[i];
+        self.prepare(scene, positions, i, constraints.shadow, rng);
+        self.scan(scene, constraints.keep_free, out);
+    }
+
+    /// Draws the candidate set `P` for object `i` in arrangement `positions` (Algorithm 1,
+    /// line 5), to be scanned by one or more [`BufferProposer::scan`]s that differ only in the
+    /// tunnels to keep free; the checks that do not depend on those are cached per candidate.
+    pub fn prepare<R: Rng + ?Sized>(
+        &mut self,
+        scene: &Scene,
+        positions: &[Point],
+        i: usize,
+        shadow: &[(Point, f64)],
+        rng: &mut R,
+    ) {
         self.grid.clear();
         jittered_grid(scene, i, &self.params, rng, &mut self.grid);
+        let grid = std::mem::take(&mut self.grid);
+        self.prepare_from(&grid, positions, i, shadow);
+        self.grid = grid;
+    }
+
+    /// Like [`BufferProposer::prepare`], with a candidate set drawn earlier (rollouts draw from
+    /// a small pool of jittered grids instead of a fresh one per call).
+    pub fn prepare_from(
+        &mut self,
+        grid: &[Point],
+        positions: &[Point],
+        i: usize,
+        shadow: &[(Point, f64)],
+    ) {
+        let here = positions[i];
         self.candidates.clear();
-        self.candidates
-            .extend(self.grid.iter().map(|&p| ((p - here).length_squared(), p)));
-        self.candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+        self.candidates.extend(
+            grid.iter()
+                .map(|&p| ((p - here).length_squared(), p, UNCHECKED)),
+        );
+        self.sorted = 0;
+        self.block = 32;
+        self.object = i;
+        self.positions.clear();
+        self.positions.extend_from_slice(positions);
+        self.shadow.clear();
+        self.shadow.extend_from_slice(shadow);
+    }
+
+    /// Pushes onto `out` at most `m` prepared candidates that are admissible with the tunnels
+    /// `keep_free` kept free, nearest first (Algorithm 1, lines 5-12).
+    pub fn scan(&mut self, scene: &Scene, keep_free: &[Tunnel], out: &mut Vec<Point>) {
+        // Candidates are needed nearest first only until `m` are admissible, which is usually
+        // after a few dozen: sort a nearest block at a time (kept sorted for later scans)
+        // instead of the whole grid. Ties are broken by position, so the result does not depend
+        // on the sorting algorithm.
+        let cmp = |a: &(f64, Point, u8), b: &(f64, Point, u8)| {
+            a.0.total_cmp(&b.0)
+                .then(a.1.y.total_cmp(&b.1.y))
+                .then(a.1.x.total_cmp(&b.1.x))
+        };
+        let i = self.object;
+        let r = scene.radii[i];
         let start = out.len();
-        for &(_, p) in &self.candidates {
-            if out.len() - start >= self.params.max_candidates {
-                break;
+        let mut idx = 0;
+        while out.len() - start < self.params.max_candidates {
+            if idx == self.sorted {
+                let rest = &mut self.candidates[self.sorted..];
+                if rest.is_empty() {
+                    break;
+                }
+                let take = self.block.min(rest.len());
+                if take < rest.len() {
+                    rest.select_nth_unstable_by(take - 1, cmp);
+                }
+                rest[..take].sort_unstable_by(cmp);
+                self.sorted += take;
+                self.block *= 4;
             }
-            if admissible(scene, positions, i, p, constraints) {
+            let (_, p, state) = self.candidates[idx];
+            if state == REJECTED || keep_free.iter().any(|t| t.blocked_by(p, r, BUFFER_TOL)) {
+                idx += 1;
+                continue;
+            }
+            let ok = state == ACCEPTED || {
+                let none = Constraints {
+                    keep_free: &[],
+                    shadow: &self.shadow,
+                };
+                let ok = admissible(scene, &self.positions, i, p, none);
+                self.candidates[idx].2 = if ok { ACCEPTED } else { REJECTED };
+                ok
+            };
+            idx += 1;
+            if ok {
                 out.push(p);
             }
         }
     }
 }
+
+/// Per-candidate cache of the checks that do not depend on the tunnels to keep free.
+const UNCHECKED: u8 = 0;
+const ACCEPTED: u8 = 1;
+const REJECTED: u8 = 2;
 
 /// Whether object `i` may be placed at `p` in arrangement `positions` under `constraints`
 /// (Algorithm 1, lines 6-9): inside the floor, overlapping no other object, blocking none of
@@ -248,12 +341,7 @@ mod tests {
     fn normal_draws_have_unit_variance() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let n = 20000;
-        let xs: Vec<f64> = (0..n / 2)
-            .flat_map(|_| {
-                let (a, b) = standard_normal_pair(&mut rng);
-                [a, b]
-            })
-            .collect();
+        let xs: Vec<f64> = (0..n).map(|_| standard_normal(&mut rng)).collect();
         let mean = xs.iter().sum::<f64>() / n as f64;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
         assert!(mean.abs() < 0.03, "{mean}");

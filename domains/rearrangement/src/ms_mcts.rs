@@ -303,7 +303,15 @@ impl Planner for MsMcts {
         if self.config.tight_first {
             stage_order(scene).map_err(|e| PlanFailure::Unsolvable(e.to_string()))?;
             let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX - 2, 0));
-            if let Some(progress) = tight_plan(scene, &BufferParams { spacing: 0.5, ..self.config.buffers }, 1024, &mut rng) {
+            if let Some(progress) = tight_plan(
+                scene,
+                &BufferParams {
+                    spacing: 0.5,
+                    ..self.config.buffers
+                },
+                1024,
+                &mut rng,
+            ) {
                 if progress.complete() {
                     stats.elapsed = started.elapsed();
                     return Ok(Planned {

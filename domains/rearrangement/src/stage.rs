@@ -8,9 +8,10 @@ use std::cell::RefCell;
 use mcts::{Domain, SearchRng};
 use smallvec::SmallVec;
 
-use crate::buffers::{BufferProposer, Constraints, admissible};
+use crate::buffers::{BufferProposer, Constraints, admissible, jittered_grid};
 use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, same_position};
 use crate::scene::Scene;
+use rand::Rng;
 
 /// Positions of all objects, and which of them stand at a position the planner chose.
 #[derive(Debug, Clone, PartialEq)]
@@ -88,7 +89,16 @@ pub struct StageDomain<'a> {
 struct Scratch {
     keep: Vec<Tunnel>,
     points: Vec<Point>,
+    /// Whether the current call comes from a rollout.
+    rollout: bool,
+    /// Per object, [`POOL`] jittered grids drawn at its first rollout proposal.
+    pool: Vec<Vec<Vec<Point>>>,
 }
+
+/// Jittered grids kept per object for rollouts: a rollout proposal picks one at random instead
+/// of drawing a fresh grid, which makes rollouts several times cheaper (expansion always draws
+/// fresh candidates, as Algorithm 1 does).
+const POOL: usize = 8;
 
 impl<'a> StageDomain<'a> {
     /// The stage of `order[k]`; `order[..k]` are placed and static.
@@ -200,8 +210,31 @@ impl<'a> StageDomain<'a> {
         let sc = self.scene;
         let ok = self.ok;
         let mut scratch = self.scratch.borrow_mut();
-        let Scratch { keep, points } = &mut *scratch;
+        let Scratch {
+            keep,
+            points,
+            rollout,
+            pool,
+        } = &mut *scratch;
         let mut proposer = self.proposer.borrow_mut();
+        let goal_disc = [(sc.goals[ok], sc.radii[ok])];
+        let shadow: &[(Point, f64)] = if i == ok { &[] } else { &goal_disc };
+        if *rollout {
+            if pool.is_empty() {
+                pool.resize(sc.len(), Vec::new());
+            }
+            if pool[i].is_empty() {
+                for _ in 0..POOL {
+                    let mut g = Vec::new();
+                    jittered_grid(sc, i, proposer.params(), rng, &mut g);
+                    pool[i].push(g);
+                }
+            }
+            let pick = (rng.next_u64() % POOL as u64) as usize;
+            proposer.prepare_from(&pool[i][pick], &s.pos, i, shadow);
+        } else {
+            proposer.prepare(sc, &s.pos, i, shadow, rng);
+        }
         // q runs from rank(i) - 1 down to k; q = k means no ordered dependency objects.
         let hi = self.rank[i].max(self.k + 1);
         for q in (self.k..hi).rev() {
@@ -221,8 +254,6 @@ impl<'a> StageDomain<'a> {
                 keep.push(self.pick_tunnel(s, e));
             }
             points.clear();
-            let goal_disc = [(sc.goals[ok], sc.radii[ok])];
-            let shadow: &[(Point, f64)] = if i == ok { &[] } else { &goal_disc };
             let constraints = Constraints {
                 keep_free: keep,
                 shadow,
@@ -240,7 +271,7 @@ impl<'a> StageDomain<'a> {
                 });
                 found = true;
             }
-            proposer.propose(sc, &s.pos, i, constraints, rng, points);
+            proposer.scan(sc, keep, points);
             if found || !points.is_empty() {
                 out.extend(points.iter().map(|&p| Move {
                     object: i,
@@ -359,6 +390,18 @@ impl Domain for StageDomain<'_> {
 
     fn expand(&self, state: &Arrangement, depth: usize, rng: &mut SearchRng, out: &mut Vec<Move>) {
         self.expand_into(state, depth, rng, out);
+    }
+
+    fn rollout_actions(
+        &self,
+        state: &Arrangement,
+        depth: usize,
+        rng: &mut SearchRng,
+        out: &mut Vec<Move>,
+    ) {
+        self.scratch.borrow_mut().rollout = true;
+        self.expand_into(state, depth, rng, out);
+        self.scratch.borrow_mut().rollout = false;
     }
 
     fn apply(&self, state: &Arrangement, action: &Move) -> Arrangement {
