@@ -35,6 +35,9 @@ pub struct DemoArgs {
     pub time_limit: f64,
 }
 
+/// The demo plans with the paper's algorithm (SPEC section 8).
+pub const DEMO_PLANNER: &str = "ms-mcts";
+
 /// The embedded demo scene.
 pub fn demo_scene() -> Result<Scene, CliError> {
     Scene::from_json(DEMO_INSTANCE)
@@ -44,10 +47,10 @@ pub fn demo_scene() -> Result<Scene, CliError> {
 /// Runs `msmcts demo`.
 pub fn run(args: &DemoArgs) -> Result<ExitCode, CliError> {
     let scene = demo_scene()?;
-    let planner = error::planner(DEFAULT_PLANNER)?;
+    let planner = error::planner(DEMO_PLANNER)?;
     let options = options(args.time_limit, None, false)?;
     error::print(&format!(
-        "msmcts demo: {DEMO_NAME}, {} objects in a {} x {} shelf, planner {DEFAULT_PLANNER}, seed {}\n",
+        "msmcts demo: {DEMO_NAME}, {} objects in a {} x {} shelf, planner {DEMO_PLANNER}, seed {}\n",
         scene.len(),
         scene.width,
         scene.depth,
@@ -60,6 +63,20 @@ pub fn run(args: &DemoArgs) -> Result<ExitCode, CliError> {
         }
         Outcome::Solved { actions, metrics } => {
             error::print(&report(&scene, &actions, &metrics));
+            // The paper's planner first, then the project's default beside it.
+            if DEFAULT_PLANNER != DEMO_PLANNER
+                && let Outcome::Solved { metrics: best, .. } =
+                    plan_checked(error::planner(DEFAULT_PLANNER)?, &scene, options, args.seed)
+            {
+                error::print(&format!(
+                    "\n{DEFAULT_PLANNER} (the default of `msmcts plan`) on the same scene: {} steps, \
+                     relocation {:.3}, gripper {:.3}, {:.3}s (`msmcts plan --planner {DEFAULT_PLANNER}`)\n",
+                    best.steps,
+                    best.relocation_distance,
+                    best.gripper_distance,
+                    best.planning_time_s.unwrap_or(0.0)
+                ));
+            }
             if let Some(path) = &args.svg {
                 error::write_text(
                     path,

@@ -173,9 +173,23 @@ impl Progress {
     }
 }
 
+/// How long a buffer candidate can be kept.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fit {
+    /// It cannot even be entered now.
+    No,
+    /// It is in the way of the event at this index of the order (or, at the arrival's index, its
+    /// own tunnel is blocked when it is left): the object must shift before it.
+    Until(usize),
+    /// It serves until the arrival.
+    Full,
+}
+
 /// Turns an event order into actions, choosing each buffer so that it is in the way of nothing
-/// that happens while the object waits there; stops at the first event that cannot be realised
-/// (no buffer fits, or the action is not valid) and reports how far it got.
+/// that happens while the object waits there. When no buffer serves the whole wait, the one that
+/// serves longest is taken and the object shifts to another buffer just before the first event
+/// it would be in the way of (one more step, where the search would need several). Stops at the
+/// first event that cannot be realised and reports how far it got.
 fn realise<R: Rng + ?Sized>(
     scene: &Scene,
     events: &[Event],
@@ -197,32 +211,64 @@ fn realise<R: Rng + ?Sized>(
         progress.placed[e.object] = false;
     }
     let mut grid = Vec::new();
-    for (t, &x) in order.iter().enumerate() {
+    // Shifts due: (before this index of the order, object, index of its arrival).
+    let mut shifts: Vec<(usize, usize, usize)> = Vec::new();
+    let arrival = |t: usize, i: usize| {
+        order[t + 1..]
+            .iter()
+            .position(|&y| events[y].object == i)
+            .map(|d| t + 1 + d)
+    };
+    'events: for (t, &x) in order.iter().enumerate() {
+        while let Some(k) = shifts.iter().position(|s| s.0 == t) {
+            let (_, i, t2) = shifts.swap_remove(k);
+            let pos = &progress.positions;
+            let Some((b, fit)) =
+                pick_buffer(scene, events, order, pos, i, t, t2, buffers, rng, &mut grid)
+            else {
+                break 'events;
+            };
+            let action = Action {
+                object: i,
+                from: pos[i],
+                to: b,
+            };
+            if check_action(scene, pos, progress.actions.len(), &action).is_err() {
+                break 'events;
+            }
+            progress.positions[i] = b;
+            progress.actions.push(action);
+            if let Fit::Until(k) = fit {
+                shifts.push((k, i, t2));
+            }
+        }
         let e = events[x];
         let i = e.object;
         let pos = &progress.positions;
         let to = match e.kind {
             Kind::Move | Kind::Arrive => scene.goals[i],
             Kind::Leave => {
-                let Some(t2) = order[t + 1..]
-                    .iter()
-                    .position(|&y| events[y].object == i)
-                    .map(|d| t + 1 + d)
-                else {
+                let Some(t2) = arrival(t, i) else {
                     break;
                 };
-                grid.clear();
-                jittered_grid(scene, i, buffers, rng, &mut grid);
-                let from = pos[i];
-                let goal = scene.goals[i];
-                let detour = |p: Point| (p - from).length() + (goal - p).length();
-                grid.sort_by(|&a, &b| detour(a).total_cmp(&detour(b)));
-                match grid
-                    .iter()
-                    .copied()
-                    .find(|&b| buffer_fits(scene, events, order, pos, t, t2, b))
-                {
-                    Some(b) => b,
+                match pick_buffer(
+                    scene,
+                    events,
+                    order,
+                    pos,
+                    i,
+                    t + 1,
+                    t2,
+                    buffers,
+                    rng,
+                    &mut grid,
+                ) {
+                    Some((b, fit)) => {
+                        if let Fit::Until(k) = fit {
+                            shifts.push((k, i, t2));
+                        }
+                        b
+                    }
                     None => break,
                 }
             }
@@ -232,7 +278,7 @@ fn realise<R: Rng + ?Sized>(
             from: pos[i],
             to,
         };
-        if check_action(scene, pos, t, &action).is_err() {
+        if check_action(scene, pos, progress.actions.len(), &action).is_err() {
             break;
         }
         progress.positions[i] = to;
@@ -243,20 +289,58 @@ fn realise<R: Rng + ?Sized>(
     progress
 }
 
-/// Whether object `events[order[t]].object` may wait at `b` from step `t` to its arrival at step
-/// `t2`: `b` overlaps nothing and blocks no tunnel of the steps in between, and its own tunnel is
-/// free when it is entered and when it is left. Buffers of other objects chosen later are checked
-/// against `b` when they are chosen (and are skipped here).
+/// The buffer for object `i` entered now (before the event at index `from` of the order) and
+/// left at its arrival (index `t2`): among the jittered grid, one that serves the whole wait
+/// with the shortest detour, else the one that serves longest (at least past the event at
+/// `from`), or `None`.
+#[allow(clippy::too_many_arguments)]
+fn pick_buffer<R: Rng + ?Sized>(
+    scene: &Scene,
+    events: &[Event],
+    order: &[usize],
+    pos: &[Point],
+    i: usize,
+    from: usize,
+    t2: usize,
+    buffers: &BufferParams,
+    rng: &mut R,
+    grid: &mut Vec<Point>,
+) -> Option<(Point, Fit)> {
+    grid.clear();
+    jittered_grid(scene, i, buffers, rng, grid);
+    let here = pos[i];
+    let goal = scene.goals[i];
+    let detour = |p: Point| (p - here).length() + (goal - p).length();
+    grid.sort_by(|&a, &b| detour(a).total_cmp(&detour(b)));
+    let mut longest: Option<(Point, usize)> = None;
+    for &b in grid.iter() {
+        match buffer_fits(scene, events, order, pos, i, from, t2, b) {
+            Fit::Full => return Some((b, Fit::Full)),
+            Fit::Until(k) if k > from && longest.is_none_or(|(_, l)| k > l) => {
+                longest = Some((b, k));
+            }
+            _ => {}
+        }
+    }
+    longest.map(|(b, k)| (b, Fit::Until(k)))
+}
+
+/// How long object `i` may wait at `b`, entered now (arrangement `pos`, before the event at index
+/// `from` of the order) until its arrival at index `t2`: `b` must overlap nothing and block no
+/// tunnel of the events in between, and its own tunnel must be free when it is entered and when
+/// it is left. Buffers of other objects chosen later are checked against `b` when they are
+/// chosen (and are skipped here).
+#[allow(clippy::too_many_arguments)]
 fn buffer_fits(
     scene: &Scene,
     events: &[Event],
     order: &[usize],
     pos: &[Point],
-    t: usize,
+    i: usize,
+    from: usize,
     t2: usize,
     b: Point,
-) -> bool {
-    let i = events[order[t]].object;
+) -> Fit {
     let r = scene.radii[i];
     let tb = scene.tunnel(b, i);
     let mut known: Vec<Option<Point>> = pos.iter().map(|&p| Some(p)).collect();
@@ -272,34 +356,43 @@ fn buffer_fits(
             j != i && q.is_some_and(|q| discs_overlap(b, r, q, scene.radii[j], BUFFER_TOL))
         })
     {
-        return false;
+        return Fit::No;
     }
-    for &y in &order[t + 1..t2] {
+    for (idx, &y) in order.iter().enumerate().take(t2).skip(from) {
         let e = events[y];
         let j = e.object;
         if let Some(from) = known[j]
             && scene.tunnel(from, j).blocked_by(b, r, BUFFER_TOL)
         {
-            return false;
+            return Fit::Until(idx);
         }
         match e.kind {
             Kind::Move | Kind::Arrive => {
                 let g = scene.goals[j];
-                if in_way(scene, i, b, j, g, BUFFER_TOL) {
-                    return false;
+                // `b` must not be in the way of the event, and the goal taken must not close
+                // `b`'s own tunnel (the object could then neither shift nor arrive).
+                if in_way(scene, i, b, j, g, BUFFER_TOL)
+                    || (j != i && tb.blocked_by(g, scene.radii[j], BUFFER_TOL))
+                {
+                    return Fit::Until(idx);
                 }
                 known[j] = Some(g);
             }
             Kind::Leave => known[j] = None,
         }
     }
-    free(&tb, &known)
+    if free(&tb, &known) {
+        Fit::Full
+    } else {
+        Fit::Until(t2)
+    }
 }
 
 /// The smallest plan this model finds, trying sets `F` of objects that move twice in order of
 /// size (from the minimum feedback vertex set of the precedence graph up), realising at most
-/// `max_sets` of them. Returns the first complete plan, or else the schedule that placed the
-/// most objects (a good start for the search), or `None` for scenes of more than 16 objects.
+/// `max_sets` of them. Returns the complete plan with the fewest steps (then the least
+/// relocation), or else the schedule that placed the most objects (a good start for the
+/// search), or `None` for scenes of more than 16 objects.
 pub fn tight_plan<R: Rng + ?Sized>(
     scene: &Scene,
     buffers: &BufferParams,
@@ -317,7 +410,18 @@ pub fn tight_plan<R: Rng + ?Sized>(
     let mut tried = 0;
     let mut best: Option<Progress> = None;
     let placed = |p: &Progress| p.placed.iter().filter(|&&x| x).count();
+    let relocation = |p: &Progress| p.actions.iter().map(Action::distance).sum::<f64>();
+    let n_off = off.iter().filter(|&&o| o).count();
     for size in min_size..=n {
+        // Sets of this size give at least `n_off + size` steps: stop when a complete plan is
+        // that short already. Among complete plans, fewer steps (shifts count) and then less
+        // relocation win.
+        if best
+            .as_ref()
+            .is_some_and(|b| b.complete() && b.actions.len() <= n_off + size)
+        {
+            return best;
+        }
         for twice in 0u64..1 << n {
             if twice.count_ones() as usize != size {
                 continue;
@@ -330,10 +434,16 @@ pub fn tight_plan<R: Rng + ?Sized>(
             };
             tried += 1;
             let progress = realise(scene, &events, &order, buffers, rng);
-            if progress.complete() {
-                return Some(progress);
-            }
-            if best.as_ref().is_none_or(|b| placed(&progress) > placed(b)) {
+            let better = match &best {
+                None => true,
+                Some(b) if b.complete() => {
+                    progress.complete()
+                        && (progress.actions.len(), relocation(&progress))
+                            < (b.actions.len(), relocation(b))
+                }
+                Some(b) => progress.complete() || placed(&progress) > placed(b),
+            };
+            if better {
                 best = Some(progress);
             }
             if tried >= max_sets {

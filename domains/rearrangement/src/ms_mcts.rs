@@ -379,7 +379,14 @@ impl Planner for MsMcts {
                         best = Some(actions);
                     }
                 }
-                Attempt::Failed(f) => last_failure = Some(f),
+                Attempt::Failed(f) => {
+                    if head.take().is_some() {
+                        // The stages could not complete the constructive head: start over
+                        // from the start arrangement.
+                        continue;
+                    }
+                    last_failure = Some(f);
+                }
             }
             round += 1;
             let more = if options.anytime {

@@ -4,8 +4,9 @@ use crate::buffers::BufferParams;
 use crate::ms_mcts::{MsMcts, MsMctsConfig, StageOrder};
 use crate::planner::Planner;
 
-/// The planner `msmcts plan` uses when none is named.
-pub const DEFAULT_PLANNER: &str = "ms-mcts";
+/// The planner `msmcts plan` uses when none is named: the variant that wins the benchmark on
+/// every metric (docs/BENCHMARKS.md); the paper's algorithm stays available as `ms-mcts`.
+pub const DEFAULT_PLANNER: &str = "ms-mcts-fvs";
 
 /// Every planner name, in the order the benchmark reports them.
 pub const PLANNER_NAMES: &[&str] = &[
@@ -13,8 +14,6 @@ pub const PLANNER_NAMES: &[&str] = &[
     "ms-mcts-discrete",
     "ms-mcts-random-order",
     "ms-mcts-no-postopt",
-    "ms-mcts-goal-first",
-    "ms-mcts-steps",
     "ms-mcts-restarts",
     "ms-mcts-fvs",
     "ms-mcts-fvs-restarts",
@@ -41,17 +40,6 @@ pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
         },
         "ms-mcts-no-postopt" => MsMctsConfig {
             post_optimise: false,
-            ..paper
-        },
-        "ms-mcts-goal-first" => MsMctsConfig {
-            goal_first: true,
-            ..paper
-        },
-        "ms-mcts-steps" => MsMctsConfig {
-            goal_first: true,
-            step_cost: 20.0,
-            stage_anytime: true,
-            stage_iterations: 300,
             ..paper
         },
         "ms-mcts-restarts" => MsMctsConfig {

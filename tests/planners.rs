@@ -1,0 +1,305 @@
+//! Every registered planner against the judge (SPEC sections 3-7), through public APIs only:
+//! plans are valid, deterministic for a fixed seed and iteration budget, budgets are honoured,
+//! and the corner cases (empty scene, everything at its goal, a cyclic goal dependency graph)
+//! give the answers SPEC section 5 prescribes.
+
+use std::time::{Duration, Instant};
+
+use proptest::prelude::*;
+use rearrangement::generate::{SuiteParams, instance, paper_instance};
+use rearrangement::plan::Action;
+use rearrangement::planner::{PlanFailure, PlanOptions, Planned};
+use rearrangement::registry::{DEFAULT_PLANNER, PLANNER_NAMES, planner_by_name};
+use rearrangement::scene::Scene;
+use rearrangement::validate::{lower_bounds, validate};
+
+/// An iteration budget only: deterministic on every machine.
+fn iterations(n: u64) -> PlanOptions {
+    PlanOptions {
+        time_limit: None,
+        iterations: Some(n),
+        anytime: false,
+    }
+}
+
+/// Plans `scene` with the planner called `name`.
+fn plan(
+    name: &str,
+    scene: &Scene,
+    options: &PlanOptions,
+    seed: u64,
+) -> Result<Planned, PlanFailure> {
+    let planner = planner_by_name(name).unwrap_or_else(|| panic!("unknown planner {name:?}"));
+    assert_eq!(planner.name(), name);
+    planner.plan(scene, options, seed)
+}
+
+/// A short description of an instance for failure messages.
+fn describe(scene: &Scene) -> String {
+    serde_json::to_string(&scene.to_instance()).expect("an instance serialises")
+}
+
+/// Asserts that `actions` is a valid plan of `scene` (SPEC section 3) and returns its steps.
+fn assert_valid(name: &str, what: &str, scene: &Scene, seed: u64, actions: &[Action]) -> usize {
+    match validate(scene, actions) {
+        Ok(m) => {
+            assert_eq!(m.steps, actions.len());
+            let lb = lower_bounds(scene);
+            assert!(
+                m.steps >= lb.steps_tight && lb.steps_tight >= lb.steps,
+                "{name} on {what} (seed {seed}): {} steps against bounds {} / tight {}",
+                m.steps,
+                lb.steps,
+                lb.steps_tight
+            );
+            assert!(m.relocation_distance >= lb.relocation - 1e-6);
+            m.steps
+        }
+        Err(v) => panic!(
+            "{name} returned an invalid plan on {what} (seed {seed}): step {}, rule {}: {}\n\
+             instance: {}\nactions: {actions:?}",
+            v.step,
+            v.rule,
+            v.message,
+            describe(scene)
+        ),
+    }
+}
+
+/// A scene from instance JSON.
+fn scene(json: serde_json::Value) -> Scene {
+    Scene::from_json(&json.to_string()).expect("a valid instance")
+}
+
+/// An instance on the paper's floor (20 x 20, home (10, -2), path width 4, radius 1).
+fn paper_floor(objects: serde_json::Value) -> Scene {
+    scene(serde_json::json!({
+        "workspace": {"width": 20.0, "depth": 20.0},
+        "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+        "object_radius": 1.0,
+        "objects": objects,
+    }))
+}
+
+/// SPEC section 5's swap: `a` and `b` each block the other's goal tunnel from the start.
+fn swap_instance() -> Scene {
+    paper_floor(serde_json::json!([
+        {"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},
+        {"id": "b", "start": [15.0, 5.0], "goal": [5.0, 15.0]},
+    ]))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Every planner, on the paper's suite: a returned plan is valid, and the same seed and
+    /// iteration budget give the same answer.
+    #[test]
+    fn every_planner_valid_and_deterministic_on_paper_suite(
+        objects in 4usize..=8,
+        suite_seed in 0u64..1000,
+        index in 0usize..80,
+        seed in any::<u64>(),
+    ) {
+        let scene = paper_instance(objects, suite_seed, index);
+        let what = format!("paper_instance({objects}, {suite_seed}, {index})");
+        let options = iterations(3000);
+        for &name in PLANNER_NAMES {
+            let first = plan(name, &scene, &options, seed);
+            let second = plan(name, &scene, &options, seed);
+            match (&first, &second) {
+                (Ok(a), Ok(b)) => {
+                    assert_valid(name, &what, &scene, seed, &a.actions);
+                    prop_assert_eq!(
+                        &a.actions, &b.actions,
+                        "{} is not deterministic on {} (seed {})", name, what, seed
+                    );
+                    prop_assert_eq!(a.stats.iterations, b.stats.iterations);
+                }
+                (Err(PlanFailure::Budget(a)), Err(PlanFailure::Budget(b))) => {
+                    prop_assert_eq!(a, b);
+                }
+                _ => prop_assert!(
+                    false,
+                    "{} on {} (seed {}): not deterministic or not a budget failure: {:?} then {:?}",
+                    name, what, seed, first.as_ref().map(|p| p.actions.len()),
+                    second.as_ref().map(|p| p.actions.len())
+                ),
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+
+    /// The scaled suite (larger floors, 9 to 12 objects): plans of the default planner and of
+    /// `ms-mcts` are valid.
+    #[test]
+    fn plans_valid_on_scaled_suite(
+        objects in 9usize..=12,
+        suite_seed in 0u64..1000,
+        index in 0usize..80,
+        seed in any::<u64>(),
+    ) {
+        let scene = instance(&SuiteParams::scaled(objects), objects, suite_seed, index);
+        let what = format!("instance(&SuiteParams::scaled({objects}), {objects}, {suite_seed}, {index})");
+        let mut names = vec![DEFAULT_PLANNER];
+        if DEFAULT_PLANNER != "ms-mcts" {
+            names.push("ms-mcts");
+        }
+        for name in names {
+            match plan(name, &scene, &iterations(3000), seed) {
+                Ok(p) => {
+                    assert_valid(name, &what, &scene, seed, &p.actions);
+                }
+                Err(PlanFailure::Budget(_)) => {}
+                Err(e) => prop_assert!(false, "{} on {}: {}", name, what, e),
+            }
+        }
+    }
+}
+
+/// `ms-mcts` solves the first six instances of every object count of suite seed 0.
+#[test]
+fn ms_mcts_solves_paper_suite_seed_0() {
+    for n in 4..=8 {
+        for i in 0..6 {
+            let scene = paper_instance(n, 0, i);
+            let what = format!("paper_instance({n}, 0, {i})");
+            match plan("ms-mcts", &scene, &iterations(20_000), 0) {
+                Ok(p) => {
+                    assert_valid("ms-mcts", &what, &scene, 0, &p.actions);
+                }
+                Err(e) => panic!("ms-mcts failed on {what} (seed 0): {e}"),
+            }
+        }
+    }
+}
+
+/// SPEC section 5's swap is solved by every planner that follows the topology; the FVS variant
+/// meets the tight bound of 3 steps.
+#[test]
+fn swap_instance_solved() {
+    let scene = swap_instance();
+    assert_eq!(lower_bounds(&scene).steps_tight, 3);
+    for &name in PLANNER_NAMES {
+        if name == "ms-mcts-random-order" {
+            continue;
+        }
+        let p = plan(name, &scene, &iterations(20_000), 1)
+            .unwrap_or_else(|e| panic!("{name} failed on the swap instance: {e}"));
+        let steps = assert_valid(name, "the swap instance", &scene, 1, &p.actions);
+        if name == "ms-mcts-fvs" {
+            assert_eq!(steps, 3, "{name}: {:?}", p.actions);
+        }
+    }
+}
+
+/// Two goals side by side at the same depth, 2.5 apart: each blocks the other's goal tunnel,
+/// so no stage order exists and no plan does.
+#[test]
+fn cyclic_goal_dependency_is_unsolvable() {
+    let scene = paper_floor(serde_json::json!([
+        {"id": "left", "start": [3.0, 3.0], "goal": [9.0, 10.0]},
+        {"id": "right", "start": [17.0, 3.0], "goal": [11.5, 10.0]},
+    ]));
+    for name in ["ms-mcts", DEFAULT_PLANNER] {
+        match plan(name, &scene, &iterations(3000), 0) {
+            Err(PlanFailure::Unsolvable(msg)) => {
+                assert!(
+                    msg.contains("left") && msg.contains("right"),
+                    "{name}: message names both objects: {msg}"
+                );
+            }
+            other => panic!(
+                "{name}: expected Unsolvable, got {:?}",
+                other.map(|p| p.actions)
+            ),
+        }
+    }
+}
+
+/// `"objects": []` is a valid instance and its plan is empty.
+#[test]
+fn empty_instance_gives_empty_plan() {
+    let scene = paper_floor(serde_json::json!([]));
+    assert!(scene.is_empty());
+    for &name in PLANNER_NAMES {
+        let p = plan(name, &scene, &iterations(3000), 0)
+            .unwrap_or_else(|e| panic!("{name} on the empty instance: {e}"));
+        assert!(p.actions.is_empty(), "{name}: {:?}", p.actions);
+        assert_valid(name, "the empty instance", &scene, 0, &p.actions);
+    }
+}
+
+/// Every object already at its goal, blocking nobody: nothing to do.
+#[test]
+fn everything_at_goal_gives_empty_plan() {
+    let scene = paper_floor(serde_json::json!([
+        {"id": "a", "start": [4.0, 16.0], "goal": [4.0, 16.0]},
+        {"id": "b", "start": [10.0, 16.0], "goal": [10.0, 16.0]},
+        {"id": "c", "start": [16.0, 16.0], "goal": [16.0, 16.0]},
+        {"id": "d", "start": [3.0, 5.0], "goal": [3.0, 5.0]},
+    ]));
+    assert_eq!(lower_bounds(&scene).steps, 0);
+    for &name in PLANNER_NAMES {
+        let p = plan(name, &scene, &iterations(3000), 0)
+            .unwrap_or_else(|e| panic!("{name} on the solved instance: {e}"));
+        assert!(p.actions.is_empty(), "{name}: {:?}", p.actions);
+    }
+}
+
+/// A 1 ms limit on a hard instance is honoured (this checks the budget, not the speed).
+#[test]
+fn tiny_time_limit_is_honoured() {
+    let options = PlanOptions {
+        time_limit: Some(Duration::from_millis(1)),
+        iterations: None,
+        anytime: false,
+    };
+    for i in 0..3 {
+        let scene = paper_instance(8, 0, i);
+        for name in ["ms-mcts", DEFAULT_PLANNER, "ms-mcts-fvs-restarts"] {
+            let started = Instant::now();
+            let result = plan(name, &scene, &options, 3);
+            let elapsed = started.elapsed();
+            assert!(
+                elapsed < Duration::from_millis(1500),
+                "{name} on paper_instance(8, 0, {i}) took {elapsed:?} with a 1 ms limit"
+            );
+            match result {
+                Ok(p) => {
+                    assert_valid(name, "a 1 ms plan", &scene, 3, &p.actions);
+                }
+                Err(PlanFailure::Budget(_)) => {}
+                Err(e) => panic!("{name} on paper_instance(8, 0, {i}): {e}"),
+            }
+        }
+    }
+}
+
+/// `--anytime` keeps the best plan by (steps, relocation): never more steps than the first plan
+/// of the same seed.
+#[test]
+fn anytime_never_worse_in_steps() {
+    let first = iterations(20_000);
+    let anytime = PlanOptions {
+        anytime: true,
+        ..first
+    };
+    for (n, i, seed) in [(8, 0, 0), (8, 1, 5), (7, 2, 11), (8, 3, 42)] {
+        let scene = paper_instance(n, 0, i);
+        let what = format!("paper_instance({n}, 0, {i})");
+        let a = plan("ms-mcts", &scene, &first, seed)
+            .unwrap_or_else(|e| panic!("ms-mcts on {what} (seed {seed}): {e}"));
+        let b = plan("ms-mcts", &scene, &anytime, seed)
+            .unwrap_or_else(|e| panic!("ms-mcts --anytime on {what} (seed {seed}): {e}"));
+        let sa = assert_valid("ms-mcts", &what, &scene, seed, &a.actions);
+        let sb = assert_valid("ms-mcts --anytime", &what, &scene, seed, &b.actions);
+        assert!(
+            sb <= sa,
+            "ms-mcts --anytime on {what} (seed {seed}): {sb} steps, first plan {sa}"
+        );
+    }
+}
