@@ -62,6 +62,11 @@ pub struct MsMctsConfig {
     /// First try the constructive plan of [`crate::fvs`], which meets the tight step bound
     /// when it succeeds (a variant; the paper has no such step).
     pub tight_first: bool,
+    /// Grid spacing of the constructive plan's buffer candidates, as a multiple of `r` (finer
+    /// than the search's: it picks one buffer per wait, so more candidates cost little).
+    pub tight_spacing: f64,
+    /// Sets of objects moving twice that the constructive plan realises at most.
+    pub tight_sets: usize,
     /// Whole plans to build with fresh seeds (best one kept); 1 is the paper's algorithm.
     /// With `--anytime` the planner keeps building plans until the budget ends regardless.
     pub restarts: u32,
@@ -83,6 +88,8 @@ impl MsMctsConfig {
             goal_first: false,
             stage_anytime: false,
             tight_first: false,
+            tight_spacing: 0.5,
+            tight_sets: 1024,
             restarts: 1,
         }
     }
@@ -306,10 +313,10 @@ impl Planner for MsMcts {
             if let Some(progress) = tight_plan(
                 scene,
                 &BufferParams {
-                    spacing: 0.5,
+                    spacing: self.config.tight_spacing,
                     ..self.config.buffers
                 },
-                1024,
+                self.config.tight_sets,
                 &mut rng,
             ) {
                 if progress.complete() {
