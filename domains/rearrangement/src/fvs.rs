@@ -453,3 +453,75 @@ pub fn tight_plan<R: Rng + ?Sized>(
     }
     best
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::validate::{lower_bounds, validate};
+    use rand_chacha::ChaCha8Rng;
+    use rand_chacha::rand_core::SeedableRng;
+
+    fn scene(objects: &str) -> Scene {
+        Scene::from_json(&format!(
+            r#"{{"workspace": {{"width": 20.0, "depth": 20.0}},
+                "robot": {{"home": [10.0, -2.0], "path_width": 4.0}},
+                "object_radius": 1.0, "objects": [{objects}]}}"#
+        ))
+        .unwrap()
+    }
+
+    #[test]
+    fn swap_meets_the_tight_bound() {
+        // SPEC section 5: each object's placing tunnel sweeps through the other's start, so
+        // one object must wait in a buffer: 3 steps, the tight bound.
+        let s = scene(
+            r#"{"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},
+               {"id": "b", "start": [15.0, 5.0], "goal": [5.0, 15.0]}"#,
+        );
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let p = tight_plan(&s, &BufferParams::default(), 64, &mut rng).unwrap();
+        assert!(p.complete());
+        let m = validate(&s, &p.actions).unwrap();
+        assert_eq!(m.steps, 3);
+        assert_eq!(m.lower_bound_steps_tight, Some(3));
+    }
+
+    #[test]
+    fn monotone_scene_moves_each_object_once() {
+        // A column straight in front of the robot, to be moved sideways: the front one first.
+        let s = scene(
+            r#"{"id": "far", "start": [10.0, 15.0], "goal": [17.0, 15.0]},
+               {"id": "near", "start": [10.0, 5.0], "goal": [3.0, 5.0]}"#,
+        );
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let p = tight_plan(&s, &BufferParams::default(), 64, &mut rng).unwrap();
+        assert!(p.complete());
+        let m = validate(&s, &p.actions).unwrap();
+        assert_eq!(m.steps, 2);
+        assert_eq!(s.ids[p.actions[0].object], "near");
+        assert_eq!(lower_bounds(&s).steps_tight, 2);
+    }
+
+    #[test]
+    fn complete_plans_are_valid_on_the_suite() {
+        for n in 4..=8 {
+            for i in 0..8 {
+                let s = crate::generate::paper_instance(n, 3, i);
+                let mut rng = ChaCha8Rng::seed_from_u64(i as u64);
+                let p = tight_plan(&s, &BufferParams::default(), 256, &mut rng).unwrap();
+                if p.complete() {
+                    let m = validate(&s, &p.actions).unwrap();
+                    assert!(m.steps >= lower_bounds(&s).steps_tight);
+                } else {
+                    // A partial schedule is a valid prefix: replaying it must succeed.
+                    let mut pos = s.starts.clone();
+                    for (t, a) in p.actions.iter().enumerate() {
+                        check_action(&s, &pos, t, a).unwrap();
+                        pos[a.object] = a.to;
+                    }
+                    assert_eq!(pos, p.positions);
+                }
+            }
+        }
+    }
+}

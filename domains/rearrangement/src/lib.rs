@@ -1,4 +1,61 @@
-//! Placeholder lib
+//! Non-monotone object rearrangement in a confined shelf open only at the front, and the
+//! Multi-Stage MCTS planner (Ren & Qureshi) that solves it, running on the [`mcts`] engine.
+//!
+//! The model is the project's SPEC: a floor `[0, W] x [0, D]` open at `y = 0`, discs that a
+//! robot at `p_m` (in front of the opening) picks and places through straight tunnels of width
+//! `w`, one object at a time.
+//!
+//! Data flows down this list, one module per idea:
+//! - [`geometry`]: tunnels and the tolerance predicates (hand-written fast path, tested
+//!   against parry2d);
+//! - [`scene`]: instance files and the checked [`scene::Scene`];
+//! - [`plan`]: actions, metrics and plan files;
+//! - [`validate`]: the judge: rules, metrics, lower bounds (with the tight step bound);
+//! - [`generate`]: the paper's benchmark suite, seeded;
+//! - [`topology`]: goal dependency graph and stage order (paper IV-B);
+//! - [`buffers`]: buffer proposal (Algorithm 1);
+//! - [`stage`]: the single-stage search as an engine domain (Algorithm 2, IV-C);
+//! - [`ms_mcts`]: the multi-stage driver, retries, variants (IV-D);
+//! - [`postopt`]: post-optimisation (IV-D);
+//! - [`fvs`]: the constructive plan behind the variant `ms-mcts-fvs`;
+//! - [`planner`] and [`registry`]: the one [`planner::Planner`] interface and planners by name;
+//! - [`render`]: SVG scenes and storyboards.
+//!
+//! # Plan, check, report
+//!
+//! ```
+//! use std::time::Duration;
+//! use rearrangement::planner::PlanOptions;
+//! use rearrangement::registry::planner_by_name;
+//! use rearrangement::scene::Scene;
+//! use rearrangement::validate::validate;
+//!
+//! // Two discs that each block the other's way to its goal (SPEC section 5).
+//! let scene = Scene::from_json(r#"{
+//!   "workspace": {"width": 20.0, "depth": 20.0},
+//!   "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+//!   "object_radius": 1.0,
+//!   "objects": [
+//!     {"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},
+//!     {"id": "b", "start": [15.0, 5.0], "goal": [5.0, 15.0]}
+//!   ]
+//! }"#)?;
+//! let planner = planner_by_name("ms-mcts").expect("registered");
+//! let options = PlanOptions {
+//!     time_limit: Some(Duration::from_secs(5)),
+//!     iterations: Some(50_000), // with a fixed seed: the same plan on every machine
+//!     anytime: false,
+//! };
+//! let planned = planner.plan(&scene, &options, 7)?;
+//! let metrics = validate(&scene, &planned.actions)?; // never trust a plan unchecked
+//! assert_eq!(metrics.lower_bound_steps_tight, Some(3));
+//! assert!(metrics.steps >= 3);
+//! println!("{} steps, relocation {:.2}", metrics.steps, metrics.relocation_distance);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+#![warn(missing_docs)]
+
 pub mod buffers;
 pub mod fvs;
 pub mod generate;

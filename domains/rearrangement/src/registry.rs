@@ -16,7 +16,6 @@ pub const PLANNER_NAMES: &[&str] = &[
     "ms-mcts-no-postopt",
     "ms-mcts-restarts",
     "ms-mcts-fvs",
-    "ms-mcts-fvs-restarts",
 ];
 
 /// What `msmcts bench` runs without `--planners`: `ms-mcts`, its ablations and its variants.
@@ -50,13 +49,6 @@ pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
         },
         "ms-mcts-fvs" => MsMctsConfig {
             tight_first: true,
-            ..paper
-        },
-        "ms-mcts-fvs-restarts" => MsMctsConfig {
-            tight_first: true,
-            goal_first: true,
-            step_cost: 20.0,
-            restarts: 8,
             ..paper
         },
         _ => return None,

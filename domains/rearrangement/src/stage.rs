@@ -319,13 +319,33 @@ impl<'a> StageDomain<'a> {
         }
     }
 
-    /// The fall-back: buffers for every unplaced object whose picking tunnel is free.
+    /// The fall-back: buffers for every unplaced object whose picking tunnel is free. A
+    /// rollout needs one random move only, so there the objects are tried in a random order
+    /// and the first that has buffers gives them (the expensive part, proposals for every
+    /// object, is skipped).
     fn expand_all_feasible(&self, s: &Arrangement, rng: &mut SearchRng, out: &mut Vec<Move>) {
-        for &i in &self.order[self.k..] {
-            let t = self.pick_tunnel(s, i);
-            if !self.tunnel_blocked(s, &t, !s.is_buffered(i), i) {
-                self.propose_for(s, i, None, rng, out);
+        let mut feasible: SmallVec<[usize; 8]> = self.order[self.k..]
+            .iter()
+            .copied()
+            .filter(|&i| {
+                let t = self.pick_tunnel(s, i);
+                !self.tunnel_blocked(s, &t, !s.is_buffered(i), i)
+            })
+            .collect();
+        if self.scratch.borrow().rollout {
+            for j in (1..feasible.len()).rev() {
+                let r = (rng.next_u64() % (j as u64 + 1)) as usize;
+                feasible.swap(j, r);
             }
+            for &i in &feasible {
+                if self.propose_for(s, i, None, rng, out) {
+                    return;
+                }
+            }
+            return;
+        }
+        for &i in &feasible {
+            self.propose_for(s, i, None, rng, out);
         }
     }
 
