@@ -288,18 +288,50 @@ fn anytime_never_worse_in_steps() {
         anytime: true,
         ..first
     };
-    for (n, i, seed) in [(8, 0, 0), (8, 1, 5), (7, 2, 11), (8, 3, 42)] {
-        let scene = paper_instance(n, 0, i);
-        let what = format!("paper_instance({n}, 0, {i})");
-        let a = plan("ms-mcts", &scene, &first, seed)
-            .unwrap_or_else(|e| panic!("ms-mcts on {what} (seed {seed}): {e}"));
-        let b = plan("ms-mcts", &scene, &anytime, seed)
-            .unwrap_or_else(|e| panic!("ms-mcts --anytime on {what} (seed {seed}): {e}"));
-        let sa = assert_valid("ms-mcts", &what, &scene, seed, &a.actions);
-        let sb = assert_valid("ms-mcts --anytime", &what, &scene, seed, &b.actions);
-        assert!(
-            sb <= sa,
-            "ms-mcts --anytime on {what} (seed {seed}): {sb} steps, first plan {sa}"
-        );
+    for name in ["ms-mcts", "ms-mcts-fvs"] {
+        for (n, i, seed) in [(8, 0, 0), (8, 1, 5), (7, 2, 11), (8, 3, 42)] {
+            let scene = paper_instance(n, 0, i);
+            let what = format!("paper_instance({n}, 0, {i})");
+            let a = plan(name, &scene, &first, seed)
+                .unwrap_or_else(|e| panic!("{name} on {what} (seed {seed}): {e}"));
+            let b = plan(name, &scene, &anytime, seed)
+                .unwrap_or_else(|e| panic!("{name} --anytime on {what} (seed {seed}): {e}"));
+            let sa = assert_valid(name, &what, &scene, seed, &a.actions);
+            let sb = assert_valid(name, &what, &scene, seed, &b.actions);
+            assert!(
+                sb <= sa,
+                "{name} --anytime on {what} (seed {seed}): {sb} steps, first plan {sa}"
+            );
+        }
     }
+}
+
+/// Anytime without any budget must still end (it stops improving instead of looping), and so
+/// must anytime on a scene that needs no search at all.
+#[test]
+fn anytime_without_budget_ends() {
+    let unbounded = PlanOptions {
+        time_limit: None,
+        iterations: None,
+        anytime: true,
+    };
+    let empty = Scene::from_json(
+        r#"{"workspace": {"width": 20.0, "depth": 20.0},
+            "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+            "object_radius": 1.0, "objects": []}"#,
+    )
+    .unwrap();
+    for name in PLANNER_NAMES {
+        let p = plan(name, &empty, &unbounded, 0).unwrap();
+        assert!(p.actions.is_empty(), "{name}");
+    }
+    let scene = paper_instance(6, 0, 1);
+    let p = plan("ms-mcts-fvs", &scene, &unbounded, 3).unwrap();
+    assert_valid(
+        "ms-mcts-fvs",
+        "paper_instance(6, 0, 1)",
+        &scene,
+        3,
+        &p.actions,
+    );
 }

@@ -119,7 +119,12 @@ fn event_graph(scene: &Scene, twice: u64, off: &[bool]) -> Option<(Vec<Event>, V
 
 /// A topological order of the event graph: goal-taking events before leaving ones, then the
 /// farthest goal first; `None` when the graph has a cycle.
-fn schedule(scene: &Scene, events: &[Event], graph: &[Vec<usize>]) -> Option<Vec<usize>> {
+fn schedule(
+    scene: &Scene,
+    events: &[Event],
+    graph: &[Vec<usize>],
+    leave_early: bool,
+) -> Option<Vec<usize>> {
     let m = events.len();
     let mut indegree = vec![0usize; m];
     for targets in graph {
@@ -130,7 +135,7 @@ fn schedule(scene: &Scene, events: &[Event], graph: &[Vec<usize>]) -> Option<Vec
     let key = |x: usize| {
         let e = events[x];
         (
-            e.kind != Kind::Leave,
+            (e.kind != Kind::Leave) != leave_early,
             scene.goals[e.object].y - scene.home.y,
         )
     };
@@ -429,25 +434,29 @@ pub fn tight_plan<R: Rng + ?Sized>(
             let Some((events, graph)) = event_graph(scene, twice, &off) else {
                 continue;
             };
-            let Some(order) = schedule(scene, &events, &graph) else {
-                continue;
-            };
-            tried += 1;
-            let progress = realise(scene, &events, &order, buffers, rng);
-            let better = match &best {
-                None => true,
-                Some(b) if b.complete() => {
-                    progress.complete()
-                        && (progress.actions.len(), relocation(&progress))
-                            < (b.actions.len(), relocation(b))
+            // Two schedules per set: buffers taken as late as possible (short waits, easy to
+            // fit) and as early as possible (other buffers, other detours).
+            for leave_early in [false, true] {
+                let Some(order) = schedule(scene, &events, &graph, leave_early) else {
+                    break;
+                };
+                tried += 1;
+                let progress = realise(scene, &events, &order, buffers, rng);
+                let better = match &best {
+                    None => true,
+                    Some(b) if b.complete() => {
+                        progress.complete()
+                            && (progress.actions.len(), relocation(&progress))
+                                < (b.actions.len(), relocation(b))
+                    }
+                    Some(b) => progress.complete() || placed(&progress) > placed(b),
+                };
+                if better {
+                    best = Some(progress);
                 }
-                Some(b) => progress.complete() || placed(&progress) > placed(b),
-            };
-            if better {
-                best = Some(progress);
-            }
-            if tried >= max_sets {
-                return best;
+                if tried >= max_sets {
+                    return best;
+                }
             }
         }
     }

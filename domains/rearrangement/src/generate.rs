@@ -10,7 +10,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
-use crate::geometry::{Point, TOL};
+use crate::geometry::Point;
 use crate::scene::Scene;
 
 /// Difficulty level of the paper's Table I.
@@ -252,66 +252,7 @@ pub fn instance_name(objects: usize, seed: u64, index: usize) -> String {
     format!("paper-n{objects}-s{seed}-{index}")
 }
 
-/// The goal dependency graph (paper section IV-B) as adjacency lists: an edge `j -> i` when
-/// `o_i` at its goal blocks `T(goal_j)` (tolerance [`TOL`]), i.e. `o_j` must be placed first.
-pub fn goal_dependency_graph(scene: &Scene) -> Vec<Vec<usize>> {
-    let n = scene.len();
-    (0..n)
-        .map(|j| {
-            let t = scene.tunnel(scene.goals[j], j);
-            (0..n)
-                .filter(|&i| i != j && scene.blocks(&t, i, scene.goals[i], TOL))
-                .collect()
-        })
-        .collect()
-}
-
-/// A directed cycle of `graph` as the list of its nodes in order (the last has an edge to the
-/// first), or `None` when the graph is acyclic. Edges to nodes outside the graph are ignored.
-pub fn find_cycle(graph: &[Vec<usize>]) -> Option<Vec<usize>> {
-    let n = graph.len();
-    // 0 = unvisited, 1 = on the stack, 2 = done.
-    let mut state = vec![0u8; n];
-    let mut parent = vec![usize::MAX; n];
-    for root in 0..n {
-        if state[root] != 0 {
-            continue;
-        }
-        // Iterative DFS: (node, index of the next edge to follow).
-        let mut stack = vec![(root, 0usize)];
-        state[root] = 1;
-        while let Some(&mut (v, ref mut next)) = stack.last_mut() {
-            if let Some(&w) = graph[v].get(*next) {
-                *next += 1;
-                if w >= n {
-                    continue;
-                }
-                match state[w] {
-                    0 => {
-                        state[w] = 1;
-                        parent[w] = v;
-                        stack.push((w, 0));
-                    }
-                    1 => {
-                        let mut cycle = vec![v];
-                        let mut u = v;
-                        while u != w {
-                            u = parent[u];
-                            cycle.push(u);
-                        }
-                        cycle.reverse();
-                        return Some(cycle);
-                    }
-                    _ => {}
-                }
-            } else {
-                state[v] = 2;
-                stack.pop();
-            }
-        }
-    }
-    None
-}
+pub use crate::topology::{find_cycle, goal_dependency_graph};
 
 #[cfg(test)]
 mod tests {

@@ -307,6 +307,7 @@ impl Planner for MsMcts {
         // The constructive head (variant `tight_first`): a complete plan is returned at once;
         // a partial one is completed by the stages.
         let mut head = None;
+        let mut best: Option<Vec<Action>> = None;
         if self.config.tight_first {
             stage_order(scene).map_err(|e| PlanFailure::Unsolvable(e.to_string()))?;
             let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX - 2, 0));
@@ -320,25 +321,30 @@ impl Planner for MsMcts {
                 &mut rng,
             ) {
                 if progress.complete() {
-                    stats.elapsed = started.elapsed();
-                    return Ok(Planned {
-                        actions: progress.actions,
-                        stats,
-                    });
+                    if !options.anytime {
+                        stats.elapsed = started.elapsed();
+                        return Ok(Planned {
+                            actions: progress.actions,
+                            stats,
+                        });
+                    }
+                    // Anytime: the search may still find a shorter plan within the budget.
+                    best = Some(progress.actions);
+                } else {
+                    let mut state = Arrangement::start(scene);
+                    state.pos = progress.positions.iter().copied().collect();
+                    state.buffered = (0..scene.len())
+                        .filter(|&i| progress.buffered[i])
+                        .fold(0, |m, i| m | 1 << i);
+                    head = Some((progress.actions, state, progress.placed));
                 }
-                let mut state = Arrangement::start(scene);
-                state.pos = progress.positions.iter().copied().collect();
-                state.buffered = (0..scene.len())
-                    .filter(|&i| progress.buffered[i])
-                    .fold(0, |m, i| m | 1 << i);
-                head = Some((progress.actions, state, progress.placed));
             }
         }
-        let mut best: Option<Vec<Action>> = None;
         let mut last_failure = None;
         let mut round = 0u64;
         loop {
             let round_seed = derive_seed(seed, u64::MAX - 1, round);
+            let iterations_before = stats.iterations;
             let order = self.order(scene, round_seed)?;
             let attempt = match &head {
                 Some((prefix, state, placed)) => {
@@ -396,8 +402,10 @@ impl Planner for MsMcts {
                 }
             }
             round += 1;
+            // Anytime needs a budget to end, and a round that ran no search cannot improve.
+            let searched = stats.iterations > iterations_before;
             let more = if options.anytime {
-                true
+                searched && (options.time_limit.is_some() || options.iterations.is_some())
             } else {
                 round < self.config.restarts as u64 && best.is_some()
             };

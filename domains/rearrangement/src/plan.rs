@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::Point;
-use crate::scene::{Scene, SceneError};
+use crate::scene::{Scene, SceneError, parse_json};
 
 /// One relocation `(object, from, to)` (SPEC section 3); `object` is an index into the scene.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,12 +77,7 @@ pub struct PlanFile {
 impl PlanFile {
     /// Parses a plan file, naming the path of the first offending field.
     pub fn from_json(text: &str) -> Result<PlanFile, SceneError> {
-        let de = &mut serde_json::Deserializer::from_str(text);
-        serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
-            let field = if path == "." { String::new() } else { path };
-            SceneError::new(field, e.into_inner().to_string())
-        })
+        parse_json(text)
     }
 
     /// Serialises the plan as pretty JSON.

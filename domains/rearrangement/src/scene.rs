@@ -82,15 +82,20 @@ impl SceneError {
     }
 }
 
+/// Parses JSON text into `T`, naming the JSON path of the first offending field.
+pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, SceneError> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let field = if path == "." { String::new() } else { path };
+        SceneError::new(field, e.into_inner().to_string())
+    })
+}
+
 impl Instance {
     /// Parses an instance from JSON text, naming the path of the first offending field.
     pub fn from_json(text: &str) -> Result<Instance, SceneError> {
-        let de = &mut serde_json::Deserializer::from_str(text);
-        serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
-            let field = if path == "." { String::new() } else { path };
-            SceneError::new(field, e.into_inner().to_string())
-        })
+        parse_json(text)
     }
 
     /// Serialises the instance as pretty JSON.

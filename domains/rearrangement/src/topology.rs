@@ -19,7 +19,8 @@ pub fn goal_dependency_graph(scene: &Scene) -> Vec<Vec<usize>> {
 }
 
 /// A directed cycle of `graph` (its nodes in order, each with an edge to the next and the last
-/// to the first), or `None` when the graph is acyclic.
+/// to the first), or `None` when the graph is acyclic. Edges to nodes outside the graph are
+/// ignored.
 pub fn find_cycle(graph: &[Vec<usize>]) -> Option<Vec<usize>> {
     // Iterative depth-first search with colours: 0 = new, 1 = on the stack, 2 = done.
     let n = graph.len();
@@ -34,6 +35,9 @@ pub fn find_cycle(graph: &[Vec<usize>]) -> Option<Vec<usize>> {
         while let Some(&mut (v, ref mut next)) = stack.last_mut() {
             if let Some(&w) = graph[v].get(*next) {
                 *next += 1;
+                if w >= n {
+                    continue;
+                }
                 match colour[w] {
                     0 => {
                         colour[w] = 1;
