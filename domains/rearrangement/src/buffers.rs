@@ -77,7 +77,8 @@ pub fn jittered_grid<R: Rng + ?Sized>(
 pub struct BufferProposer {
     params: BufferParams,
     grid: Vec<Point>,
-    candidates: Vec<(f64, Point, u8)>,
+    candidates: Vec<Candidate>,
+    rest: Vec<Candidate>,
     sorted: usize,
     block: usize,
     object: usize,
@@ -104,6 +105,7 @@ impl BufferProposer {
             params,
             grid: Vec::new(),
             candidates: Vec::new(),
+            rest: Vec::new(),
             sorted: 0,
             block: 32,
             object: 0,
@@ -162,10 +164,12 @@ impl BufferProposer {
     ) {
         let here = positions[i];
         self.candidates.clear();
-        self.candidates.extend(
-            grid.iter()
-                .map(|&p| ((p - here).length_squared(), p, UNCHECKED)),
-        );
+        self.candidates.extend(grid.iter().map(|&p| Candidate {
+            dist2: (p - here).length_squared(),
+            p,
+            base: UNCHECKED,
+            blocked_at: UNCHECKED,
+        }));
         self.sorted = 0;
         self.block = 32;
         self.object = i;
@@ -178,57 +182,110 @@ impl BufferProposer {
     /// Pushes onto `out` at most `m` prepared candidates that are admissible with the tunnels
     /// `keep_free` kept free, nearest first (Algorithm 1, lines 5-12).
     pub fn scan(&mut self, scene: &Scene, keep_free: &[Tunnel], out: &mut Vec<Point>) {
-        // Candidates are needed nearest first only until `m` are admissible, which is usually
-        // after a few dozen: sort a nearest block at a time (kept sorted for later scans)
-        // instead of the whole grid. Ties are broken by position, so the result does not depend
-        // on the sorting algorithm.
-        let cmp = |a: &(f64, Point, u8), b: &(f64, Point, u8)| {
-            a.0.total_cmp(&b.0)
-                .then(a.1.y.total_cmp(&b.1.y))
-                .then(a.1.x.total_cmp(&b.1.x))
+        self.scan_prefix(scene, keep_free, keep_free.len(), out);
+    }
+
+    /// [`BufferProposer::scan`] with the first `len` tunnels of `keep_all` kept free. Every
+    /// scan after one [`BufferProposer::prepare`] must pass the same `keep_all`: each
+    /// candidate's first blocked tunnel in it is cached, so that trying shorter and shorter
+    /// prefixes (Algorithm 2 drops one dependency object at a time) costs one comparison per
+    /// candidate.
+    pub fn scan_prefix(
+        &mut self,
+        scene: &Scene,
+        keep_all: &[Tunnel],
+        len: usize,
+        out: &mut Vec<Point>,
+    ) {
+        // Candidates are needed nearest first only until `m` are admissible. The nearest block
+        // is sorted and scanned in order (usually enough); otherwise the rest, all farther, is
+        // checked unsorted and only the admissible ones are sorted. Ties are broken by
+        // position, so the result does not depend on the sorting algorithm.
+        let cmp = |a: &Candidate, b: &Candidate| {
+            a.dist2
+                .total_cmp(&b.dist2)
+                .then(a.p.y.total_cmp(&b.p.y))
+                .then(a.p.x.total_cmp(&b.p.x))
         };
-        let i = self.object;
-        let r = scene.radii[i];
+        let m = self.params.max_candidates;
         let start = out.len();
-        let mut idx = 0;
-        while out.len() - start < self.params.max_candidates {
-            if idx == self.sorted {
-                let rest = &mut self.candidates[self.sorted..];
-                if rest.is_empty() {
-                    break;
-                }
-                let take = self.block.min(rest.len());
-                if take < rest.len() {
-                    rest.select_nth_unstable_by(take - 1, cmp);
-                }
-                rest[..take].sort_unstable_by(cmp);
-                self.sorted += take;
-                self.block *= 4;
+        if self.sorted == 0 && !self.candidates.is_empty() {
+            let take = self.block.min(self.candidates.len());
+            if take < self.candidates.len() {
+                self.candidates.select_nth_unstable_by(take - 1, cmp);
             }
-            let (_, p, state) = self.candidates[idx];
-            if state == REJECTED || keep_free.iter().any(|t| t.blocked_by(p, r, BUFFER_TOL)) {
-                idx += 1;
-                continue;
+            self.candidates[..take].sort_unstable_by(cmp);
+            self.sorted = take;
+        }
+        for idx in 0..self.sorted {
+            if out.len() - start >= m {
+                return;
             }
-            let ok = state == ACCEPTED || {
-                let none = Constraints {
-                    keep_free: &[],
-                    shadow: &self.shadow,
-                };
-                let ok = admissible(scene, &self.positions, i, p, none);
-                self.candidates[idx].2 = if ok { ACCEPTED } else { REJECTED };
-                ok
-            };
-            idx += 1;
-            if ok {
-                out.push(p);
+            if self.passes(scene, idx, keep_all, len) {
+                out.push(self.candidates[idx].p);
             }
         }
+        let mut rest = std::mem::take(&mut self.rest);
+        rest.clear();
+        for idx in self.sorted..self.candidates.len() {
+            if self.passes(scene, idx, keep_all, len) {
+                rest.push(self.candidates[idx]);
+            }
+        }
+        let need = m - (out.len() - start);
+        if rest.len() > need && need > 0 {
+            rest.select_nth_unstable_by(need - 1, cmp);
+            rest.truncate(need);
+        }
+        rest.sort_unstable_by(cmp);
+        out.extend(rest.iter().take(need).map(|c| c.p));
+        self.rest = rest;
+    }
+
+    /// Whether prepared candidate `idx` is admissible with the first `len` tunnels of
+    /// `keep_all` kept free, filling its caches.
+    fn passes(&mut self, scene: &Scene, idx: usize, keep_all: &[Tunnel], len: usize) -> bool {
+        let i = self.object;
+        let r = scene.radii[i];
+        let c = &mut self.candidates[idx];
+        if c.base == REJECTED {
+            return false;
+        }
+        if c.blocked_at == UNCHECKED {
+            let first = keep_all
+                .iter()
+                .position(|t| t.blocked_by(c.p, r, BUFFER_TOL))
+                .unwrap_or(keep_all.len());
+            c.blocked_at = first.min(usize::from(UNCHECKED) - 1) as u8;
+        }
+        if usize::from(c.blocked_at) < len {
+            return false;
+        }
+        if c.base == UNCHECKED {
+            let none = Constraints {
+                keep_free: &[],
+                shadow: &self.shadow,
+            };
+            let ok = admissible(scene, &self.positions, i, c.p, none);
+            c.base = if ok { ACCEPTED } else { REJECTED };
+        }
+        c.base == ACCEPTED
     }
 }
 
-/// Per-candidate cache of the checks that do not depend on the tunnels to keep free.
-const UNCHECKED: u8 = 0;
+/// A prepared candidate with its cached checks.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    dist2: f64,
+    p: Point,
+    /// The checks that do not depend on the tunnels to keep free.
+    base: u8,
+    /// Index of the first tunnel of the scan's `keep_all` that the candidate blocks.
+    blocked_at: u8,
+}
+
+/// Per-candidate cache states (`UNCHECKED` also marks an unknown `blocked_at`).
+const UNCHECKED: u8 = u8::MAX;
 const ACCEPTED: u8 = 1;
 const REJECTED: u8 = 2;
 

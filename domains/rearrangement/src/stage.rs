@@ -235,34 +235,48 @@ impl<'a> StageDomain<'a> {
         } else {
             proposer.prepare(sc, &s.pos, i, shadow, rng);
         }
+        // The tunnels to keep free, ordered so that every dependency level of Algorithm 2
+        // (lines 9-10 and 17-18: `order[k+1..=q]`, dropping the last one at a time) is a
+        // prefix: the object of interest's tunnels, the extra object's picking tunnel, then the
+        // dependency objects in stage order.
+        keep.clear();
+        if i != ok {
+            keep.push(self.pick_tunnel(s, ok));
+            keep.push(sc.tunnel(sc.goals[ok], ok));
+        }
+        if let Some(e) = extra
+            && e != i
+        {
+            keep.push(self.pick_tunnel(s, e));
+        }
+        let base = keep.len();
         // q runs from rank(i) - 1 down to k; q = k means no ordered dependency objects.
         let hi = self.rank[i].max(self.k + 1);
-        for q in (self.k..hi).rev() {
-            keep.clear();
-            if i != ok {
-                keep.push(self.pick_tunnel(s, ok));
-                keep.push(sc.tunnel(sc.goals[ok], ok));
+        let mut level_len = Vec::with_capacity(hi - self.k);
+        for &d in &self.order[self.k + 1..hi] {
+            if d != i {
+                keep.push(self.pick_tunnel(s, d));
             }
-            for &d in &self.order[self.k + 1..q + 1] {
-                if d != i {
-                    keep.push(self.pick_tunnel(s, d));
-                }
-            }
-            if let Some(e) = extra
-                && e != i
-            {
-                keep.push(self.pick_tunnel(s, e));
-            }
+            level_len.push(keep.len());
+        }
+        level_len.reverse();
+        level_len.push(base);
+        for &len in &level_len {
             points.clear();
-            let constraints = Constraints {
-                keep_free: keep,
-                shadow,
-            };
             let mut found = false;
             if self.params.goal_first
                 && i != ok
                 && !same_position(s.pos[i], sc.goals[i], TOL)
-                && admissible(sc, &s.pos, i, sc.goals[i], constraints)
+                && admissible(
+                    sc,
+                    &s.pos,
+                    i,
+                    sc.goals[i],
+                    Constraints {
+                        keep_free: &keep[..len],
+                        shadow,
+                    },
+                )
             {
                 out.push(Move {
                     object: i,
@@ -271,7 +285,7 @@ impl<'a> StageDomain<'a> {
                 });
                 found = true;
             }
-            proposer.scan(sc, keep, points);
+            proposer.scan_prefix(sc, keep, len, points);
             if found || !points.is_empty() {
                 out.extend(points.iter().map(|&p| Move {
                     object: i,
@@ -333,10 +347,7 @@ impl<'a> StageDomain<'a> {
             })
             .collect();
         if self.scratch.borrow().rollout {
-            for j in (1..feasible.len()).rev() {
-                let r = (rng.next_u64() % (j as u64 + 1)) as usize;
-                feasible.swap(j, r);
-            }
+            shuffle(&mut feasible, rng);
             for &i in &feasible {
                 if self.propose_for(s, i, None, rng, out) {
                     return;
@@ -359,12 +370,22 @@ impl<'a> StageDomain<'a> {
         out: &mut Vec<Move>,
     ) {
         let sc = self.scene;
+        // A rollout needs one random move: it visits the blockers in a random order and takes
+        // the first that has buffers (a random object, then a random buffer of its proposals;
+        // the paper: "the relocation region for the object is randomly selected").
+        let rollout = self.scratch.borrow().rollout;
         let mut proposed: u64 = 0;
         let mut current = blockers;
         let mut seen: u64 = current.iter().fold(0, |m, &i| m | 1 << i);
         loop {
             let mut next: SmallVec<[usize; 8]> = SmallVec::new();
+            if rollout {
+                shuffle(&mut current, rng);
+            }
             for &i in &current {
+                if rollout && !out.is_empty() {
+                    return;
+                }
                 let t = self.pick_tunnel(s, i);
                 let fixed = !s.is_buffered(i);
                 let pick_blockers: SmallVec<[usize; 8]> = (0..s.pos.len())
@@ -380,7 +401,7 @@ impl<'a> StageDomain<'a> {
                     continue;
                 }
                 for &j in &pick_blockers {
-                    if self.is_static(j) {
+                    if self.is_static(j) || (rollout && !out.is_empty()) {
                         continue;
                     }
                     let tj = self.pick_tunnel(s, j);
@@ -401,6 +422,14 @@ impl<'a> StageDomain<'a> {
             }
             current = next;
         }
+    }
+}
+
+/// A uniform random permutation (Fisher-Yates) drawn from `rng`.
+fn shuffle(items: &mut [usize], rng: &mut SearchRng) {
+    for j in (1..items.len()).rev() {
+        let r = (rng.next_u64() % (j as u64 + 1)) as usize;
+        items.swap(j, r);
     }
 }
 
