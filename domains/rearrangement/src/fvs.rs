@@ -14,6 +14,8 @@
 
 use rand::Rng;
 
+use smallvec::SmallVec;
+
 use crate::buffers::{BufferParams, jittered_grid};
 use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap, same_position};
 use crate::plan::Action;
@@ -123,7 +125,8 @@ fn schedule(
     scene: &Scene,
     events: &[Event],
     graph: &[Vec<usize>],
-    leave_early: bool,
+    style: Style,
+    rng: &mut dyn FnMut() -> u64,
 ) -> Option<Vec<usize>> {
     let m = events.len();
     let mut indegree = vec![0usize; m];
@@ -132,12 +135,25 @@ fn schedule(
             indegree[y] += 1;
         }
     }
+    // Priority among the events free to go next: by kind (goal-taking events before leaving
+    // ones, or the reverse), then the farthest goal first; or a random order.
+    let noise: Vec<u64> = match style {
+        Style::Random => (0..m).map(|_| rng()).collect(),
+        _ => vec![0; m],
+    };
     let key = |x: usize| {
         let e = events[x];
-        (
-            (e.kind != Kind::Leave) != leave_early,
-            scene.goals[e.object].y - scene.home.y,
-        )
+        let class = match style {
+            Style::LeaveLate => u8::from(e.kind != Kind::Leave),
+            Style::LeaveEarly => u8::from(e.kind == Kind::Leave),
+            Style::ShortWaits => match e.kind {
+                Kind::Arrive => 2,
+                Kind::Move => 1,
+                Kind::Leave => 0,
+            },
+            Style::Random => 0,
+        };
+        (class, noise[x], scene.goals[e.object].y - scene.home.y)
     };
     let mut done = vec![false; m];
     let mut order = Vec::with_capacity(m);
@@ -146,7 +162,10 @@ fn schedule(
             .filter(|&x| !done[x] && indegree[x] == 0)
             .max_by(|&a, &b| {
                 let (ka, kb) = (key(a), key(b));
-                ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1)).then(b.cmp(&a))
+                ka.0.cmp(&kb.0)
+                    .then(ka.1.cmp(&kb.1))
+                    .then(ka.2.total_cmp(&kb.2))
+                    .then(b.cmp(&a))
             })?;
         done[next] = true;
         order.push(next);
@@ -155,6 +174,34 @@ fn schedule(
         }
     }
     Some(order)
+}
+
+/// How [`schedule`] orders the events that are free to go next.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Style {
+    /// Goals first, buffers as late as possible (short waits, easy to fit).
+    LeaveLate,
+    /// Buffers as early as possible (other buffers, other detours).
+    LeaveEarly,
+    /// Arrivals first, then single moves, buffers last: the shortest waits.
+    ShortWaits,
+    /// A random topological order.
+    Random,
+}
+
+/// Schedules tried per set of twice-moving objects: the three fixed styles, then random orders.
+const SCHEDULES: usize = 14;
+/// Schedules tried per set at the two-move bound while no plan meets it.
+const SCHEDULES_AT_BOUND: usize = 64;
+
+/// The style of the `k`-th schedule tried for a set.
+fn style(k: usize) -> Style {
+    match k {
+        0 => Style::ShortWaits,
+        1 => Style::LeaveLate,
+        2 => Style::LeaveEarly,
+        _ => Style::Random,
+    }
 }
 
 /// How far a schedule got: its actions, the arrangement they leave, which objects stand in a
@@ -177,6 +224,10 @@ impl Progress {
         self.placed.iter().all(|&p| p)
     }
 }
+
+/// Per object, the position its buffer candidates were sorted for and the candidates, nearest
+/// detour first.
+type GridCache = Vec<(Point, Vec<Point>)>;
 
 /// How long a buffer candidate can be kept.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -201,6 +252,8 @@ fn realise<R: Rng + ?Sized>(
     order: &[usize],
     buffers: &BufferParams,
     rng: &mut R,
+    grids: &mut GridCache,
+    spread: bool,
 ) -> Progress {
     let n = scene.len();
     let mut progress = Progress {
@@ -215,7 +268,6 @@ fn realise<R: Rng + ?Sized>(
     for e in events {
         progress.placed[e.object] = false;
     }
-    let mut grid = Vec::new();
     // Shifts due: (before this index of the order, object, index of its arrival).
     let mut shifts: Vec<(usize, usize, usize)> = Vec::new();
     let arrival = |t: usize, i: usize| {
@@ -228,9 +280,9 @@ fn realise<R: Rng + ?Sized>(
         while let Some(k) = shifts.iter().position(|s| s.0 == t) {
             let (_, i, t2) = shifts.swap_remove(k);
             let pos = &progress.positions;
-            let Some((b, fit)) =
-                pick_buffer(scene, events, order, pos, i, t, t2, buffers, rng, &mut grid)
-            else {
+            let Some((b, fit)) = pick_buffer(
+                scene, events, order, pos, i, t, t2, buffers, rng, grids, spread,
+            ) else {
                 break 'events;
             };
             let action = Action {
@@ -266,7 +318,8 @@ fn realise<R: Rng + ?Sized>(
                     t2,
                     buffers,
                     rng,
-                    &mut grid,
+                    grids,
+                    spread,
                 ) {
                     Some((b, fit)) => {
                         if let Fit::Until(k) = fit {
@@ -309,23 +362,42 @@ fn pick_buffer<R: Rng + ?Sized>(
     t2: usize,
     buffers: &BufferParams,
     rng: &mut R,
-    grid: &mut Vec<Point>,
+    grids: &mut GridCache,
+    spread: bool,
 ) -> Option<(Point, Fit)> {
-    grid.clear();
-    jittered_grid(scene, i, buffers, rng, grid);
     let here = pos[i];
-    let goal = scene.goals[i];
-    let detour = |p: Point| (p - here).length() + (goal - p).length();
-    grid.sort_by(|&a, &b| detour(a).total_cmp(&detour(b)));
+    let (cached_here, grid) = &mut grids[i];
+    if grid.is_empty() || *cached_here != here {
+        // Drawn once per object and start for all sets and schedules (a shift draws afresh).
+        grid.clear();
+        jittered_grid(scene, i, buffers, rng, grid);
+        let goal = scene.goals[i];
+        let detour = |p: Point| (p - here).length() + (goal - p).length();
+        grid.sort_by(|&a, &b| detour(a).total_cmp(&detour(b)));
+        *cached_here = here;
+    }
     let mut longest: Option<(Point, usize)> = None;
+    // With `spread`, one of the few shortest-detour buffers that fit is taken at random, so
+    // that different schedules also try different buffers.
+    let mut fitting: SmallVec<[Point; 4]> = SmallVec::new();
     for &b in grid.iter() {
         match buffer_fits(scene, events, order, pos, i, from, t2, b) {
-            Fit::Full => return Some((b, Fit::Full)),
+            Fit::Full if !spread => return Some((b, Fit::Full)),
+            Fit::Full => {
+                fitting.push(b);
+                if fitting.len() == fitting.inline_size() {
+                    break;
+                }
+            }
             Fit::Until(k) if k > from && longest.is_none_or(|(_, l)| k > l) => {
                 longest = Some((b, k));
             }
             _ => {}
         }
+    }
+    if !fitting.is_empty() {
+        let pick = (rng.next_u64() % fitting.len() as u64) as usize;
+        return Some((fitting[pick], Fit::Full));
     }
     longest.map(|(b, k)| (b, Fit::Until(k)))
 }
@@ -393,6 +465,33 @@ fn buffer_fits(
     }
 }
 
+/// The fewest steps of any plan in which every object moves at most twice, if buffers can
+/// always be found: objects off their goal plus the smallest set `F` whose event graph is
+/// acyclic (at least the tight bound's feedback vertex set). A bound for such plans only (an
+/// object moving three times could in principle save moves elsewhere); `None` for scenes of
+/// more than 16 objects.
+pub fn two_move_bound(scene: &Scene) -> Option<usize> {
+    let n = scene.len();
+    if n > 16 {
+        return None;
+    }
+    let off: Vec<bool> = (0..n)
+        .map(|i| !same_position(scene.starts[i], scene.goals[i], TOL))
+        .collect();
+    let n_off = off.iter().filter(|&&o| o).count();
+    let min_size = min_feedback_vertex_set(&precedence_graph(scene)).len();
+    (min_size..=n).find_map(|size| {
+        (0u64..1 << n)
+            .filter(|t| t.count_ones() as usize == size)
+            .any(|twice| {
+                event_graph(scene, twice, &off).is_some_and(|(events, graph)| {
+                    schedule(scene, &events, &graph, Style::LeaveLate, &mut || 0).is_some()
+                })
+            })
+            .then_some(n_off + size)
+    })
+}
+
 /// The smallest plan this model finds, trying sets `F` of objects that move twice in order of
 /// size (from the minimum feedback vertex set of the precedence graph up), realising at most
 /// `max_sets` of them. Returns the complete plan with the fewest steps (then the least
@@ -414,9 +513,11 @@ pub fn tight_plan<R: Rng + ?Sized>(
     let min_size = min_feedback_vertex_set(&precedence_graph(scene)).len();
     let mut tried = 0;
     let mut best: Option<Progress> = None;
+    let mut grids: GridCache = vec![(Point::ZERO, Vec::new()); n];
     let placed = |p: &Progress| p.placed.iter().filter(|&&x| x).count();
     let relocation = |p: &Progress| p.actions.iter().map(Action::distance).sum::<f64>();
     let n_off = off.iter().filter(|&&o| o).count();
+    let mut first_acyclic: Option<usize> = None;
     for size in min_size..=n {
         // Sets of this size give at least `n_off + size` steps: stop when a complete plan is
         // that short already. Among complete plans, fewer steps (shifts count) and then less
@@ -434,14 +535,27 @@ pub fn tight_plan<R: Rng + ?Sized>(
             let Some((events, graph)) = event_graph(scene, twice, &off) else {
                 continue;
             };
-            // Two schedules per set: buffers taken as late as possible (short waits, easy to
-            // fit) and as early as possible (other buffers, other detours).
-            for leave_early in [false, true] {
-                let Some(order) = schedule(scene, &events, &graph, leave_early) else {
+            // Several schedules per set: which buffers fit depends on the order of the events.
+            // At the smallest size that has an acyclic event graph (the two-move bound), until a
+            // plan meets that bound, many more are tried.
+            let at_bound = *first_acyclic.get_or_insert(size) == size;
+            let optimal = best
+                .as_ref()
+                .is_some_and(|b| b.complete() && b.actions.len() == n_off + size);
+            let schedules = if at_bound && !optimal {
+                SCHEDULES_AT_BOUND
+            } else {
+                SCHEDULES
+            };
+            for k in 0..schedules {
+                let Some(order) =
+                    schedule(scene, &events, &graph, style(k), &mut || rng.next_u64())
+                else {
                     break;
                 };
                 tried += 1;
-                let progress = realise(scene, &events, &order, buffers, rng);
+                let spread = style(k) == Style::Random;
+                let progress = realise(scene, &events, &order, buffers, rng, &mut grids, spread);
                 let better = match &best {
                     None => true,
                     Some(b) if b.complete() => {
@@ -493,6 +607,23 @@ mod tests {
         let m = validate(&s, &p.actions).unwrap();
         assert_eq!(m.steps, 3);
         assert_eq!(m.lower_bound_steps_tight, Some(3));
+        assert_eq!(two_move_bound(&s), Some(3));
+    }
+
+    #[test]
+    fn two_move_bound_is_at_least_the_tight_bound() {
+        for n in 4..=7 {
+            for i in 0..6 {
+                let s = crate::generate::paper_instance(n, 5, i);
+                let b = two_move_bound(&s).unwrap();
+                let lb = lower_bounds(&s);
+                assert!(b >= lb.steps_tight, "n={n} i={i}: {b} < {}", lb.steps_tight);
+                assert!(
+                    b <= 2 * lb.steps,
+                    "n={n} i={i}: every object moving twice suffices"
+                );
+            }
+        }
     }
 
     #[test]

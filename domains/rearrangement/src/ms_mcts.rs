@@ -89,7 +89,7 @@ impl MsMctsConfig {
             stage_anytime: false,
             tight_first: false,
             tight_spacing: 0.5,
-            tight_sets: 1024,
+            tight_sets: 4096,
             restarts: 1,
         }
     }
