@@ -12,6 +12,8 @@
 //! graph is acyclic *and* whose schedule finds buffers gives a plan of `n_off + |F|` steps, which
 //! meets the tight bound whenever `|F|` equals the minimum feedback vertex set.
 
+use std::time::Instant;
+
 use rand::Rng;
 
 use smallvec::SmallVec;
@@ -494,13 +496,14 @@ pub fn two_move_bound(scene: &Scene) -> Option<usize> {
 
 /// The smallest plan this model finds, trying sets `F` of objects that move twice in order of
 /// size (from the minimum feedback vertex set of the precedence graph up), realising at most
-/// `max_sets` of them. Returns the complete plan with the fewest steps (then the least
+/// `max_sets` of them, and stopping at `deadline`. Returns the complete plan with the fewest steps (then the least
 /// relocation), or else the schedule that placed the most objects (a good start for the
 /// search), or `None` for scenes of more than 16 objects.
 pub fn tight_plan<R: Rng + ?Sized>(
     scene: &Scene,
     buffers: &BufferParams,
     max_sets: usize,
+    deadline: Option<Instant>,
     rng: &mut R,
 ) -> Option<Progress> {
     let n = scene.len();
@@ -568,7 +571,7 @@ pub fn tight_plan<R: Rng + ?Sized>(
                 if better {
                     best = Some(progress);
                 }
-                if tried >= max_sets {
+                if tried >= max_sets || deadline.is_some_and(|d| Instant::now() >= d) {
                     return best;
                 }
             }
@@ -602,7 +605,7 @@ mod tests {
                {"id": "b", "start": [15.0, 5.0], "goal": [5.0, 15.0]}"#,
         );
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let p = tight_plan(&s, &BufferParams::default(), 64, &mut rng).unwrap();
+        let p = tight_plan(&s, &BufferParams::default(), 64, None, &mut rng).unwrap();
         assert!(p.complete());
         let m = validate(&s, &p.actions).unwrap();
         assert_eq!(m.steps, 3);
@@ -634,7 +637,7 @@ mod tests {
                {"id": "near", "start": [10.0, 5.0], "goal": [3.0, 5.0]}"#,
         );
         let mut rng = ChaCha8Rng::seed_from_u64(2);
-        let p = tight_plan(&s, &BufferParams::default(), 64, &mut rng).unwrap();
+        let p = tight_plan(&s, &BufferParams::default(), 64, None, &mut rng).unwrap();
         assert!(p.complete());
         let m = validate(&s, &p.actions).unwrap();
         assert_eq!(m.steps, 2);
@@ -648,7 +651,7 @@ mod tests {
             for i in 0..8 {
                 let s = crate::generate::paper_instance(n, 3, i);
                 let mut rng = ChaCha8Rng::seed_from_u64(i as u64);
-                let p = tight_plan(&s, &BufferParams::default(), 256, &mut rng).unwrap();
+                let p = tight_plan(&s, &BufferParams::default(), 256, None, &mut rng).unwrap();
                 if p.complete() {
                     let m = validate(&s, &p.actions).unwrap();
                     assert!(m.steps >= lower_bounds(&s).steps_tight);

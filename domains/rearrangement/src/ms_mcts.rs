@@ -318,6 +318,7 @@ impl Planner for MsMcts {
                     ..self.config.buffers
                 },
                 self.config.tight_sets,
+                allowance.deadline,
                 &mut rng,
             ) {
                 if progress.complete() {
