@@ -592,46 +592,37 @@ where
             .all(|&c| self.tree.nodes[c.index()].flags & flag != 0)
     }
 
-    /// Marks `id` exhausted and propagates to ancestors whose children are all exhausted.
-    fn mark_exhausted(&mut self, id: NodeId) {
+    /// Sets `flag` on `id` and on every ancestor whose children all exist and all carry it;
+    /// returns the topmost node flagged.
+    fn flag_upwards(&mut self, id: NodeId, flag: u8) -> NodeId {
         let mut cur = id;
         loop {
-            self.tree.nodes[cur.index()].flags |= FLAG_EXHAUSTED;
+            self.tree.nodes[cur.index()].flags |= flag;
             let p = self.tree.nodes[cur.index()].parent;
             if p == NodeId::NONE {
-                return;
+                return cur;
             }
             let pn = &self.tree.nodes[p.index()];
-            if pn.flags & FLAG_EXHAUSTED != 0
+            if pn.flags & flag != 0
                 || pn.num_children < pn.num_actions
-                || !self.all_children_flagged(p, FLAG_EXHAUSTED)
+                || !self.all_children_flagged(p, flag)
             {
-                return;
+                return cur;
             }
             cur = p;
         }
     }
 
+    /// Marks `id` exhausted and propagates to ancestors whose children are all exhausted.
+    fn mark_exhausted(&mut self, id: NodeId) {
+        self.flag_upwards(id, FLAG_EXHAUSTED);
+    }
+
     /// Marks `id` a dead end and propagates to ancestors whose children are all dead.
     fn mark_dead(&mut self, id: NodeId) {
-        let mut cur = id;
-        loop {
-            self.tree.nodes[cur.index()].flags |= FLAG_DEAD;
-            let p = self.tree.nodes[cur.index()].parent;
-            if p == NodeId::NONE {
-                break;
-            }
-            let pn = &self.tree.nodes[p.index()];
-            if pn.flags & FLAG_DEAD != 0
-                || pn.num_children < pn.num_actions
-                || !self.all_children_flagged(p, FLAG_DEAD)
-            {
-                break;
-            }
-            cur = p;
-        }
+        let top = self.flag_upwards(id, FLAG_DEAD);
         if self.config.prune_exhausted {
-            self.mark_exhausted(cur);
+            self.mark_exhausted(top);
         }
     }
 
