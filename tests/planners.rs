@@ -335,3 +335,27 @@ fn anytime_without_budget_ends() {
         &p.actions,
     );
 }
+
+/// A scene beyond the planner's object limit is refused with a reason, not a panic.
+#[test]
+fn too_many_objects_is_unsupported() {
+    let objects: Vec<String> = (0..65)
+        .map(|i| {
+            let (x, y) = (1.5 + 3.0 * (i % 13) as f64, 1.5 + 3.0 * (i / 13) as f64);
+            format!(r#"{{"id": "o{i}", "start": [{x}, {y}], "goal": [{x}, {y}]}}"#)
+        })
+        .collect();
+    let scene = Scene::from_json(&format!(
+        r#"{{"workspace": {{"width": 40.0, "depth": 16.0}},
+            "robot": {{"home": [20.0, -2.0], "path_width": 2.0}},
+            "object_radius": 1.0, "objects": [{}]}}"#,
+        objects.join(",")
+    ))
+    .unwrap();
+    for name in PLANNER_NAMES {
+        match plan(name, &scene, &iterations(100), 0) {
+            Err(PlanFailure::Unsupported(reason)) => assert!(reason.contains("65"), "{reason}"),
+            other => panic!("{name}: expected Unsupported, got {other:?}"),
+        }
+    }
+}

@@ -20,6 +20,9 @@ use crate::stage::{Arrangement, StageDomain, StageParams, goal_blocked_by_static
 use crate::topology::stage_order;
 use crate::validate::metrics;
 
+/// The most objects a scene may have: arrangements keep per-object flags in 64-bit masks.
+pub const MAX_OBJECTS: usize = 64;
+
 /// How the stage order is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StageOrder {
@@ -298,6 +301,12 @@ impl Planner for MsMcts {
         options: &PlanOptions,
         seed: u64,
     ) -> Result<Planned, PlanFailure> {
+        if scene.len() > MAX_OBJECTS {
+            return Err(PlanFailure::Unsupported(format!(
+                "{} objects; MS-MCTS handles at most {MAX_OBJECTS}",
+                scene.len()
+            )));
+        }
         let started = Instant::now();
         let mut allowance = Allowance {
             deadline: options.time_limit.map(|t| started + t),
