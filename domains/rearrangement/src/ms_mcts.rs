@@ -6,7 +6,6 @@
 use std::time::{Duration, Instant};
 
 use mcts::{Budget, Search, SearchConfig, StopMode};
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
@@ -16,7 +15,7 @@ use crate::plan::Action;
 use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner};
 use crate::postopt::post_optimise;
 use crate::scene::Scene;
-use crate::stage::{Arrangement, StageDomain, StageParams, goal_blocked_by_static};
+use crate::stage::{Arrangement, StageDomain, StageParams, goal_blocked_by_static, shuffle};
 use crate::topology::stage_order;
 use crate::validate::metrics;
 
@@ -180,10 +179,7 @@ impl MsMcts {
             StageOrder::Random => {
                 let mut order: Vec<usize> = (0..scene.len()).collect();
                 let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX, 0));
-                for i in (1..order.len()).rev() {
-                    let j = (rng.next_u64() % (i as u64 + 1)) as usize;
-                    order.swap(i, j);
-                }
+                shuffle(&mut order, &mut rng);
                 order
             }
         })

@@ -426,7 +426,7 @@ impl<'a> StageDomain<'a> {
 }
 
 /// A uniform random permutation (Fisher-Yates) drawn from `rng`.
-fn shuffle(items: &mut [usize], rng: &mut SearchRng) {
+pub(crate) fn shuffle(items: &mut [usize], rng: &mut SearchRng) {
     for j in (1..items.len()).rev() {
         let r = (rng.next_u64() % (j as u64 + 1)) as usize;
         items.swap(j, r);
