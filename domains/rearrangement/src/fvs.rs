@@ -19,10 +19,10 @@ use rand::Rng;
 use smallvec::SmallVec;
 
 use crate::buffers::{BufferParams, jittered_grid};
-use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap, same_position};
+use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap};
 use crate::plan::Action;
 use crate::scene::Scene;
-use crate::validate::{check_action, min_feedback_vertex_set, precedence_graph};
+use crate::validate::{check_action, min_feedback_vertex_set, off_goal, precedence_graph};
 
 /// What an event does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -262,9 +262,7 @@ fn realise<R: Rng + ?Sized>(
         actions: Vec::with_capacity(order.len()),
         positions: scene.starts.clone(),
         buffered: vec![false; n],
-        placed: (0..n)
-            .map(|i| same_position(scene.starts[i], scene.goals[i], TOL))
-            .collect(),
+        placed: (0..n).map(|i| !off_goal(scene, i)).collect(),
     };
     // An object on its goal that must leave it is not placed until it comes back.
     for e in events {
@@ -467,6 +465,11 @@ fn buffer_fits(
     }
 }
 
+/// The subsets of `0..n` with `size` members, as bit sets in increasing order (`n <= 16`).
+fn sets_of_size(n: usize, size: usize) -> impl Iterator<Item = u64> {
+    (0u64..1 << n).filter(move |t| t.count_ones() as usize == size)
+}
+
 /// The fewest steps of any plan in which every object moves at most twice, if buffers can
 /// always be found: objects off their goal plus the smallest set `F` whose event graph is
 /// acyclic (at least the tight bound's feedback vertex set). A bound for such plans only (an
@@ -477,14 +480,11 @@ pub fn two_move_bound(scene: &Scene) -> Option<usize> {
     if n > 16 {
         return None;
     }
-    let off: Vec<bool> = (0..n)
-        .map(|i| !same_position(scene.starts[i], scene.goals[i], TOL))
-        .collect();
+    let off: Vec<bool> = (0..n).map(|i| off_goal(scene, i)).collect();
     let n_off = off.iter().filter(|&&o| o).count();
     let min_size = min_feedback_vertex_set(&precedence_graph(scene)).len();
     (min_size..=n).find_map(|size| {
-        (0u64..1 << n)
-            .filter(|t| t.count_ones() as usize == size)
+        sets_of_size(n, size)
             .any(|twice| {
                 event_graph(scene, twice, &off).is_some_and(|(events, graph)| {
                     schedule(scene, &events, &graph, Style::LeaveLate, &mut || 0).is_some()
@@ -510,9 +510,7 @@ pub fn tight_plan<R: Rng + ?Sized>(
     if n > 16 {
         return None;
     }
-    let off: Vec<bool> = (0..n)
-        .map(|i| !same_position(scene.starts[i], scene.goals[i], TOL))
-        .collect();
+    let off: Vec<bool> = (0..n).map(|i| off_goal(scene, i)).collect();
     let min_size = min_feedback_vertex_set(&precedence_graph(scene)).len();
     let mut tried = 0;
     let mut best: Option<Progress> = None;
@@ -531,10 +529,7 @@ pub fn tight_plan<R: Rng + ?Sized>(
         {
             return best;
         }
-        for twice in 0u64..1 << n {
-            if twice.count_ones() as usize != size {
-                continue;
-            }
+        for twice in sets_of_size(n, size) {
             let Some((events, graph)) = event_graph(scene, twice, &off) else {
                 continue;
             };

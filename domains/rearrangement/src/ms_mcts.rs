@@ -17,7 +17,6 @@ use crate::postopt::post_optimise;
 use crate::scene::Scene;
 use crate::stage::{Arrangement, StageDomain, StageParams, goal_blocked_by_static, shuffle};
 use crate::topology::stage_order;
-use crate::validate::metrics;
 
 /// The most objects a scene may have: arrangements keep per-object flags in 64-bit masks.
 pub const MAX_OBJECTS: usize = 64;
@@ -281,9 +280,8 @@ impl MsMcts {
 }
 
 /// Plan quality for choosing among plans: fewer steps first, then less relocation.
-fn cost(scene: &Scene, actions: &[Action]) -> (usize, f64) {
-    let m = metrics(scene, actions);
-    (m.steps, m.relocation_distance)
+fn cost(actions: &[Action]) -> (usize, f64) {
+    (actions.len(), actions.iter().map(Action::distance).sum())
 }
 
 impl Planner for MsMcts {
@@ -391,9 +389,7 @@ impl Planner for MsMcts {
                     } else {
                         actions
                     };
-                    let better = best
-                        .as_ref()
-                        .is_none_or(|b| cost(scene, &actions) < cost(scene, b));
+                    let better = best.as_ref().is_none_or(|b| cost(&actions) < cost(b));
                     if better {
                         best = Some(actions);
                     }

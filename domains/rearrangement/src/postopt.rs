@@ -7,7 +7,7 @@
 use crate::geometry::same_position;
 use crate::plan::Action;
 use crate::scene::Scene;
-use crate::validate::validate;
+use crate::validate::check_plan;
 
 /// Step 1: `(o, a, b), (o, b, c)` becomes `(o, a, c)`, or nothing when `a = c`. Always valid:
 /// the merged action picks through the first action's picking tunnel and places through the
@@ -46,7 +46,7 @@ pub fn merge_pairs(scene: &Scene, actions: &[Action]) -> Vec<Action> {
             candidate[t].to = plan[u].to;
             candidate.remove(u);
             let candidate = merge_consecutive(&candidate);
-            if validate(scene, &candidate).is_ok() {
+            if check_plan(scene, &candidate).is_ok() {
                 plan = candidate;
                 continue 'again;
             }
@@ -57,5 +57,6 @@ pub fn merge_pairs(scene: &Scene, actions: &[Action]) -> Vec<Action> {
 
 /// Both steps, in the paper's order.
 pub fn post_optimise(scene: &Scene, actions: &[Action]) -> Vec<Action> {
-    merge_pairs(scene, &merge_consecutive(actions))
+    // `merge_pairs` starts with step 1.
+    merge_pairs(scene, actions)
 }

@@ -171,16 +171,20 @@ impl<'a> StageDomain<'a> {
             let r = sc.radii[j];
             let in_pick = pick.blocked_by(q, r, self.tol(s, pick_fixed, j));
             let in_place = place.blocked_by(q, r, self.tol(s, true, j));
-            let cut_off = {
-                let t = self.pick_tunnel(s, j);
-                let tol = if s.is_buffered(j) { BUFFER_TOL } else { TOL };
-                t.blocked_by(sc.goals[ok], sc.radii[ok], tol)
-            };
+            let cut_off = self.cut_off(s, j);
             if in_pick || in_place || cut_off {
                 out.push(j);
             }
         }
         out
+    }
+
+    /// Whether `o_k` at its goal would block the picking tunnel of object `j` where it stands.
+    fn cut_off(&self, s: &Arrangement, j: usize) -> bool {
+        let (sc, ok) = (self.scene, self.ok);
+        let tol = if s.is_buffered(j) { BUFFER_TOL } else { TOL };
+        self.pick_tunnel(s, j)
+            .blocked_by(sc.goals[ok], sc.radii[ok], tol)
     }
 
     /// Whether `o_k` stands at its goal and leaves every unplaced object reachable.
@@ -189,11 +193,9 @@ impl<'a> StageDomain<'a> {
         if !same_position(s.pos[ok], self.scene.goals[ok], TOL) {
             return false;
         }
-        self.order[self.k + 1..].iter().all(|&j| {
-            let t = self.pick_tunnel(s, j);
-            let tol = if s.is_buffered(j) { BUFFER_TOL } else { TOL };
-            !t.blocked_by(self.scene.goals[ok], self.scene.radii[ok], tol)
-        })
+        self.order[self.k + 1..]
+            .iter()
+            .all(|&j| !self.cut_off(s, j))
     }
 
     /// Pushes buffer moves for object `i`: the dependency objects' picking tunnels

@@ -224,6 +224,13 @@ pub fn check_action(
 /// Judges a plan (SPEC section 3): the first rule it breaks, or its metrics with every lower
 /// bound (`planning_time_s` is `None`).
 pub fn validate(scene: &Scene, actions: &[Action]) -> Result<Metrics, Violation> {
+    check_plan(scene, actions)?;
+    Ok(metrics(scene, actions))
+}
+
+/// The rules of [`validate`] without the metrics (and so without the lower bounds, whose tight
+/// bound is a search): for callers that judge many candidate plans, such as post-optimisation.
+pub fn check_plan(scene: &Scene, actions: &[Action]) -> Result<(), Violation> {
     let mut arrangement = scene.starts.clone();
     for (step, a) in actions.iter().enumerate() {
         check_action(scene, &arrangement, step, a)?;
@@ -251,7 +258,7 @@ pub fn validate(scene: &Scene, actions: &[Action]) -> Result<Metrics, Violation>
             message,
         });
     }
-    Ok(metrics(scene, actions))
+    Ok(())
 }
 
 /// The metrics of a plan (SPEC section 4) with every lower bound, without checking it.
@@ -285,7 +292,7 @@ pub struct LowerBounds {
 }
 
 /// Whether object `i` is away from its goal at the start.
-fn off_goal(scene: &Scene, i: usize) -> bool {
+pub(crate) fn off_goal(scene: &Scene, i: usize) -> bool {
     !same_position(scene.starts[i], scene.goals[i], TOL)
 }
 
