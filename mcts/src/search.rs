@@ -241,64 +241,32 @@ impl<'d, D: Domain> Search<'d, D> {
 impl<'d, D: Domain, S, R, B> Search<'d, D, S, R, B> {
     /// Replaces the selection policy.
     pub fn with_selection<S2: Selection>(self, selection: S2) -> Search<'d, D, S2, R, B> {
+        self.map_policies(|_, rollout, backup| (selection, rollout, backup))
+    }
+
+    /// Replaces the rollout policy.
+    pub fn with_rollout<R2: Rollout<D>>(self, rollout: R2) -> Search<'d, D, S, R2, B> {
+        self.map_policies(|selection, _, backup| (selection, rollout, backup))
+    }
+
+    /// Replaces the backup policy.
+    pub fn with_backup<B2: Backup>(self, backup: B2) -> Search<'d, D, S, R, B2> {
+        self.map_policies(|selection, rollout, _| (selection, rollout, backup))
+    }
+
+    /// The same search state with its policies replaced by `f(selection, rollout, backup)`
+    /// (the one place that moves every field).
+    fn map_policies<S2, R2, B2>(
+        self,
+        f: impl FnOnce(S, R, B) -> (S2, R2, B2),
+    ) -> Search<'d, D, S2, R2, B2> {
+        let (selection, rollout, backup) = f(self.selection, self.rollout, self.backup);
         Search {
             domain: self.domain,
             config: self.config,
             tree: self.tree,
             selection,
-            rollout: self.rollout,
-            backup: self.backup,
-            tree_rng: self.tree_rng,
-            rollout_rng: self.rollout_rng,
-            min_ret: self.min_ret,
-            max_ret: self.max_ret,
-            worst_ret: self.worst_ret,
-            best: self.best,
-            scratch_actions: self.scratch_actions,
-            scratch_priors: self.scratch_priors,
-            scratch_path: self.scratch_path,
-            total_iterations: self.total_iterations,
-            goals_found: self.goals_found,
-            dead_ends: self.dead_ends,
-            expansions: self.expansions,
-            max_depth: self.max_depth,
-        }
-    }
-
-    /// Replaces the rollout policy.
-    pub fn with_rollout<R2: Rollout<D>>(self, rollout: R2) -> Search<'d, D, S, R2, B> {
-        Search {
-            domain: self.domain,
-            config: self.config,
-            tree: self.tree,
-            selection: self.selection,
             rollout,
-            backup: self.backup,
-            tree_rng: self.tree_rng,
-            rollout_rng: self.rollout_rng,
-            min_ret: self.min_ret,
-            max_ret: self.max_ret,
-            worst_ret: self.worst_ret,
-            best: self.best,
-            scratch_actions: self.scratch_actions,
-            scratch_priors: self.scratch_priors,
-            scratch_path: self.scratch_path,
-            total_iterations: self.total_iterations,
-            goals_found: self.goals_found,
-            dead_ends: self.dead_ends,
-            expansions: self.expansions,
-            max_depth: self.max_depth,
-        }
-    }
-
-    /// Replaces the backup policy.
-    pub fn with_backup<B2: Backup>(self, backup: B2) -> Search<'d, D, S, R, B2> {
-        Search {
-            domain: self.domain,
-            config: self.config,
-            tree: self.tree,
-            selection: self.selection,
-            rollout: self.rollout,
             backup,
             tree_rng: self.tree_rng,
             rollout_rng: self.rollout_rng,
