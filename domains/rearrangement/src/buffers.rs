@@ -71,12 +71,60 @@ pub fn jittered_grid<R: Rng + ?Sized>(
     }
 }
 
+/// Candidate sets kept per object for [`BufferProposer::prepare_pooled`].
+pub const POOL: usize = 8;
+
+/// One candidate set `P` of Algorithm 1 for one object, with each point's placing tunnel
+/// (computed once per set, not once per check).
+#[derive(Debug, Clone, Default)]
+struct CandidateSet {
+    points: Vec<Point>,
+    tunnels: Vec<Tunnel>,
+}
+
+impl CandidateSet {
+    fn draw<R: Rng + ?Sized>(
+        &mut self,
+        scene: &Scene,
+        i: usize,
+        params: &BufferParams,
+        rng: &mut R,
+    ) {
+        self.points.clear();
+        jittered_grid(scene, i, params, rng, &mut self.points);
+        self.tunnels.clear();
+        self.tunnels
+            .extend(self.points.iter().map(|&p| scene.tunnel(p, i)));
+    }
+}
+
+/// Which candidate set is being scanned.
+#[derive(Debug, Clone, Copy)]
+enum Source {
+    Fresh,
+    Pool(usize, usize),
+}
+
+fn active<'a>(
+    source: Source,
+    fresh: &'a CandidateSet,
+    pool: &'a [Vec<CandidateSet>],
+) -> &'a CandidateSet {
+    match source {
+        Source::Fresh => fresh,
+        Source::Pool(i, k) => &pool[i][k],
+    }
+}
+
 /// Reusable buffer proposer: holds the candidate scratch space so that proposing allocates
-/// nothing after the first call.
+/// nothing after the first call, and the pools of [`BufferProposer::prepare_pooled`] (so a
+/// proposer belongs to one scene).
 #[derive(Debug, Clone)]
 pub struct BufferProposer {
     params: BufferParams,
-    grid: Vec<Point>,
+    fresh: CandidateSet,
+    pool: Vec<Vec<CandidateSet>>,
+    source: Source,
     candidates: Vec<Candidate>,
     rest: Vec<Candidate>,
     sorted: usize,
@@ -103,11 +151,13 @@ impl BufferProposer {
     pub fn new(params: BufferParams) -> Self {
         BufferProposer {
             params,
-            grid: Vec::new(),
+            fresh: CandidateSet::default(),
+            pool: Vec::new(),
+            source: Source::Fresh,
             candidates: Vec::new(),
             rest: Vec::new(),
             sorted: 0,
-            block: 32,
+            block: 64,
             object: 0,
             positions: Vec::new(),
             shadow: Vec::new(),
@@ -146,32 +196,50 @@ impl BufferProposer {
         shadow: &[(Point, f64)],
         rng: &mut R,
     ) {
-        self.grid.clear();
-        jittered_grid(scene, i, &self.params, rng, &mut self.grid);
-        let grid = std::mem::take(&mut self.grid);
-        self.prepare_from(&grid, positions, i, shadow);
-        self.grid = grid;
+        self.fresh.draw(scene, i, &self.params, rng);
+        self.source = Source::Fresh;
+        self.reset(positions, i, shadow);
     }
 
-    /// Like [`BufferProposer::prepare`], with a candidate set drawn earlier (rollouts draw from
-    /// a small pool of jittered grids instead of a fresh one per call).
-    pub fn prepare_from(
+    /// Like [`BufferProposer::prepare`], but the candidate set is one of [`POOL`] sets drawn
+    /// for object `i` at its first pooled call, picked at random (rollouts use this: drawing
+    /// a fresh Gaussian grid per rollout move would dominate their cost).
+    pub fn prepare_pooled<R: Rng + ?Sized>(
         &mut self,
-        grid: &[Point],
+        scene: &Scene,
         positions: &[Point],
         i: usize,
         shadow: &[(Point, f64)],
+        rng: &mut R,
     ) {
+        if self.pool.len() < scene.len() {
+            self.pool.resize(scene.len(), Vec::new());
+        }
+        if self.pool[i].is_empty() {
+            for _ in 0..POOL {
+                let mut set = CandidateSet::default();
+                set.draw(scene, i, &self.params, rng);
+                self.pool[i].push(set);
+            }
+        }
+        let pick = (rng.next_u64() % POOL as u64) as usize;
+        self.source = Source::Pool(i, pick);
+        self.reset(positions, i, shadow);
+    }
+
+    fn reset(&mut self, positions: &[Point], i: usize, shadow: &[(Point, f64)]) {
         let here = positions[i];
+        let grid = &active(self.source, &self.fresh, &self.pool).points;
         self.candidates.clear();
-        self.candidates.extend(grid.iter().map(|&p| Candidate {
-            dist2: (p - here).length_squared(),
-            p,
-            base: UNCHECKED,
-            blocked_at: UNCHECKED,
-        }));
+        self.candidates
+            .extend(grid.iter().enumerate().map(|(idx, &p)| Candidate {
+                dist2: (p - here).length_squared(),
+                idx: idx as u32,
+                base: UNCHECKED,
+                blocked_at: UNCHECKED,
+            }));
         self.sorted = 0;
-        self.block = 32;
+        self.block = 64;
         self.object = i;
         self.positions.clear();
         self.positions.extend_from_slice(positions);
@@ -201,75 +269,107 @@ impl BufferProposer {
         // is sorted and scanned in order (usually enough); otherwise the rest, all farther, is
         // checked unsorted and only the admissible ones are sorted. Ties are broken by
         // position, so the result does not depend on the sorting algorithm.
-        let cmp = |a: &Candidate, b: &Candidate| {
-            a.dist2
-                .total_cmp(&b.dist2)
-                .then(a.p.y.total_cmp(&b.p.y))
-                .then(a.p.x.total_cmp(&b.p.x))
-        };
         let m = self.params.max_candidates;
         let start = out.len();
-        if self.sorted == 0 && !self.candidates.is_empty() {
-            let take = self.block.min(self.candidates.len());
-            if take < self.candidates.len() {
-                self.candidates.select_nth_unstable_by(take - 1, cmp);
+        let set = active(self.source, &self.fresh, &self.pool);
+        let points = &set.points;
+        let candidates = &mut self.candidates;
+        if self.sorted == 0 && !candidates.is_empty() {
+            let take = self.block.min(candidates.len());
+            if take < candidates.len() {
+                candidates.select_nth_unstable_by(take - 1, by_distance(points));
             }
-            self.candidates[..take].sort_unstable_by(cmp);
+            candidates[..take].sort_unstable_by(by_distance(points));
             self.sorted = take;
         }
-        for idx in 0..self.sorted {
+        let mut check = Check {
+            scene,
+            set,
+            object: self.object,
+            positions: &self.positions,
+            shadow: &self.shadow,
+            keep_all,
+            len,
+        };
+        for c in &mut candidates[..self.sorted] {
             if out.len() - start >= m {
                 return;
             }
-            if self.passes(scene, idx, keep_all, len) {
-                out.push(self.candidates[idx].p);
+            if check.passes(c) {
+                out.push(points[c.idx as usize]);
             }
         }
-        let mut rest = std::mem::take(&mut self.rest);
+        let rest = &mut self.rest;
         rest.clear();
-        for idx in self.sorted..self.candidates.len() {
-            if self.passes(scene, idx, keep_all, len) {
-                rest.push(self.candidates[idx]);
+        for c in &mut candidates[self.sorted..] {
+            if check.passes(c) {
+                rest.push(*c);
             }
         }
         let need = m - (out.len() - start);
         if rest.len() > need && need > 0 {
-            rest.select_nth_unstable_by(need - 1, cmp);
+            rest.select_nth_unstable_by(need - 1, by_distance(points));
             rest.truncate(need);
         }
-        rest.sort_unstable_by(cmp);
-        out.extend(rest.iter().take(need).map(|c| c.p));
-        self.rest = rest;
+        rest.sort_unstable_by(by_distance(points));
+        out.extend(rest.iter().take(need).map(|c| points[c.idx as usize]));
     }
+}
 
-    /// Whether prepared candidate `idx` is admissible with the first `len` tunnels of
+/// The checks of one scan: everything [`Check::passes`] needs besides the candidate.
+struct Check<'a> {
+    scene: &'a Scene,
+    set: &'a CandidateSet,
+    object: usize,
+    positions: &'a [Point],
+    shadow: &'a [(Point, f64)],
+    keep_all: &'a [Tunnel],
+    len: usize,
+}
+
+impl Check<'_> {
+    /// Whether prepared candidate `c` is admissible with the first `len` tunnels of
     /// `keep_all` kept free, filling its caches.
-    fn passes(&mut self, scene: &Scene, idx: usize, keep_all: &[Tunnel], len: usize) -> bool {
+    fn passes(&mut self, c: &mut Candidate) -> bool {
+        let scene = self.scene;
         let i = self.object;
         let r = scene.radii[i];
-        let c = &mut self.candidates[idx];
         if c.base == REJECTED {
             return false;
         }
+        let p = self.set.points[c.idx as usize];
         if c.blocked_at == UNCHECKED {
-            let first = keep_all
+            let first = self
+                .keep_all
                 .iter()
-                .position(|t| t.blocked_by(c.p, r, BUFFER_TOL))
-                .unwrap_or(keep_all.len());
+                .position(|t| t.blocked_by(p, r, BUFFER_TOL))
+                .unwrap_or(self.keep_all.len());
             c.blocked_at = first.min(usize::from(UNCHECKED) - 1) as u8;
         }
-        if usize::from(c.blocked_at) < len {
+        if usize::from(c.blocked_at) < self.len {
             return false;
         }
         if c.base == UNCHECKED {
             let none = Constraints {
                 keep_free: &[],
-                shadow: &self.shadow,
+                shadow: self.shadow,
             };
-            let ok = admissible(scene, &self.positions, i, c.p, none);
+            let place = &self.set.tunnels[c.idx as usize];
+            let ok = admissible_with(scene, self.positions, i, p, place, none);
             c.base = if ok { ACCEPTED } else { REJECTED };
         }
         c.base == ACCEPTED
+    }
+}
+
+/// Nearest first; ties (exact in the discrete proposal) broken by position, so that the order
+/// does not depend on the sorting algorithm.
+fn by_distance(points: &[Point]) -> impl Fn(&Candidate, &Candidate) -> std::cmp::Ordering + '_ {
+    move |a, b| {
+        a.dist2.total_cmp(&b.dist2).then_with(|| {
+            let (pa, pb) = (points[a.idx as usize], points[b.idx as usize]);
+            pa.y.total_cmp(&pb.y).then(pa.x.total_cmp(&pb.x))
+        })
     }
 }
 
@@ -277,7 +377,8 @@ impl BufferProposer {
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
     dist2: f64,
-    p: Point,
+    /// Index into the proposer's `points`.
+    idx: u32,
     /// The checks that do not depend on the tunnels to keep free.
     base: u8,
     /// Index of the first tunnel of the scan's `keep_all` that the candidate blocks.
@@ -300,14 +401,21 @@ pub fn admissible(
     p: Point,
     constraints: Constraints<'_>,
 ) -> bool {
+    admissible_with(scene, positions, i, p, &scene.tunnel(p, i), constraints)
+}
+
+/// [`admissible`] with the placing tunnel `place = T(p)` of object `i` given.
+fn admissible_with(
+    scene: &Scene,
+    positions: &[Point],
+    i: usize,
+    p: Point,
+    place: &Tunnel,
+    constraints: Constraints<'_>,
+) -> bool {
     let r = scene.radii[i];
     if !scene.inside(i, p, BUFFER_TOL) {
         return false;
-    }
-    for (j, &q) in positions.iter().enumerate() {
-        if j != i && discs_overlap(p, r, q, scene.radii[j], BUFFER_TOL) {
-            return false;
-        }
     }
     if constraints
         .keep_free
@@ -316,12 +424,13 @@ pub fn admissible(
     {
         return false;
     }
-    let place = scene.tunnel(p, i);
-    if !scene.tunnel_clear_of_walls(&place, BUFFER_TOL) {
+    if !scene.tunnel_clear_of_walls(place, BUFFER_TOL) {
         return false;
     }
-    for (j, &q) in positions.iter().enumerate() {
-        if j != i && place.blocked_by(q, scene.radii[j], BUFFER_TOL) {
+    // One pass over the other objects: none may overlap the disc at `p` or block `T(p)`.
+    for (j, (&q, &rj)) in positions.iter().zip(&scene.radii).enumerate() {
+        if j != i && (discs_overlap(p, r, q, rj, BUFFER_TOL) || place.blocked_by(q, rj, BUFFER_TOL))
+        {
             return false;
         }
     }

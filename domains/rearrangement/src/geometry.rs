@@ -109,7 +109,29 @@ impl Tunnel {
     #[inline]
     pub fn blocked_by(&self, q: Point, r: f64, tol: f64) -> bool {
         let s = r - tol;
-        s > 0.0 && self.distance_squared(q) < s * s
+        if s <= 0.0 {
+            return false;
+        }
+        // Cheap rejections first (most discs are far to the side of a tunnel or beyond its
+        // end); they imply `distance_squared(q) >= s * s`, so the answer is the same.
+        let v = q - self.origin;
+        let perp = v.perp_dot(self.dir).abs();
+        if perp >= self.half_width + s {
+            return false;
+        }
+        let along = v.dot(self.dir);
+        if along <= -s || along >= self.length + s {
+            return false;
+        }
+        let dx = if along < 0.0 {
+            -along
+        } else if along > self.length {
+            along - self.length
+        } else {
+            0.0
+        };
+        let dy = (perp - self.half_width).max(0.0);
+        dx * dx + dy * dy < s * s
     }
 
     /// The rectangle as a parry cuboid and its pose.

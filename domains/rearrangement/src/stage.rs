@@ -8,7 +8,7 @@ use std::cell::RefCell;
 use mcts::{Domain, SearchRng};
 use smallvec::SmallVec;
 
-use crate::buffers::{BufferProposer, Constraints, admissible, jittered_grid};
+use crate::buffers::{BufferProposer, Constraints, admissible};
 use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, same_position};
 use crate::scene::Scene;
 use rand::Rng;
@@ -91,14 +91,7 @@ struct Scratch {
     points: Vec<Point>,
     /// Whether the current call comes from a rollout.
     rollout: bool,
-    /// Per object, [`POOL`] jittered grids drawn at its first rollout proposal.
-    pool: Vec<Vec<Vec<Point>>>,
 }
-
-/// Jittered grids kept per object for rollouts: a rollout proposal picks one at random instead
-/// of drawing a fresh grid, which makes rollouts several times cheaper (expansion always draws
-/// fresh candidates, as Algorithm 1 does).
-const POOL: usize = 8;
 
 impl<'a> StageDomain<'a> {
     /// The stage of `order[k]`; `order[..k]` are placed and static.
@@ -216,24 +209,15 @@ impl<'a> StageDomain<'a> {
             keep,
             points,
             rollout,
-            pool,
         } = &mut *scratch;
         let mut proposer = self.proposer.borrow_mut();
         let goal_disc = [(sc.goals[ok], sc.radii[ok])];
         let shadow: &[(Point, f64)] = if i == ok { &[] } else { &goal_disc };
         if *rollout {
-            if pool.is_empty() {
-                pool.resize(sc.len(), Vec::new());
-            }
-            if pool[i].is_empty() {
-                for _ in 0..POOL {
-                    let mut g = Vec::new();
-                    jittered_grid(sc, i, proposer.params(), rng, &mut g);
-                    pool[i].push(g);
-                }
-            }
-            let pick = (rng.next_u64() % POOL as u64) as usize;
-            proposer.prepare_from(&pool[i][pick], &s.pos, i, shadow);
+            // Rollouts pick one of a few candidate sets drawn per object instead of drawing a
+            // fresh one, which makes them several times cheaper (expansion always draws fresh
+            // candidates, as Algorithm 1 does).
+            proposer.prepare_pooled(sc, &s.pos, i, shadow, rng);
         } else {
             proposer.prepare(sc, &s.pos, i, shadow, rng);
         }

@@ -1,7 +1,7 @@
 //! The tunnel predicates against brute force and against parry.
 
 use proptest::prelude::*;
-use rearrangement::geometry::{Point, TOL, Tunnel};
+use rearrangement::geometry::{BUFFER_TOL, Point, TOL, Tunnel};
 
 /// Whether `p` lies strictly inside the convex quadrilateral `c` (counter-clockwise).
 fn inside_quad(c: &[Point; 4], p: Point) -> bool {
@@ -73,6 +73,37 @@ proptest! {
         let fast = t.distance(q);
         let parry = t.distance_parry(q);
         prop_assert!((fast - parry).abs() < 1e-9, "fast {} parry {}", fast, parry);
+    }
+
+    /// The predicate's early rejections (far to the side, before the start, beyond the end)
+    /// never change its answer: it agrees with parry's distance wherever that distance is not
+    /// within 1e-9 of the threshold. Three cases of four put the disc within 1e-3 of the
+    /// threshold beside a long side, beyond the far end or before the start.
+    #[test]
+    fn blocked_by_agrees_with_parry(
+        t in tunnel_strategy(),
+        mode in 0..4u8,
+        a in 0.0..1.0f64,
+        b in -1.0..1.0f64,
+        eps in -1e-3..1e-3f64,
+        r in 0.3..1.5f64,
+        buffer in proptest::bool::ANY,
+    ) {
+        let tol = if buffer { BUFFER_TOL } else { TOL };
+        let s = r - tol;
+        let (hw, len) = (t.half_width, t.length);
+        // Coordinates along the tunnel and across it.
+        let (along, across) = match mode {
+            0 => (-4.0 + a * (len + 8.0), b * (hw + 4.0)),
+            1 => (a * len, b.signum() * (hw + s + eps)),
+            2 => (len + s + eps, b * hw),
+            _ => (-(s + eps), b * hw),
+        };
+        let n = Point::new(-t.dir.y, t.dir.x);
+        let q = t.origin + t.dir * along + n * across;
+        let parry = t.distance_parry(q);
+        prop_assume!((parry - s).abs() >= 1e-9);
+        prop_assert_eq!(t.blocked_by(q, r, tol), parry < s, "distance {} threshold {}", parry, s);
     }
 
     #[test]
