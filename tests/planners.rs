@@ -359,3 +359,30 @@ fn too_many_objects_is_unsupported() {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+    /// Post-optimisation (SPEC section 7) of an unoptimised `ms-mcts` plan is valid, never
+    /// longer and never moves farther; and it is idempotent.
+    #[test]
+    fn post_optimisation_keeps_plans_valid_and_never_worse(
+        objects in 4usize..=8,
+        suite_seed in 0u64..1000,
+        index in 0usize..80,
+        seed in any::<u64>(),
+    ) {
+        use rearrangement::postopt::post_optimise;
+        let scene = paper_instance(objects, suite_seed, index);
+        let what = format!("paper_instance({objects}, {suite_seed}, {index})");
+        let raw = plan("ms-mcts-no-postopt", &scene, &iterations(20_000), seed)
+            .unwrap_or_else(|e| panic!("{what}: {e}"));
+        let before = validate(&scene, &raw.actions).expect("the raw plan is valid");
+        let optimised = post_optimise(&scene, &raw.actions);
+        let steps = assert_valid("post_optimise", &what, &scene, seed, &optimised);
+        let after = validate(&scene, &optimised).expect("valid");
+        prop_assert!(steps <= before.steps);
+        prop_assert!(after.relocation_distance <= before.relocation_distance + 1e-9);
+        prop_assert_eq!(post_optimise(&scene, &optimised), optimised);
+    }
+}

@@ -29,8 +29,10 @@ pub fn merge_consecutive(actions: &[Action]) -> Vec<Action> {
 }
 
 /// Step 2: for actions `t < u` on the same object with only other objects' actions between,
-/// replace `t` by `(from_t, to_u)` and drop `u` when the whole plan stays valid; repeat until no
-/// pair merges. Consecutive merges (step 1) are applied after each change.
+/// merge them into one move `(from_t, to_u)` when the whole plan stays valid: made at `t` (the
+/// object goes straight to where `u` took it) or, failing that, at `u` (it stays where it was
+/// until then); repeat until no pair merges. Consecutive merges (step 1) are applied after each
+/// change.
 pub fn merge_pairs(scene: &Scene, actions: &[Action]) -> Vec<Action> {
     let mut plan = merge_consecutive(actions);
     'again: loop {
@@ -42,13 +44,24 @@ pub fn merge_pairs(scene: &Scene, actions: &[Action]) -> Vec<Action> {
             if u == t + 1 {
                 continue;
             }
-            let mut candidate = plan.clone();
-            candidate[t].to = plan[u].to;
-            candidate.remove(u);
-            let candidate = merge_consecutive(&candidate);
-            if check_plan(scene, &candidate).is_ok() {
-                plan = candidate;
-                continue 'again;
+            let early = {
+                let mut c = plan.clone();
+                c[t].to = plan[u].to;
+                c.remove(u);
+                c
+            };
+            let late = {
+                let mut c = plan.clone();
+                c[u].from = plan[t].from;
+                c.remove(t);
+                c
+            };
+            for candidate in [early, late] {
+                let candidate = merge_consecutive(&candidate);
+                if check_plan(scene, &candidate).is_ok() {
+                    plan = candidate;
+                    continue 'again;
+                }
             }
         }
         return plan;
@@ -59,4 +72,125 @@ pub fn merge_pairs(scene: &Scene, actions: &[Action]) -> Vec<Action> {
 pub fn post_optimise(scene: &Scene, actions: &[Action]) -> Vec<Action> {
     // `merge_pairs` starts with step 1.
     merge_pairs(scene, actions)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Point;
+    use crate::validate::validate;
+
+    fn scene(objects: &str) -> Scene {
+        Scene::from_json(&format!(
+            r#"{{"workspace": {{"width": 20.0, "depth": 20.0}},
+                "robot": {{"home": [10.0, -2.0], "path_width": 4.0}},
+                "object_radius": 1.0, "objects": [{objects}]}}"#
+        ))
+        .unwrap()
+    }
+
+    fn act(object: usize, from: (f64, f64), to: (f64, f64)) -> Action {
+        Action {
+            object,
+            from: Point::new(from.0, from.1),
+            to: Point::new(to.0, to.1),
+        }
+    }
+
+    #[test]
+    fn consecutive_moves_merge_and_round_trips_vanish() {
+        let plan = [
+            act(0, (1.0, 1.0), (2.0, 2.0)),
+            act(0, (2.0, 2.0), (3.0, 3.0)),
+            act(1, (5.0, 5.0), (6.0, 6.0)),
+            act(1, (6.0, 6.0), (5.0, 5.0)),
+            act(0, (3.0, 3.0), (4.0, 4.0)),
+        ];
+        // 0's two moves merge; 1's round trip vanishes, which makes 0's moves adjacent again.
+        assert_eq!(
+            merge_consecutive(&plan),
+            vec![act(0, (1.0, 1.0), (4.0, 4.0))]
+        );
+        assert_eq!(
+            merge_consecutive(&plan[..3]),
+            vec![
+                act(0, (1.0, 1.0), (3.0, 3.0)),
+                act(1, (5.0, 5.0), (6.0, 6.0))
+            ]
+        );
+    }
+
+    #[test]
+    fn a_detour_merges_early_when_the_target_is_in_nobodys_way() {
+        // `a` detours to (3, 8) and later goes to its goal (17, 5), far from `c`'s way up the
+        // middle: moving straight to the goal at once is valid.
+        let s = scene(
+            r#"{"id": "a", "start": [3.0, 3.0], "goal": [17.0, 5.0]},
+               {"id": "c", "start": [10.0, 10.0], "goal": [10.0, 15.0]}"#,
+        );
+        let plan = [
+            act(0, (3.0, 3.0), (3.0, 8.0)),
+            act(1, (10.0, 10.0), (10.0, 15.0)),
+            act(0, (3.0, 8.0), (17.0, 5.0)),
+        ];
+        validate(&s, &plan).unwrap();
+        let merged = post_optimise(&s, &plan);
+        assert_eq!(
+            merged,
+            vec![
+                act(0, (3.0, 3.0), (17.0, 5.0)),
+                act(1, (10.0, 10.0), (10.0, 15.0))
+            ]
+        );
+        validate(&s, &merged).unwrap();
+    }
+
+    #[test]
+    fn a_detour_merges_late_when_the_target_is_in_the_way_until_then() {
+        // `a`'s goal (9, 5) is in `c`'s picking tunnel: `a` cannot go there before `c` has
+        // moved, but it can stay at its start until then and go in one move.
+        let s = scene(
+            r#"{"id": "a", "start": [3.0, 3.0], "goal": [9.0, 5.0]},
+               {"id": "c", "start": [10.0, 10.0], "goal": [10.0, 15.0]}"#,
+        );
+        let plan = [
+            act(0, (3.0, 3.0), (3.0, 8.0)),
+            act(1, (10.0, 10.0), (10.0, 15.0)),
+            act(0, (3.0, 8.0), (9.0, 5.0)),
+        ];
+        validate(&s, &plan).unwrap();
+        let early = [
+            act(0, (3.0, 3.0), (9.0, 5.0)),
+            act(1, (10.0, 10.0), (10.0, 15.0)),
+        ];
+        assert!(
+            check_plan(&s, &early).is_err(),
+            "the early merge is invalid"
+        );
+        let merged = post_optimise(&s, &plan);
+        assert_eq!(
+            merged,
+            vec![
+                act(1, (10.0, 10.0), (10.0, 15.0)),
+                act(0, (3.0, 3.0), (9.0, 5.0))
+            ]
+        );
+        validate(&s, &merged).unwrap();
+    }
+
+    #[test]
+    fn a_needed_detour_stays() {
+        // `a` stands in `c`'s picking tunnel and its goal is in it too: it must wait aside.
+        let s = scene(
+            r#"{"id": "a", "start": [10.0, 4.0], "goal": [9.0, 6.0]},
+               {"id": "c", "start": [10.0, 10.0], "goal": [16.0, 15.0]}"#,
+        );
+        let plan = [
+            act(0, (10.0, 4.0), (3.0, 4.0)),
+            act(1, (10.0, 10.0), (16.0, 15.0)),
+            act(0, (3.0, 4.0), (9.0, 6.0)),
+        ];
+        validate(&s, &plan).unwrap();
+        assert_eq!(post_optimise(&s, &plan), plan.to_vec());
+    }
 }
