@@ -233,7 +233,8 @@ impl BufferProposer {
         self.candidates.clear();
         self.candidates
             .extend(grid.iter().enumerate().map(|(idx, &p)| Candidate {
-                dist2: (p - here).length_squared(),
+                // A squared distance is never negative, so its bits order like its value.
+                dist2: (p - here).length_squared().to_bits(),
                 idx: idx as u32,
                 base: UNCHECKED,
                 blocked_at: UNCHECKED,
@@ -366,7 +367,7 @@ impl Check<'_> {
 /// does not depend on the sorting algorithm.
 fn by_distance(points: &[Point]) -> impl Fn(&Candidate, &Candidate) -> std::cmp::Ordering + '_ {
     move |a, b| {
-        a.dist2.total_cmp(&b.dist2).then_with(|| {
+        a.dist2.cmp(&b.dist2).then_with(|| {
             let (pa, pb) = (points[a.idx as usize], points[b.idx as usize]);
             pa.y.total_cmp(&pb.y).then(pa.x.total_cmp(&pb.x))
         })
@@ -376,7 +377,9 @@ fn by_distance(points: &[Point]) -> impl Fn(&Candidate, &Candidate) -> std::cmp:
 /// A prepared candidate with its cached checks.
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
-    dist2: f64,
+    /// The squared distance to the object's position, as `f64::to_bits` (non-negative floats
+    /// compare like their bits, and integers compare faster).
+    dist2: u64,
     /// Index into the proposer's `points`.
     idx: u32,
     /// The checks that do not depend on the tunnels to keep free.
