@@ -228,8 +228,8 @@ impl Progress {
 }
 
 /// Per object, the position its buffer candidates were sorted for and the candidates, nearest
-/// detour first.
-type GridCache = Vec<(Point, Vec<Point>)>;
+/// detour first, each with its own tunnel.
+type GridCache = Vec<(Point, Vec<(Point, Tunnel)>)>;
 
 /// How long a buffer candidate can be kept.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -369,19 +369,28 @@ fn pick_buffer<R: Rng + ?Sized>(
     let (cached_here, grid) = &mut grids[i];
     if grid.is_empty() || *cached_here != here {
         // Drawn once per object and start for all sets and schedules (a shift draws afresh).
-        grid.clear();
-        jittered_grid(scene, i, buffers, rng, grid);
+        let mut points = Vec::new();
+        jittered_grid(scene, i, buffers, rng, &mut points);
         let goal = scene.goals[i];
-        let detour = |p: Point| (p - here).length() + (goal - p).length();
-        grid.sort_by(|&a, &b| detour(a).total_cmp(&detour(b)));
+        // Shortest detour first; a stable sort on the distance's bits (non-negative floats
+        // order like their bits) keeps the drawing order among equal detours.
+        let mut keyed: Vec<(u64, Point)> = points
+            .iter()
+            .map(|&p| (((p - here).length() + (goal - p).length()).to_bits(), p))
+            .collect();
+        keyed.sort_by_key(|&(k, _)| k);
+        grid.clear();
+        grid.extend(keyed.into_iter().map(|(_, p)| (p, scene.tunnel(p, i))));
         *cached_here = here;
     }
+    let window = Window::new(scene, events, order, pos, i, from, t2);
     let mut longest: Option<(Point, usize)> = None;
     // With `spread`, one of the few shortest-detour buffers that fit is taken at random, so
     // that different schedules also try different buffers.
     let mut fitting: SmallVec<[Point; 4]> = SmallVec::new();
-    for &b in grid.iter() {
-        match buffer_fits(scene, events, order, pos, i, from, t2, b) {
+    for (b, tb) in grid.iter() {
+        let b = *b;
+        match window.fits(scene, b, tb) {
             Fit::Full if !spread => return Some((b, Fit::Full)),
             Fit::Full => {
                 fitting.push(b);
@@ -402,66 +411,125 @@ fn pick_buffer<R: Rng + ?Sized>(
     longest.map(|(b, k)| (b, Fit::Until(k)))
 }
 
-/// How long object `i` may wait at `b`, entered now (arrangement `pos`, before the event at index
-/// `from` of the order) until its arrival at index `t2`: `b` must overlap nothing and block no
-/// tunnel of the events in between, and its own tunnel must be free when it is entered and when
-/// it is left. Buffers of other objects chosen later are checked against `b` when they are
-/// chosen (and are skipped here).
-#[allow(clippy::too_many_arguments)]
-fn buffer_fits(
-    scene: &Scene,
-    events: &[Event],
-    order: &[usize],
-    pos: &[Point],
-    i: usize,
-    from: usize,
+/// What a buffer for object `i` must stay clear of while it waits (entered now, in arrangement
+/// `pos`, before the event at index `from` of the order, and left at its arrival at index `t2`):
+/// the discs standing now, and for every event in between the tunnels and goal it uses, with the
+/// positions known at the arrival. Built once per choice of buffer, so that checking each
+/// candidate constructs no tunnel but its own.
+struct Window {
+    object: usize,
+    /// Discs other than the object's own, where they stand now.
+    now: Vec<(Point, f64)>,
+    /// The events in between.
+    steps: Vec<Step>,
+    /// Discs known to stand somewhere at the arrival (objects waiting in buffers chosen later are
+    /// unknown and skipped: their buffers are checked against this one when they are chosen).
+    end: Vec<(Point, f64)>,
+    /// Index of the arrival.
     t2: usize,
-    b: Point,
-) -> Fit {
-    let r = scene.radii[i];
-    let tb = scene.tunnel(b, i);
-    let mut known: Vec<Option<Point>> = pos.iter().map(|&p| Some(p)).collect();
-    let free = |tunnel: &Tunnel, known: &[Option<Point>]| {
-        known.iter().enumerate().all(|(j, q)| {
-            j == i || q.is_none_or(|q| !tunnel.blocked_by(q, scene.radii[j], BUFFER_TOL))
-        })
-    };
-    if !scene.inside(i, b, BUFFER_TOL)
-        || !scene.tunnel_clear_of_walls(&tb, BUFFER_TOL)
-        || !free(&tb, &known)
-        || known.iter().enumerate().any(|(j, q)| {
-            j != i && q.is_some_and(|q| discs_overlap(b, r, q, scene.radii[j], BUFFER_TOL))
-        })
-    {
-        return Fit::No;
-    }
-    for (idx, &y) in order.iter().enumerate().take(t2).skip(from) {
-        let e = events[y];
-        let j = e.object;
-        if let Some(from) = known[j]
-            && scene.tunnel(from, j).blocked_by(b, r, BUFFER_TOL)
-        {
-            return Fit::Until(idx);
-        }
-        match e.kind {
-            Kind::Move | Kind::Arrive => {
-                let g = scene.goals[j];
-                // `b` must not be in the way of the event, and the goal taken must not close
-                // `b`'s own tunnel (the object could then neither shift nor arrive).
-                if in_way(scene, i, b, j, g, BUFFER_TOL)
-                    || (j != i && tb.blocked_by(g, scene.radii[j], BUFFER_TOL))
-                {
-                    return Fit::Until(idx);
+}
+
+/// One event inside a [`Window`].
+struct Step {
+    /// Its index in the order.
+    idx: usize,
+    /// The picking tunnel of its object where that is known to stand.
+    pick: Option<Tunnel>,
+    /// For an event that takes a goal: the goal's tunnel, centre and radius.
+    goal: Option<(Tunnel, Point, f64)>,
+    /// Whether the event is another object's.
+    other: bool,
+}
+
+impl Window {
+    fn new(
+        scene: &Scene,
+        events: &[Event],
+        order: &[usize],
+        pos: &[Point],
+        i: usize,
+        from: usize,
+        t2: usize,
+    ) -> Window {
+        let mut known: Vec<Option<Point>> = pos.iter().map(|&p| Some(p)).collect();
+        let others = |known: &[Option<Point>]| -> Vec<(Point, f64)> {
+            known
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .filter_map(|(j, q)| q.map(|q| (q, scene.radii[j])))
+                .collect()
+        };
+        let now = others(&known);
+        let mut steps = Vec::new();
+        for (idx, &y) in order.iter().enumerate().take(t2).skip(from) {
+            let e = events[y];
+            let j = e.object;
+            let pick = known[j].map(|p| scene.tunnel(p, j));
+            let goal = match e.kind {
+                Kind::Move | Kind::Arrive => {
+                    let g = scene.goals[j];
+                    known[j] = Some(g);
+                    Some((scene.tunnel(g, j), g, scene.radii[j]))
                 }
-                known[j] = Some(g);
-            }
-            Kind::Leave => known[j] = None,
+                Kind::Leave => {
+                    known[j] = None;
+                    None
+                }
+            };
+            steps.push(Step {
+                idx,
+                pick,
+                goal,
+                other: j != i,
+            });
+        }
+        Window {
+            object: i,
+            now,
+            steps,
+            end: others(&known),
+            t2,
         }
     }
-    if free(&tb, &known) {
-        Fit::Full
-    } else {
-        Fit::Until(t2)
+
+    /// How long the object may wait at `b` (whose tunnel is `tb`): `b` must overlap nothing and
+    /// block no tunnel of the events in between, and its own tunnel must be free when it is
+    /// entered and when it is left.
+    fn fits(&self, scene: &Scene, b: Point, tb: &Tunnel) -> Fit {
+        let i = self.object;
+        let r = scene.radii[i];
+        if !scene.inside(i, b, BUFFER_TOL)
+            || !scene.tunnel_clear_of_walls(tb, BUFFER_TOL)
+            || self.now.iter().any(|&(q, rq)| {
+                tb.blocked_by(q, rq, BUFFER_TOL) || discs_overlap(b, r, q, rq, BUFFER_TOL)
+            })
+        {
+            return Fit::No;
+        }
+        for step in &self.steps {
+            if step.pick.is_some_and(|t| t.blocked_by(b, r, BUFFER_TOL)) {
+                return Fit::Until(step.idx);
+            }
+            // `b` must not be in the way of the event, and the goal taken must not close `b`'s
+            // own tunnel (the object could then neither shift nor arrive).
+            if let Some((tg, g, rg)) = step.goal
+                && (tg.blocked_by(b, r, BUFFER_TOL)
+                    || discs_overlap(b, r, g, rg, BUFFER_TOL)
+                    || (step.other && tb.blocked_by(g, rg, BUFFER_TOL)))
+            {
+                return Fit::Until(step.idx);
+            }
+        }
+        if self
+            .end
+            .iter()
+            .all(|&(q, rq)| !tb.blocked_by(q, rq, BUFFER_TOL))
+        {
+            Fit::Full
+        } else {
+            Fit::Until(self.t2)
+        }
     }
 }
 
