@@ -54,6 +54,19 @@ pub struct Metrics {
     /// (SPEC section 4).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lower_bound_steps_tight: Option<usize>,
+    /// Whether `lower_bound_steps_tight` is the exact minimum feedback vertex set bound (written
+    /// only when it is not: the search has a node budget, and scenes of 40 or more objects can
+    /// exceed it, which leaves a weaker bound that is still valid).
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub lower_bound_steps_tight_exact: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 /// A plan file (SPEC section 5). Extra keys are accepted when reading.

@@ -277,6 +277,7 @@ pub fn metrics(scene: &Scene, actions: &[Action]) -> Metrics {
         lower_bound_steps: lb.steps,
         lower_bound_relocation: lb.relocation,
         lower_bound_steps_tight: Some(lb.steps_tight),
+        lower_bound_steps_tight_exact: lb.steps_tight_exact,
     }
 }
 
@@ -287,9 +288,17 @@ pub struct LowerBounds {
     pub steps: usize,
     /// `sum |start_i - goal_i|`.
     pub relocation: f64,
-    /// `steps` plus the minimum feedback vertex set of the [`precedence_graph`].
+    /// `steps` plus the minimum feedback vertex set of the [`precedence_graph`] (when
+    /// `steps_tight_exact`; otherwise plus a packing of disjoint cycles, still a valid bound).
     pub steps_tight: usize,
+    /// Whether the feedback vertex set search finished within [`TIGHT_BOUND_SEARCH_NODES`].
+    pub steps_tight_exact: bool,
 }
+
+/// Search nodes the exact tight bound may take (deterministic). Enough for every instance of the
+/// paper's suite and the scaled suite up to 32 objects by far; some scenes of 40 or more objects
+/// need more, and get a weaker but still valid bound instead of an unbounded wait.
+pub const TIGHT_BOUND_SEARCH_NODES: u64 = 3_000;
 
 /// Whether object `i` is away from its goal at the start.
 pub(crate) fn off_goal(scene: &Scene, i: usize) -> bool {
@@ -302,11 +311,12 @@ pub fn lower_bounds(scene: &Scene) -> LowerBounds {
     let relocation = (0..scene.len())
         .map(|i| (scene.goals[i] - scene.starts[i]).length())
         .sum();
-    let fvs = min_feedback_vertex_set(&precedence_graph(scene)).len();
+    let fvs = feedback_vertex_bounds(&precedence_graph(scene), TIGHT_BOUND_SEARCH_NODES);
     LowerBounds {
         steps,
         relocation,
-        steps_tight: steps + fvs,
+        steps_tight: steps + fvs.lower,
+        steps_tight_exact: fvs.exact,
     }
 }
 
@@ -394,6 +404,52 @@ fn shortest_cycle(graph: &[Vec<usize>], removed: &[bool]) -> Option<Vec<usize>> 
     best
 }
 
+/// `removed` plus every node that no cycle through the remaining nodes can contain: nodes
+/// without a remaining predecessor or successor, removed repeatedly (a node on a cycle keeps
+/// both). Linear in the graph's size; the cycle searches then only visit the cyclic core.
+fn without_acyclic_part(graph: &[Vec<usize>], removed: &[bool]) -> Vec<bool> {
+    let n = graph.len();
+    let mut gone = removed.to_vec();
+    let mut indeg = vec![0usize; n];
+    let mut outdeg = vec![0usize; n];
+    let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for v in (0..n).filter(|&v| !gone[v]) {
+        for &w in &graph[v] {
+            if w < n && !gone[w] {
+                outdeg[v] += 1;
+                indeg[w] += 1;
+                preds[w].push(v);
+            }
+        }
+    }
+    let mut stack: Vec<usize> = (0..n)
+        .filter(|&v| !gone[v] && (indeg[v] == 0 || outdeg[v] == 0))
+        .collect();
+    while let Some(v) = stack.pop() {
+        if gone[v] {
+            continue;
+        }
+        gone[v] = true;
+        for &w in &graph[v] {
+            if w < n && !gone[w] {
+                indeg[w] -= 1;
+                if indeg[w] == 0 {
+                    stack.push(w);
+                }
+            }
+        }
+        for &u in &preds[v] {
+            if !gone[u] {
+                outdeg[u] -= 1;
+                if outdeg[u] == 0 {
+                    stack.push(u);
+                }
+            }
+        }
+    }
+    gone
+}
+
 /// A lower bound on the feedback vertex set still needed: a greedy packing of vertex-disjoint
 /// cycles.
 fn disjoint_cycles(graph: &[Vec<usize>], removed: &[bool]) -> usize {
@@ -409,21 +465,30 @@ fn disjoint_cycles(graph: &[Vec<usize>], removed: &[bool]) -> usize {
 }
 
 /// Branch and bound: one node of any cycle must go; try each node of a shortest cycle in turn,
-/// keeping (forbidding) the ones tried before so that no set is visited twice.
+/// keeping (forbidding) the ones tried before so that no set is visited twice. Gives up (setting
+/// `gave_up`) when it would visit more than `budget` search nodes.
 fn fvs_search(
     graph: &[Vec<usize>],
     removed: &mut [bool],
     forbidden: &mut [bool],
     current: &mut Vec<usize>,
     best: &mut Vec<usize>,
+    budget: &mut u64,
+    gave_up: &mut bool,
 ) {
-    let Some(cycle) = shortest_cycle(graph, removed) else {
+    if *budget == 0 {
+        *gave_up = true;
+        return;
+    }
+    *budget -= 1;
+    let gone = without_acyclic_part(graph, removed);
+    let Some(cycle) = shortest_cycle(graph, &gone) else {
         if current.len() < best.len() {
             *best = current.clone();
         }
         return;
     };
-    if current.len() + disjoint_cycles(graph, removed).max(1) >= best.len() {
+    if current.len() + disjoint_cycles(graph, &gone).max(1) >= best.len() {
         return;
     }
     let mut newly_forbidden = Vec::new();
@@ -433,12 +498,12 @@ fn fvs_search(
         }
         removed[v] = true;
         current.push(v);
-        fvs_search(graph, removed, forbidden, current, best);
+        fvs_search(graph, removed, forbidden, current, best, budget, gave_up);
         current.pop();
         removed[v] = false;
         forbidden[v] = true;
         newly_forbidden.push(v);
-        if current.len() + 1 >= best.len() {
+        if current.len() + 1 >= best.len() || *gave_up {
             break;
         }
     }
@@ -447,10 +512,23 @@ fn fvs_search(
     }
 }
 
-/// A minimum feedback vertex set of a directed graph (adjacency lists; edges to nodes outside the
-/// graph are ignored), found exactly by branch and bound over shortest cycles with a
-/// disjoint-cycle lower bound. Exponential in the worst case; fast up to ~20 nodes. Sorted.
-pub fn min_feedback_vertex_set(graph: &[Vec<usize>]) -> Vec<usize> {
+/// What [`feedback_vertex_bounds`] found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FeedbackVertexBounds {
+    /// No feedback vertex set is smaller (a packing of vertex-disjoint cycles, or the exact
+    /// minimum when `exact`).
+    pub lower: usize,
+    /// The smallest feedback vertex set found (sorted); minimum when `exact`.
+    pub set: Vec<usize>,
+    /// Whether the search finished, so that `lower == set.len()` is the minimum.
+    pub exact: bool,
+}
+
+/// The minimum feedback vertex set of a directed graph (adjacency lists; edges to nodes outside
+/// the graph are ignored) by branch and bound over shortest cycles with a disjoint-cycle lower
+/// bound, giving up after `max_nodes` search nodes: then the bounds are the greedy set found and
+/// the disjoint-cycle packing. Deterministic (the budget counts nodes, not time).
+pub fn feedback_vertex_bounds(graph: &[Vec<usize>], max_nodes: u64) -> FeedbackVertexBounds {
     let n = graph.len();
     let mut removed = vec![false; n];
     // Greedy upper bound: drop the node of a shortest cycle with the most edges.
@@ -476,13 +554,41 @@ pub fn min_feedback_vertex_set(graph: &[Vec<usize>]) -> Vec<usize> {
         }
     }
     let mut best = greedy;
+    let mut exact = true;
+    let mut lower = 0;
     if !best.is_empty() {
-        let mut forbidden = vec![false; n];
-        let mut current = Vec::new();
-        fvs_search(graph, &mut removed, &mut forbidden, &mut current, &mut best);
+        lower = disjoint_cycles(graph, &removed);
+        if lower < best.len() {
+            let mut forbidden = vec![false; n];
+            let mut current = Vec::new();
+            let mut budget = max_nodes;
+            let mut gave_up = false;
+            fvs_search(
+                graph,
+                &mut removed,
+                &mut forbidden,
+                &mut current,
+                &mut best,
+                &mut budget,
+                &mut gave_up,
+            );
+            exact = !gave_up;
+        }
     }
     best.sort_unstable();
-    best
+    FeedbackVertexBounds {
+        lower: if exact { best.len() } else { lower },
+        set: best,
+        exact,
+    }
+}
+
+/// A minimum feedback vertex set of a directed graph (adjacency lists; edges to nodes outside the
+/// graph are ignored), found exactly by branch and bound over shortest cycles with a
+/// disjoint-cycle lower bound. Exponential in the worst case; fast up to ~30 nodes (see
+/// [`feedback_vertex_bounds`] for a bounded search). Sorted.
+pub fn min_feedback_vertex_set(graph: &[Vec<usize>]) -> Vec<usize> {
+    feedback_vertex_bounds(graph, u64::MAX).set
 }
 
 /// Judges a plan file: object ids are resolved first (an unknown id is
@@ -508,6 +614,22 @@ mod tests {
         assert_eq!(num(2.5), "2.5");
         assert_eq!(num(1.0 / 3.0), "0.333333");
         assert_eq!(pt(Point::new(5.0, 15.0)), "(5, 15)");
+    }
+
+    #[test]
+    fn tight_bound_search_is_bounded_and_says_so() {
+        // The complete digraph on 12 nodes: the minimum feedback vertex set is 11 nodes, a
+        // packing of disjoint 2-cycles proves only 6, and the search must visit many sets.
+        let k: Vec<Vec<usize>> = (0..12)
+            .map(|v| (0..12).filter(|&w| w != v).collect())
+            .collect();
+        let full = feedback_vertex_bounds(&k, u64::MAX);
+        assert!(full.exact);
+        assert_eq!((full.lower, full.set.len()), (11, 11));
+        let cut = feedback_vertex_bounds(&k, 1);
+        assert!(!cut.exact);
+        assert_eq!(cut.lower, 6);
+        assert!(cut.set.len() >= 11);
     }
 
     #[test]

@@ -10,8 +10,8 @@ use rearrangement::geometry::{Point, TOL, discs_overlap};
 use rearrangement::plan::{Action, PlanFile};
 use rearrangement::scene::Scene;
 use rearrangement::validate::{
-    Rule, check_action, lower_bounds, metrics, min_feedback_vertex_set, precedence_graph, validate,
-    validate_plan_file,
+    Rule, check_action, feedback_vertex_bounds, lower_bounds, metrics, min_feedback_vertex_set,
+    precedence_graph, validate, validate_plan_file,
 };
 
 fn p(x: f64, y: f64) -> Point {
@@ -331,6 +331,36 @@ proptest! {
             })
             .collect();
         prop_assert!(find_cycle(&sub).is_none());
+    }
+
+    /// With any node budget the bounds bracket the true minimum, the set found is a feedback
+    /// vertex set, and a search that says it finished is exact.
+    #[test]
+    fn bounded_fvs_search_brackets_the_minimum(
+        n in 0usize..9,
+        edges in proptest::collection::vec((0usize..9, 0usize..9), 0..40),
+        budget in 0u64..12,
+    ) {
+        let mut g = vec![Vec::new(); n];
+        for (a, b) in edges {
+            if a < n && b < n && !g[a].contains(&b) {
+                g[a].push(b);
+            }
+        }
+        let exact = brute_fvs(&g);
+        let found = feedback_vertex_bounds(&g, budget);
+        prop_assert!(found.lower <= exact && exact <= found.set.len(), "{:?} vs {}", found, exact);
+        if found.exact {
+            prop_assert_eq!(found.lower, exact);
+            prop_assert_eq!(found.set.len(), exact);
+        }
+        let sub: Vec<Vec<usize>> = (0..n)
+            .map(|v| if found.set.contains(&v) { Vec::new() } else {
+                g[v].iter().copied().filter(|w| !found.set.contains(w)).collect()
+            })
+            .collect();
+        prop_assert!(find_cycle(&sub).is_none());
+        prop_assert_eq!(feedback_vertex_bounds(&g, u64::MAX).set.len(), exact);
     }
 
     #[test]
