@@ -133,11 +133,11 @@ proptest! {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
 
-    /// The scaled suite (larger floors, 9 to 12 objects): plans of the default planner and of
-    /// `ms-mcts` are valid.
+    /// The scaled suite (larger floors, 9 to 20 objects, so past the default planner's set
+    /// enumeration at 16): plans of the default planner and of `ms-mcts` are valid.
     #[test]
     fn plans_valid_on_scaled_suite(
-        objects in 9usize..=12,
+        objects in 9usize..=20,
         suite_seed in 0u64..1000,
         index in 0usize..80,
         seed in any::<u64>(),

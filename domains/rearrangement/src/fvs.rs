@@ -22,7 +22,11 @@ use crate::buffers::{BufferParams, jittered_grid};
 use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap};
 use crate::plan::Action;
 use crate::scene::Scene;
-use crate::validate::{check_action, min_feedback_vertex_set, off_goal, precedence_graph};
+use crate::topology::find_cycle;
+use crate::validate::{
+    TIGHT_BOUND_SEARCH_NODES, check_action, feedback_vertex_bounds, min_feedback_vertex_set,
+    off_goal, precedence_graph,
+};
 
 /// What an event does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -51,6 +55,16 @@ fn in_way(scene: &Scene, i: usize, p: Point, j: usize, to: Point, tol: f64) -> b
 /// The event graph for the set `twice` (bit `i` set: object `i` moves twice), as adjacency lists
 /// over event indices, or `None` when an object that never moves is in the way of an event.
 fn event_graph(scene: &Scene, twice: u64, off: &[bool]) -> Option<(Vec<Event>, Vec<Vec<usize>>)> {
+    events_or_static(scene, twice, off).ok()
+}
+
+/// [`event_graph`], or the object that never moves but is in the way of an event.
+#[allow(clippy::type_complexity)]
+fn events_or_static(
+    scene: &Scene,
+    twice: u64,
+    off: &[bool],
+) -> Result<(Vec<Event>, Vec<Vec<usize>>), usize> {
     let n = scene.len();
     let mut events = Vec::new();
     let mut first = vec![usize::MAX; n]; // the event that leaves the start
@@ -109,7 +123,7 @@ fn event_graph(scene: &Scene, twice: u64, off: &[bool]) -> Option<(Vec<Event>, V
             let moves = first[i] != usize::MAX;
             if start_in_way {
                 if !moves {
-                    return None;
+                    return Err(i);
                 }
                 graph[first[i]].push(x);
             }
@@ -118,7 +132,7 @@ fn event_graph(scene: &Scene, twice: u64, off: &[bool]) -> Option<(Vec<Event>, V
             }
         }
     }
-    Some((events, graph))
+    Ok((events, graph))
 }
 
 /// A topological order of the event graph: goal-taking events before leaving ones, then the
@@ -277,11 +291,14 @@ fn realise<R: Rng + ?Sized>(
             .map(|d| t + 1 + d)
     };
     'events: for (t, &x) in order.iter().enumerate() {
-        while let Some(k) = shifts.iter().position(|s| s.0 == t) {
-            let (_, i, t2) = shifts.swap_remove(k);
+        // Shifts due before this event, the latest scheduled first: a buffer chosen while
+        // another object's shift was pending keeps out of that shift's way only if it is left
+        // first.
+        while let Some(k) = shifts.iter().rposition(|s| s.0 == t) {
+            let (_, i, t2) = shifts.remove(k);
             let pos = &progress.positions;
             let Some((b, fit)) = pick_buffer(
-                scene, events, order, pos, i, t, t2, buffers, rng, grids, spread,
+                scene, events, order, &shifts, pos, i, t, t2, buffers, rng, grids, spread,
             ) else {
                 break 'events;
             };
@@ -312,6 +329,7 @@ fn realise<R: Rng + ?Sized>(
                     scene,
                     events,
                     order,
+                    &shifts,
                     pos,
                     i,
                     t + 1,
@@ -356,6 +374,7 @@ fn pick_buffer<R: Rng + ?Sized>(
     scene: &Scene,
     events: &[Event],
     order: &[usize],
+    shifts: &[(usize, usize, usize)],
     pos: &[Point],
     i: usize,
     from: usize,
@@ -383,7 +402,7 @@ fn pick_buffer<R: Rng + ?Sized>(
         grid.extend(keyed.into_iter().map(|(_, p)| (p, scene.tunnel(p, i))));
         *cached_here = here;
     }
-    let window = Window::new(scene, events, order, pos, i, from, t2);
+    let window = Window::new(scene, events, order, shifts, pos, i, from, t2);
     let mut longest: Option<(Point, usize)> = None;
     // With `spread`, one of the few shortest-detour buffers that fit is taken at random, so
     // that different schedules also try different buffers.
@@ -429,7 +448,7 @@ struct Window {
     t2: usize,
 }
 
-/// One event inside a [`Window`].
+/// One event (or shift) inside a [`Window`].
 struct Step {
     /// Its index in the order.
     idx: usize,
@@ -439,13 +458,17 @@ struct Step {
     goal: Option<(Tunnel, Point, f64)>,
     /// Whether the event is another object's.
     other: bool,
+    /// Whether it is another object's shift rather than an event of the order.
+    shift: bool,
 }
 
 impl Window {
+    #[allow(clippy::too_many_arguments)]
     fn new(
         scene: &Scene,
         events: &[Event],
         order: &[usize],
+        shifts: &[(usize, usize, usize)],
         pos: &[Point],
         i: usize,
         from: usize,
@@ -482,8 +505,25 @@ impl Window {
                 pick,
                 goal,
                 other: j != i,
+                shift: false,
             });
         }
+        // Objects that shift from one buffer to another during the wait (just before the event
+        // at their index) pick through their current buffer's tunnel then.
+        for &(time, j, _) in shifts {
+            if j != i && (from..t2).contains(&time) {
+                steps.push(Step {
+                    idx: time,
+                    pick: Some(scene.tunnel(pos[j], j)),
+                    goal: None,
+                    other: true,
+                    shift: true,
+                });
+            }
+        }
+        // In time order, a shift before the event at its index (a stable sort keeps the events'
+        // order).
+        steps.sort_by_key(|s| (s.idx, !s.shift));
         Window {
             object: i,
             now,
@@ -562,11 +602,69 @@ pub fn two_move_bound(scene: &Scene) -> Option<usize> {
     })
 }
 
-/// The smallest plan this model finds, trying sets `F` of objects that move twice in order of
-/// size (from the minimum feedback vertex set of the precedence graph up), realising at most
-/// `max_sets` of them, and stopping at `deadline`. Returns the complete plan with the fewest steps (then the least
-/// relocation), or else the schedule that placed the most objects (a good start for the
-/// search), or `None` for scenes of more than 16 objects.
+/// Scenes with more objects than this are too large to enumerate the sets of twice-moving
+/// objects by size; [`tight_plan`] builds sets greedily for them instead.
+pub const ENUMERATE_SETS_UP_TO: usize = 16;
+
+/// Greedy sets tried for a scene of more than [`ENUMERATE_SETS_UP_TO`] objects.
+const GREEDY_SETS: usize = 4;
+
+/// A set of twice-moving objects whose event graph is acyclic, built greedily: a feedback vertex
+/// set of the precedence graph (from a bounded search), then, while there is no schedule, the
+/// object that never moves but is in the way of an event, or a once-moving object on a cycle of
+/// the event graph (every cycle has one: waits only start cycles, and a cycle of arrivals alone
+/// would be a cycle of the goal dependency graph). Among the objects of a cycle the one with the
+/// most event-graph edges is taken; `pick` (any draw) breaks ties, so that different draws give
+/// different sets. `None` when objects run out (a scene no two-move plan solves).
+fn greedy_set(
+    scene: &Scene,
+    off: &[bool],
+    seed: &[usize],
+    pick: &mut dyn FnMut() -> u64,
+) -> Option<u64> {
+    let n = scene.len();
+    let mut twice: u64 = seed.iter().fold(0, |m, &i| m | 1 << i);
+    for _ in 0..=n {
+        let (events, graph) = match events_or_static(scene, twice, off) {
+            Ok(g) => g,
+            Err(i) if twice >> i & 1 == 0 => {
+                twice |= 1 << i;
+                continue;
+            }
+            Err(_) => return None,
+        };
+        let Some(cycle) = find_cycle(&graph) else {
+            return Some(twice);
+        };
+        let mut degree = vec![0usize; events.len()];
+        for (x, targets) in graph.iter().enumerate() {
+            degree[x] += targets.len();
+            for &y in targets {
+                degree[y] += 1;
+            }
+        }
+        let noise = pick();
+        let chosen = cycle
+            .iter()
+            .copied()
+            .filter(|&x| events[x].kind == Kind::Move)
+            .max_by_key(|&x| {
+                (
+                    degree[x],
+                    (x as u64 ^ noise).wrapping_mul(0x9E37_79B9_7F4A_7C15),
+                )
+            })?;
+        twice |= 1 << events[chosen].object;
+    }
+    None
+}
+
+/// The smallest plan this model finds. Up to [`ENUMERATE_SETS_UP_TO`] objects it tries sets `F`
+/// of objects that move twice in order of size (from the minimum feedback vertex set of the
+/// precedence graph up), realising at most `max_sets` of them; beyond, a few greedy sets
+/// ([`greedy_set`]). Stops at `deadline`. Returns the complete plan with the fewest steps (then the
+/// least relocation), or else the schedule that placed the most objects (a good start for the
+/// search), or `None` when no set has a schedule.
 pub fn tight_plan<R: Rng + ?Sized>(
     scene: &Scene,
     buffers: &BufferParams,
@@ -575,17 +673,55 @@ pub fn tight_plan<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Option<Progress> {
     let n = scene.len();
-    if n > 16 {
-        return None;
-    }
     let off: Vec<bool> = (0..n).map(|i| off_goal(scene, i)).collect();
-    let min_size = min_feedback_vertex_set(&precedence_graph(scene)).len();
     let mut tried = 0;
     let mut best: Option<Progress> = None;
     let mut grids: GridCache = vec![(Point::ZERO, Vec::new()); n];
     let placed = |p: &Progress| p.placed.iter().filter(|&&x| x).count();
     let relocation = |p: &Progress| p.actions.iter().map(Action::distance).sum::<f64>();
     let n_off = off.iter().filter(|&&o| o).count();
+    if n > ENUMERATE_SETS_UP_TO {
+        let fvs = feedback_vertex_bounds(&precedence_graph(scene), TIGHT_BOUND_SEARCH_NODES).set;
+        let mut seen = Vec::new();
+        for _ in 0..GREEDY_SETS {
+            let Some(twice) = greedy_set(scene, &off, &fvs, &mut || rng.next_u64()) else {
+                break;
+            };
+            if seen.contains(&twice) {
+                continue;
+            }
+            seen.push(twice);
+            let Some((events, graph)) = event_graph(scene, twice, &off) else {
+                continue;
+            };
+            for k in 0..SCHEDULES {
+                let Some(order) =
+                    schedule(scene, &events, &graph, style(k), &mut || rng.next_u64())
+                else {
+                    break;
+                };
+                let spread = style(k) == Style::Random;
+                let progress = realise(scene, &events, &order, buffers, rng, &mut grids, spread);
+                let better = match &best {
+                    None => true,
+                    Some(b) if b.complete() => {
+                        progress.complete()
+                            && (progress.actions.len(), relocation(&progress))
+                                < (b.actions.len(), relocation(b))
+                    }
+                    Some(b) => progress.complete() || placed(&progress) > placed(b),
+                };
+                if better {
+                    best = Some(progress);
+                }
+                if deadline.is_some_and(|d| Instant::now() >= d) {
+                    return best;
+                }
+            }
+        }
+        return best;
+    }
+    let min_size = min_feedback_vertex_set(&precedence_graph(scene)).len();
     let mut first_acyclic: Option<usize> = None;
     for size in min_size..=n {
         // Sets of this size give at least `n_off + size` steps: stop when a complete plan is
@@ -706,6 +842,23 @@ mod tests {
         assert_eq!(m.steps, 2);
         assert_eq!(s.ids[p.actions[0].object], "near");
         assert_eq!(lower_bounds(&s).steps_tight, 2);
+    }
+
+    #[test]
+    fn scenes_too_large_to_enumerate_get_greedy_schedules() {
+        // 20 objects: past ENUMERATE_SETS_UP_TO, the sets come from `greedy_set`. On these
+        // three instances every schedule completes (measured), and each plan is valid.
+        for i in 0..3 {
+            let s = crate::generate::instance(&crate::generate::SuiteParams::scaled(20), 20, 0, i);
+            assert!(s.len() > ENUMERATE_SETS_UP_TO);
+            let mut rng = ChaCha8Rng::seed_from_u64(i as u64);
+            let p = tight_plan(&s, &BufferParams::default(), 4096, None, &mut rng).unwrap();
+            assert!(p.complete(), "instance {i}: placed {:?}", p.placed);
+            let m = validate(&s, &p.actions).unwrap();
+            let lb = lower_bounds(&s);
+            assert!(m.steps >= lb.steps_tight);
+            assert!(m.steps <= 2 * lb.steps, "instance {i}: {} steps", m.steps);
+        }
     }
 
     #[test]
