@@ -674,12 +674,10 @@ pub fn tight_plan<R: Rng + ?Sized>(
 ) -> Option<Progress> {
     let n = scene.len();
     let off: Vec<bool> = (0..n).map(|i| off_goal(scene, i)).collect();
-    let mut tried = 0;
     let mut best: Option<Progress> = None;
     let mut grids: GridCache = vec![(Point::ZERO, Vec::new()); n];
-    let placed = |p: &Progress| p.placed.iter().filter(|&&x| x).count();
-    let relocation = |p: &Progress| p.actions.iter().map(Action::distance).sum::<f64>();
     let n_off = off.iter().filter(|&&o| o).count();
+    let past_deadline = || deadline.is_some_and(|d| Instant::now() >= d);
     if n > ENUMERATE_SETS_UP_TO {
         let fvs = feedback_vertex_bounds(&precedence_graph(scene), TIGHT_BOUND_SEARCH_NODES).set;
         let mut seen = Vec::new();
@@ -694,33 +692,20 @@ pub fn tight_plan<R: Rng + ?Sized>(
             let Some((events, graph)) = event_graph(scene, twice, &off) else {
                 continue;
             };
-            for k in 0..SCHEDULES {
-                let Some(order) =
-                    schedule(scene, &events, &graph, style(k), &mut || rng.next_u64())
-                else {
-                    break;
-                };
-                let spread = style(k) == Style::Random;
-                let progress = realise(scene, &events, &order, buffers, rng, &mut grids, spread);
-                let better = match &best {
-                    None => true,
-                    Some(b) if b.complete() => {
-                        progress.complete()
-                            && (progress.actions.len(), relocation(&progress))
-                                < (b.actions.len(), relocation(b))
-                    }
-                    Some(b) => progress.complete() || placed(&progress) > placed(b),
-                };
-                if better {
-                    best = Some(progress);
-                }
-                if deadline.is_some_and(|d| Instant::now() >= d) {
-                    return best;
-                }
+            let mut more = || !past_deadline();
+            let orders = Orders {
+                scene,
+                events: &events,
+                graph: &graph,
+                buffers,
+            };
+            if !orders.realise(SCHEDULES, rng, &mut grids, &mut best, &mut more) {
+                break;
             }
         }
         return best;
     }
+    let mut tried = 0;
     let min_size = min_feedback_vertex_set(&precedence_graph(scene)).len();
     let mut first_acyclic: Option<usize> = None;
     for size in min_size..=n {
@@ -749,34 +734,81 @@ pub fn tight_plan<R: Rng + ?Sized>(
             } else {
                 SCHEDULES
             };
-            for k in 0..schedules {
-                let Some(order) =
-                    schedule(scene, &events, &graph, style(k), &mut || rng.next_u64())
-                else {
-                    break;
-                };
+            let mut more = || {
                 tried += 1;
-                let spread = style(k) == Style::Random;
-                let progress = realise(scene, &events, &order, buffers, rng, &mut grids, spread);
-                let better = match &best {
-                    None => true,
-                    Some(b) if b.complete() => {
-                        progress.complete()
-                            && (progress.actions.len(), relocation(&progress))
-                                < (b.actions.len(), relocation(b))
-                    }
-                    Some(b) => progress.complete() || placed(&progress) > placed(b),
-                };
-                if better {
-                    best = Some(progress);
-                }
-                if tried >= max_sets || deadline.is_some_and(|d| Instant::now() >= d) {
-                    return best;
-                }
+                tried < max_sets && !past_deadline()
+            };
+            let orders = Orders {
+                scene,
+                events: &events,
+                graph: &graph,
+                buffers,
+            };
+            if !orders.realise(schedules, rng, &mut grids, &mut best, &mut more) {
+                return best;
             }
         }
     }
     best
+}
+
+/// One set's event graph, to be realised in several orders.
+struct Orders<'a> {
+    scene: &'a Scene,
+    events: &'a [Event],
+    graph: &'a [Vec<usize>],
+    buffers: &'a BufferParams,
+}
+
+impl Orders<'_> {
+    /// Realises up to `schedules` event orders (the fixed styles first, then random orders),
+    /// keeping in `best` the complete plan with the fewest steps (then the least relocation), or
+    /// else the schedule that placed the most objects. Asks `more` after each realisation and
+    /// returns false when it said to stop.
+    fn realise<R: Rng + ?Sized>(
+        &self,
+        schedules: usize,
+        rng: &mut R,
+        grids: &mut GridCache,
+        best: &mut Option<Progress>,
+        more: &mut dyn FnMut() -> bool,
+    ) -> bool {
+        let placed = |p: &Progress| p.placed.iter().filter(|&&x| x).count();
+        let relocation = |p: &Progress| p.actions.iter().map(Action::distance).sum::<f64>();
+        for k in 0..schedules {
+            let Some(order) = schedule(self.scene, self.events, self.graph, style(k), &mut || {
+                rng.next_u64()
+            }) else {
+                break;
+            };
+            let spread = style(k) == Style::Random;
+            let progress = realise(
+                self.scene,
+                self.events,
+                &order,
+                self.buffers,
+                rng,
+                grids,
+                spread,
+            );
+            let better = match &*best {
+                None => true,
+                Some(b) if b.complete() => {
+                    progress.complete()
+                        && (progress.actions.len(), relocation(&progress))
+                            < (b.actions.len(), relocation(b))
+                }
+                Some(b) => progress.complete() || placed(&progress) > placed(b),
+            };
+            if better {
+                *best = Some(progress);
+            }
+            if !more() {
+                return false;
+            }
+        }
+        true
+    }
 }
 
 #[cfg(test)]
