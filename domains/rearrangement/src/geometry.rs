@@ -85,8 +85,13 @@ impl Tunnel {
     #[inline]
     pub fn distance_squared(&self, q: Point) -> f64 {
         let v = q - self.origin;
-        let along = v.dot(self.dir);
-        let perp = v.perp_dot(self.dir).abs();
+        self.distance_squared_in_frame(v.dot(self.dir), v.perp_dot(self.dir).abs())
+    }
+
+    /// [`Tunnel::distance_squared`] of a point given in the tunnel's frame: `along` the centre
+    /// line from the origin, `perp` (non-negative) across it.
+    #[inline]
+    fn distance_squared_in_frame(&self, along: f64, perp: f64) -> f64 {
         let dx = if along < 0.0 {
             -along
         } else if along > self.length {
@@ -123,15 +128,7 @@ impl Tunnel {
         if along <= -s || along >= self.length + s {
             return false;
         }
-        let dx = if along < 0.0 {
-            -along
-        } else if along > self.length {
-            along - self.length
-        } else {
-            0.0
-        };
-        let dy = (perp - self.half_width).max(0.0);
-        dx * dx + dy * dy < s * s
+        self.distance_squared_in_frame(along, perp) < s * s
     }
 
     /// The rectangle as a parry cuboid and its pose.
