@@ -325,15 +325,18 @@ impl Planner for MsMcts {
                 &mut rng,
             ) {
                 if progress.complete() {
+                    // A shift between two buffers sometimes merges away.
+                    let actions = if self.config.post_optimise {
+                        post_optimise(scene, &progress.actions)
+                    } else {
+                        progress.actions
+                    };
                     if !options.anytime {
                         stats.elapsed = started.elapsed();
-                        return Ok(Planned {
-                            actions: progress.actions,
-                            stats,
-                        });
+                        return Ok(Planned { actions, stats });
                     }
                     // Anytime: the search may still find a shorter plan within the budget.
-                    best = Some(progress.actions);
+                    best = Some(actions);
                 } else {
                     let mut state = Arrangement::start(scene);
                     state.pos = progress.positions.iter().copied().collect();
