@@ -52,20 +52,64 @@ fn in_way(scene: &Scene, i: usize, p: Point, j: usize, to: Point, tol: f64) -> b
         || discs_overlap(p, scene.radii[i], to, scene.radii[j], tol)
 }
 
+/// Which fixed positions are in the way of which moves, for every pair of objects: what the
+/// event graph of any set is made of, computed once per scene (bit `i` of row `j`).
+struct Conflicts {
+    /// Objects away from their goal.
+    off: Vec<bool>,
+    /// `s_i` blocks `T(s_j)`.
+    start_in_pick: Vec<u64>,
+    /// `s_i` blocks `T(g_j)` or overlaps `g_j`.
+    start_in_place: Vec<u64>,
+    /// `g_i` blocks `T(s_j)`.
+    goal_in_pick: Vec<u64>,
+    /// `g_i` blocks `T(g_j)` or overlaps `g_j`.
+    goal_in_place: Vec<u64>,
+}
+
+impl Conflicts {
+    fn new(scene: &Scene) -> Conflicts {
+        let n = scene.len();
+        let mut c = Conflicts {
+            off: (0..n).map(|i| off_goal(scene, i)).collect(),
+            start_in_pick: vec![0; n],
+            start_in_place: vec![0; n],
+            goal_in_pick: vec![0; n],
+            goal_in_place: vec![0; n],
+        };
+        for j in 0..n {
+            let pick = scene.tunnel(scene.starts[j], j);
+            for i in (0..n).filter(|&i| i != j) {
+                let (s, g, r) = (scene.starts[i], scene.goals[i], scene.radii[i]);
+                let bit = 1u64 << i;
+                if pick.blocked_by(s, r, TOL) {
+                    c.start_in_pick[j] |= bit;
+                }
+                if in_way(scene, i, s, j, scene.goals[j], TOL) {
+                    c.start_in_place[j] |= bit;
+                }
+                if pick.blocked_by(g, r, TOL) {
+                    c.goal_in_pick[j] |= bit;
+                }
+                if in_way(scene, i, g, j, scene.goals[j], TOL) {
+                    c.goal_in_place[j] |= bit;
+                }
+            }
+        }
+        c
+    }
+}
+
 /// The event graph for the set `twice` (bit `i` set: object `i` moves twice), as adjacency lists
 /// over event indices, or `None` when an object that never moves is in the way of an event.
-fn event_graph(scene: &Scene, twice: u64, off: &[bool]) -> Option<(Vec<Event>, Vec<Vec<usize>>)> {
-    events_or_static(scene, twice, off).ok()
+fn event_graph(c: &Conflicts, twice: u64) -> Option<(Vec<Event>, Vec<Vec<usize>>)> {
+    events_or_static(c, twice).ok()
 }
 
 /// [`event_graph`], or the object that never moves but is in the way of an event.
 #[allow(clippy::type_complexity)]
-fn events_or_static(
-    scene: &Scene,
-    twice: u64,
-    off: &[bool],
-) -> Result<(Vec<Event>, Vec<Vec<usize>>), usize> {
-    let n = scene.len();
+fn events_or_static(c: &Conflicts, twice: u64) -> Result<(Vec<Event>, Vec<Vec<usize>>), usize> {
+    let n = c.off.len();
     let mut events = Vec::new();
     let mut first = vec![usize::MAX; n]; // the event that leaves the start
     let mut last = vec![usize::MAX; n]; // the event that takes the goal
@@ -81,7 +125,7 @@ fn events_or_static(
                 object: i,
                 kind: Kind::Arrive,
             });
-        } else if off[i] {
+        } else if c.off[i] {
             first[i] = events.len();
             last[i] = first[i];
             events.push(Event {
@@ -102,32 +146,28 @@ fn events_or_static(
         // the goal tunnel and goal disc for Move and Arrive (buffers are nobody's way).
         let touches_start = matches!(e.kind, Kind::Move | Kind::Leave);
         let touches_goal = matches!(e.kind, Kind::Move | Kind::Arrive);
-        for i in 0..n {
-            if i == j {
-                continue;
-            }
-            let start_in_way = (touches_start
-                && scene.tunnel(scene.starts[j], j).blocked_by(
-                    scene.starts[i],
-                    scene.radii[i],
-                    TOL,
-                ))
-                || (touches_goal && in_way(scene, i, scene.starts[i], j, scene.goals[j], TOL));
-            let goal_in_way = (touches_start
-                && scene.tunnel(scene.starts[j], j).blocked_by(
-                    scene.goals[i],
-                    scene.radii[i],
-                    TOL,
-                ))
-                || (touches_goal && in_way(scene, i, scene.goals[i], j, scene.goals[j], TOL));
+        let mut starts = 0;
+        let mut goals = 0;
+        if touches_start {
+            starts |= c.start_in_pick[j];
+            goals |= c.goal_in_pick[j];
+        }
+        if touches_goal {
+            starts |= c.start_in_place[j];
+            goals |= c.goal_in_place[j];
+        }
+        let mut any = starts | goals;
+        while any != 0 {
+            let i = any.trailing_zeros() as usize;
+            any &= any - 1;
             let moves = first[i] != usize::MAX;
-            if start_in_way {
+            if starts >> i & 1 == 1 {
                 if !moves {
                     return Err(i);
                 }
                 graph[first[i]].push(x);
             }
-            if goal_in_way && moves {
+            if goals >> i & 1 == 1 && moves {
                 graph[x].push(last[i]);
             }
         }
@@ -588,13 +628,13 @@ pub fn two_move_bound(scene: &Scene) -> Option<usize> {
     if n > 16 {
         return None;
     }
-    let off: Vec<bool> = (0..n).map(|i| off_goal(scene, i)).collect();
-    let n_off = off.iter().filter(|&&o| o).count();
+    let conflicts = Conflicts::new(scene);
+    let n_off = conflicts.off.iter().filter(|&&o| o).count();
     let min_size = min_feedback_vertex_set(&precedence_graph(scene)).len();
     (min_size..=n).find_map(|size| {
         sets_of_size(n, size)
             .any(|twice| {
-                event_graph(scene, twice, &off).is_some_and(|(events, graph)| {
+                event_graph(&conflicts, twice).is_some_and(|(events, graph)| {
                     schedule(scene, &events, &graph, Style::LeaveLate, &mut || 0).is_some()
                 })
             })
@@ -616,16 +656,11 @@ const GREEDY_SETS: usize = 4;
 /// would be a cycle of the goal dependency graph). Among the objects of a cycle the one with the
 /// most event-graph edges is taken; `pick` (any draw) breaks ties, so that different draws give
 /// different sets. `None` when objects run out (a scene no two-move plan solves).
-fn greedy_set(
-    scene: &Scene,
-    off: &[bool],
-    seed: &[usize],
-    pick: &mut dyn FnMut() -> u64,
-) -> Option<u64> {
-    let n = scene.len();
+fn greedy_set(c: &Conflicts, seed: &[usize], pick: &mut dyn FnMut() -> u64) -> Option<u64> {
+    let n = c.off.len();
     let mut twice: u64 = seed.iter().fold(0, |m, &i| m | 1 << i);
     for _ in 0..=n {
-        let (events, graph) = match events_or_static(scene, twice, off) {
+        let (events, graph) = match events_or_static(c, twice) {
             Ok(g) => g,
             Err(i) if twice >> i & 1 == 0 => {
                 twice |= 1 << i;
@@ -673,23 +708,23 @@ pub fn tight_plan<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Option<Progress> {
     let n = scene.len();
-    let off: Vec<bool> = (0..n).map(|i| off_goal(scene, i)).collect();
+    let conflicts = Conflicts::new(scene);
     let mut best: Option<Progress> = None;
     let mut grids: GridCache = vec![(Point::ZERO, Vec::new()); n];
-    let n_off = off.iter().filter(|&&o| o).count();
+    let n_off = conflicts.off.iter().filter(|&&o| o).count();
     let past_deadline = || deadline.is_some_and(|d| Instant::now() >= d);
     if n > ENUMERATE_SETS_UP_TO {
         let fvs = feedback_vertex_bounds(&precedence_graph(scene), TIGHT_BOUND_SEARCH_NODES).set;
         let mut seen = Vec::new();
         for _ in 0..GREEDY_SETS {
-            let Some(twice) = greedy_set(scene, &off, &fvs, &mut || rng.next_u64()) else {
+            let Some(twice) = greedy_set(&conflicts, &fvs, &mut || rng.next_u64()) else {
                 break;
             };
             if seen.contains(&twice) {
                 continue;
             }
             seen.push(twice);
-            let Some((events, graph)) = event_graph(scene, twice, &off) else {
+            let Some((events, graph)) = event_graph(&conflicts, twice) else {
                 continue;
             };
             let mut more = || !past_deadline();
@@ -719,7 +754,7 @@ pub fn tight_plan<R: Rng + ?Sized>(
             return best;
         }
         for twice in sets_of_size(n, size) {
-            let Some((events, graph)) = event_graph(scene, twice, &off) else {
+            let Some((events, graph)) = event_graph(&conflicts, twice) else {
                 continue;
             };
             // Several schedules per set: which buffers fit depends on the order of the events.
