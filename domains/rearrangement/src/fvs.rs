@@ -246,7 +246,8 @@ enum Style {
 }
 
 /// Schedules tried per set of twice-moving objects: the three fixed styles, then random orders.
-const SCHEDULES: usize = 14;
+/// (14 -> 28 took relocation/LB on the hard level from 1.248 to 1.236 for 17.7 -> 23 ms.)
+const SCHEDULES: usize = 28;
 /// Schedules tried per set at the two-move bound while no plan meets it.
 const SCHEDULES_AT_BOUND: usize = 64;
 
