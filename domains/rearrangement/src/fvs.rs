@@ -697,8 +697,9 @@ fn greedy_set(c: &Conflicts, seed: &[usize], pick: &mut dyn FnMut() -> u64) -> O
 
 /// The smallest plan this model finds. Up to [`ENUMERATE_SETS_UP_TO`] objects it tries sets `F`
 /// of objects that move twice in order of size (from the minimum feedback vertex set of the
-/// precedence graph up), realising at most `max_sets` of them; beyond, a few greedy sets
-/// ([`greedy_set`]). Stops at `deadline`. Returns the complete plan with the fewest steps (then the
+/// precedence graph up), realising at most `max_sets` of them; beyond, a few sets built greedily
+/// (a feedback vertex set of the precedence graph, grown by the object in the way or a
+/// once-moving object on each remaining cycle of the event graph). Stops at `deadline`. Returns the complete plan with the fewest steps (then the
 /// least relocation), or else the schedule that placed the most objects (a good start for the
 /// search), or `None` when no set has a schedule.
 pub fn tight_plan<R: Rng + ?Sized>(
