@@ -338,9 +338,19 @@ fn realise<R: Rng + ?Sized>(
         while let Some(k) = shifts.iter().rposition(|s| s.0 == t) {
             let (_, i, t2) = shifts.remove(k);
             let pos = &progress.positions;
-            let Some((b, fit)) = pick_buffer(
-                scene, events, order, &shifts, pos, i, t, t2, buffers, rng, grids, spread,
-            ) else {
+            let now = Timeline {
+                scene,
+                events,
+                order,
+                shifts: &shifts,
+                pos,
+            };
+            let wait = Wait {
+                object: i,
+                from: t,
+                until: t2,
+            };
+            let Some((b, fit)) = pick_buffer(&now, wait, buffers, rng, grids, spread) else {
                 break 'events;
             };
             let action = Action {
@@ -366,20 +376,19 @@ fn realise<R: Rng + ?Sized>(
                 let Some(t2) = arrival(t, i) else {
                     break;
                 };
-                match pick_buffer(
+                let now = Timeline {
                     scene,
                     events,
                     order,
-                    &shifts,
+                    shifts: &shifts,
                     pos,
-                    i,
-                    t + 1,
-                    t2,
-                    buffers,
-                    rng,
-                    grids,
-                    spread,
-                ) {
+                };
+                let wait = Wait {
+                    object: i,
+                    from: t + 1,
+                    until: t2,
+                };
+                match pick_buffer(&now, wait, buffers, rng, grids, spread) {
                     Some((b, fit)) => {
                         if let Fit::Until(k) = fit {
                             shifts.push((k, i, t2));
@@ -406,26 +415,38 @@ fn realise<R: Rng + ?Sized>(
     progress
 }
 
-/// The buffer for object `i` entered now (before the event at index `from` of the order) and
-/// left at its arrival (index `t2`): among the jittered grid, one that serves the whole wait
-/// with the shortest detour, else the one that serves longest (at least past the event at
-/// `from`), or `None`.
-#[allow(clippy::too_many_arguments)]
-fn pick_buffer<R: Rng + ?Sized>(
-    scene: &Scene,
-    events: &[Event],
-    order: &[usize],
-    shifts: &[(usize, usize, usize)],
-    pos: &[Point],
-    i: usize,
+/// Where a realisation stands: the scene, the events and their order, the shifts still due
+/// `(before this index of the order, object, index of its arrival)`, and the arrangement now.
+struct Timeline<'a> {
+    scene: &'a Scene,
+    events: &'a [Event],
+    order: &'a [usize],
+    shifts: &'a [(usize, usize, usize)],
+    pos: &'a [Point],
+}
+
+/// A wait in a buffer: `object` enters it now, before the event at index `from` of the order,
+/// and leaves it at its arrival, the event at index `until`.
+#[derive(Debug, Clone, Copy)]
+struct Wait {
+    object: usize,
     from: usize,
-    t2: usize,
+    until: usize,
+}
+
+/// The buffer for a wait: among the jittered grid, one that serves the whole wait with the
+/// shortest detour, else the one that serves longest (at least past the event at `from`), or
+/// `None`.
+fn pick_buffer<R: Rng + ?Sized>(
+    now: &Timeline,
+    wait: Wait,
     buffers: &BufferParams,
     rng: &mut R,
     grids: &mut GridCache,
     spread: bool,
 ) -> Option<(Point, Fit)> {
-    let here = pos[i];
+    let (scene, i, from) = (now.scene, wait.object, wait.from);
+    let here = now.pos[i];
     let (cached_here, grid) = &mut grids[i];
     if grid.is_empty() || *cached_here != here {
         // Drawn once per object and start for all sets and schedules (a shift draws afresh).
@@ -443,7 +464,7 @@ fn pick_buffer<R: Rng + ?Sized>(
         grid.extend(keyed.into_iter().map(|(_, p)| (p, scene.tunnel(p, i))));
         *cached_here = here;
     }
-    let window = Window::new(scene, events, order, shifts, pos, i, from, t2);
+    let window = Window::new(now, wait);
     let mut longest: Option<(Point, usize)> = None;
     // With `spread`, one of the few shortest-detour buffers that fit is taken at random, so
     // that different schedules also try different buffers.
@@ -504,17 +525,19 @@ struct Step {
 }
 
 impl Window {
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        scene: &Scene,
-        events: &[Event],
-        order: &[usize],
-        shifts: &[(usize, usize, usize)],
-        pos: &[Point],
-        i: usize,
-        from: usize,
-        t2: usize,
-    ) -> Window {
+    fn new(now: &Timeline, wait: Wait) -> Window {
+        let Timeline {
+            scene,
+            events,
+            order,
+            shifts,
+            pos,
+        } = *now;
+        let Wait {
+            object: i,
+            from,
+            until: t2,
+        } = wait;
         let mut known: Vec<Option<Point>> = pos.iter().map(|&p| Some(p)).collect();
         let others = |known: &[Option<Point>]| -> Vec<(Point, f64)> {
             known
