@@ -35,7 +35,7 @@ pub struct ActionSpec {
 }
 
 /// The metrics of a plan (SPEC section 4), as written in plan files and by `validate`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Number of actions.
     pub steps: usize,
@@ -59,6 +59,22 @@ pub struct Metrics {
     /// exceed it, which leaves a weaker bound that is still valid).
     #[serde(default = "yes", skip_serializing_if = "is_true")]
     pub lower_bound_steps_tight_exact: bool,
+}
+
+impl Default for Metrics {
+    /// Zero everywhere, no tight bound (and so nothing inexact about it).
+    fn default() -> Self {
+        Metrics {
+            steps: 0,
+            relocation_distance: 0.0,
+            gripper_distance: 0.0,
+            planning_time_s: None,
+            lower_bound_steps: 0,
+            lower_bound_relocation: 0.0,
+            lower_bound_steps_tight: None,
+            lower_bound_steps_tight_exact: true,
+        }
+    }
 }
 
 fn yes() -> bool {
@@ -156,4 +172,34 @@ pub struct UnknownObject {
     pub step: usize,
     /// The id it names.
     pub id: String,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_inexact_flag_is_written_only_when_the_tight_bound_is_not_exact() {
+        let exact = Metrics {
+            steps: 3,
+            lower_bound_steps: 2,
+            lower_bound_steps_tight: Some(3),
+            ..Metrics::default()
+        };
+        let json = serde_json::to_string(&exact).unwrap();
+        assert!(!json.contains("exact"), "{json}");
+        let back: Metrics = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, exact);
+        assert!(back.lower_bound_steps_tight_exact, "absent means exact");
+        let inexact = Metrics {
+            lower_bound_steps_tight_exact: false,
+            ..exact
+        };
+        let json = serde_json::to_string(&inexact).unwrap();
+        assert!(
+            json.contains(r#""lower_bound_steps_tight_exact":false"#),
+            "{json}"
+        );
+        assert_eq!(serde_json::from_str::<Metrics>(&json).unwrap(), inexact);
+    }
 }
