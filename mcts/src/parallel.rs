@@ -72,6 +72,26 @@ impl<'d, D: Domain> ParallelSearch<'d, D> {
 impl<'d, D: Domain, S, R, B> ParallelSearch<'d, D, S, R, B> {
     /// Replaces the selection policy (cloned into each tree).
     pub fn with_selection<S2>(self, selection: S2) -> ParallelSearch<'d, D, S2, R, B> {
+        self.map_policies(|_, rollout, backup| (selection, rollout, backup))
+    }
+
+    /// Replaces the rollout policy (cloned into each tree).
+    pub fn with_rollout<R2>(self, rollout: R2) -> ParallelSearch<'d, D, S, R2, B> {
+        self.map_policies(|selection, _, backup| (selection, rollout, backup))
+    }
+
+    /// Replaces the backup policy (cloned into each tree).
+    pub fn with_backup<B2>(self, backup: B2) -> ParallelSearch<'d, D, S, R, B2> {
+        self.map_policies(|selection, rollout, _| (selection, rollout, backup))
+    }
+
+    /// The same search with its policies replaced by `f(selection, rollout, backup)` (the one
+    /// place that moves every field, as in [`Search`]).
+    fn map_policies<S2, R2, B2>(
+        self,
+        f: impl FnOnce(S, R, B) -> (S2, R2, B2),
+    ) -> ParallelSearch<'d, D, S2, R2, B2> {
+        let (selection, rollout, backup) = f(self.selection, self.rollout, self.backup);
         ParallelSearch {
             domain: self.domain,
             root: self.root,
@@ -79,35 +99,7 @@ impl<'d, D: Domain, S, R, B> ParallelSearch<'d, D, S, R, B> {
             seed: self.seed,
             trees: self.trees,
             selection,
-            rollout: self.rollout,
-            backup: self.backup,
-        }
-    }
-
-    /// Replaces the rollout policy (cloned into each tree).
-    pub fn with_rollout<R2>(self, rollout: R2) -> ParallelSearch<'d, D, S, R2, B> {
-        ParallelSearch {
-            domain: self.domain,
-            root: self.root,
-            config: self.config,
-            seed: self.seed,
-            trees: self.trees,
-            selection: self.selection,
             rollout,
-            backup: self.backup,
-        }
-    }
-
-    /// Replaces the backup policy (cloned into each tree).
-    pub fn with_backup<B2>(self, backup: B2) -> ParallelSearch<'d, D, S, R, B2> {
-        ParallelSearch {
-            domain: self.domain,
-            root: self.root,
-            config: self.config,
-            seed: self.seed,
-            trees: self.trees,
-            selection: self.selection,
-            rollout: self.rollout,
             backup,
         }
     }
