@@ -404,52 +404,6 @@ fn shortest_cycle(graph: &[Vec<usize>], removed: &[bool]) -> Option<Vec<usize>> 
     best
 }
 
-/// `removed` plus every node that no cycle through the remaining nodes can contain: nodes
-/// without a remaining predecessor or successor, removed repeatedly (a node on a cycle keeps
-/// both). Linear in the graph's size; the cycle searches then only visit the cyclic core.
-fn without_acyclic_part(graph: &[Vec<usize>], removed: &[bool]) -> Vec<bool> {
-    let n = graph.len();
-    let mut gone = removed.to_vec();
-    let mut indeg = vec![0usize; n];
-    let mut outdeg = vec![0usize; n];
-    let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for v in (0..n).filter(|&v| !gone[v]) {
-        for &w in &graph[v] {
-            if w < n && !gone[w] {
-                outdeg[v] += 1;
-                indeg[w] += 1;
-                preds[w].push(v);
-            }
-        }
-    }
-    let mut stack: Vec<usize> = (0..n)
-        .filter(|&v| !gone[v] && (indeg[v] == 0 || outdeg[v] == 0))
-        .collect();
-    while let Some(v) = stack.pop() {
-        if gone[v] {
-            continue;
-        }
-        gone[v] = true;
-        for &w in &graph[v] {
-            if w < n && !gone[w] {
-                indeg[w] -= 1;
-                if indeg[w] == 0 {
-                    stack.push(w);
-                }
-            }
-        }
-        for &u in &preds[v] {
-            if !gone[u] {
-                outdeg[u] -= 1;
-                if outdeg[u] == 0 {
-                    stack.push(u);
-                }
-            }
-        }
-    }
-    gone
-}
-
 /// A lower bound on the feedback vertex set still needed: a greedy packing of vertex-disjoint
 /// cycles.
 fn disjoint_cycles(graph: &[Vec<usize>], removed: &[bool]) -> usize {
@@ -481,14 +435,13 @@ fn fvs_search(
         return;
     }
     *budget -= 1;
-    let gone = without_acyclic_part(graph, removed);
-    let Some(cycle) = shortest_cycle(graph, &gone) else {
+    let Some(cycle) = shortest_cycle(graph, removed) else {
         if current.len() < best.len() {
             *best = current.clone();
         }
         return;
     };
-    if current.len() + disjoint_cycles(graph, &gone).max(1) >= best.len() {
+    if current.len() + disjoint_cycles(graph, removed).max(1) >= best.len() {
         return;
     }
     let mut newly_forbidden = Vec::new();
