@@ -446,24 +446,13 @@ fn admissible_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_scenes::{SWAP, paper_floor};
     use rand_chacha::ChaCha8Rng;
     use rand_chacha::rand_core::SeedableRng;
 
-    fn swap_scene() -> Scene {
-        Scene::from_json(
-            r#"{"workspace": {"width": 20.0, "depth": 20.0},
-                "robot": {"home": [10.0, -2.0], "path_width": 4.0},
-                "object_radius": 1.0,
-                "objects": [
-                  {"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},
-                  {"id": "b", "start": [15.0, 5.0], "goal": [5.0, 15.0]}]}"#,
-        )
-        .unwrap()
-    }
-
     #[test]
     fn proposals_respect_every_constraint() {
-        let scene = swap_scene();
+        let scene = paper_floor(SWAP);
         let pos = scene.starts.clone();
         let keep = [
             scene.tunnel(scene.starts[1], 1),

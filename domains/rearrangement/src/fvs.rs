@@ -874,27 +874,16 @@ impl Orders<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_scenes::{SWAP, paper_floor};
     use crate::validate::{lower_bounds, validate};
     use rand_chacha::ChaCha8Rng;
     use rand_chacha::rand_core::SeedableRng;
-
-    fn scene(objects: &str) -> Scene {
-        Scene::from_json(&format!(
-            r#"{{"workspace": {{"width": 20.0, "depth": 20.0}},
-                "robot": {{"home": [10.0, -2.0], "path_width": 4.0}},
-                "object_radius": 1.0, "objects": [{objects}]}}"#
-        ))
-        .unwrap()
-    }
 
     #[test]
     fn swap_meets_the_tight_bound() {
         // SPEC section 5: each object's placing tunnel sweeps through the other's start, so
         // one object must wait in a buffer: 3 steps, the tight bound.
-        let s = scene(
-            r#"{"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},
-               {"id": "b", "start": [15.0, 5.0], "goal": [5.0, 15.0]}"#,
-        );
+        let s = paper_floor(SWAP);
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let p = tight_plan(&s, &BufferParams::default(), 64, None, &mut rng).unwrap();
         assert!(p.complete());
@@ -923,7 +912,7 @@ mod tests {
     #[test]
     fn monotone_scene_moves_each_object_once() {
         // A column straight in front of the robot, to be moved sideways: the front one first.
-        let s = scene(
+        let s = paper_floor(
             r#"{"id": "far", "start": [10.0, 15.0], "goal": [17.0, 15.0]},
                {"id": "near", "start": [10.0, 5.0], "goal": [3.0, 5.0]}"#,
         );

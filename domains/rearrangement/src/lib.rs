@@ -70,3 +70,6 @@ pub mod scene;
 pub mod stage;
 pub mod topology;
 pub mod validate;
+
+#[cfg(test)]
+mod test_scenes;

@@ -78,16 +78,8 @@ pub fn post_optimise(scene: &Scene, actions: &[Action]) -> Vec<Action> {
 mod tests {
     use super::*;
     use crate::geometry::Point;
+    use crate::test_scenes::paper_floor;
     use crate::validate::validate;
-
-    fn scene(objects: &str) -> Scene {
-        Scene::from_json(&format!(
-            r#"{{"workspace": {{"width": 20.0, "depth": 20.0}},
-                "robot": {{"home": [10.0, -2.0], "path_width": 4.0}},
-                "object_radius": 1.0, "objects": [{objects}]}}"#
-        ))
-        .unwrap()
-    }
 
     fn act(object: usize, from: (f64, f64), to: (f64, f64)) -> Action {
         Action {
@@ -124,7 +116,7 @@ mod tests {
     fn a_detour_merges_early_when_the_target_is_in_nobodys_way() {
         // `a` detours to (3, 8) and later goes to its goal (17, 5), far from `c`'s way up the
         // middle: moving straight to the goal at once is valid.
-        let s = scene(
+        let s = paper_floor(
             r#"{"id": "a", "start": [3.0, 3.0], "goal": [17.0, 5.0]},
                {"id": "c", "start": [10.0, 10.0], "goal": [10.0, 15.0]}"#,
         );
@@ -149,7 +141,7 @@ mod tests {
     fn a_detour_merges_late_when_the_target_is_in_the_way_until_then() {
         // `a`'s goal (9, 5) is in `c`'s picking tunnel: `a` cannot go there before `c` has
         // moved, but it can stay at its start until then and go in one move.
-        let s = scene(
+        let s = paper_floor(
             r#"{"id": "a", "start": [3.0, 3.0], "goal": [9.0, 5.0]},
                {"id": "c", "start": [10.0, 10.0], "goal": [10.0, 15.0]}"#,
         );
@@ -181,7 +173,7 @@ mod tests {
     #[test]
     fn a_needed_detour_stays() {
         // `a` stands in `c`'s picking tunnel and its goal is in it too: it must wait aside.
-        let s = scene(
+        let s = paper_floor(
             r#"{"id": "a", "start": [10.0, 4.0], "goal": [9.0, 6.0]},
                {"id": "c", "start": [10.0, 10.0], "goal": [16.0, 15.0]}"#,
         );

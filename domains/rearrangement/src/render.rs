@@ -363,17 +363,14 @@ pub fn storyboard_svg(scene: &Scene, actions: &[Action]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_scenes::paper_floor;
 
+    /// The swap of SPEC section 5, with an id that needs escaping and a smaller second disc.
     fn swap() -> Scene {
-        Scene::from_json(
-            r#"{"workspace": {"width": 20.0, "depth": 20.0},
-                "robot": {"home": [10.0, -2.0], "path_width": 4.0},
-                "object_radius": 1.0,
-                "objects": [
-                  {"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},
-                  {"id": "b<&>", "start": [15.0, 5.0], "goal": [5.0, 15.0], "radius": 0.9}]}"#,
+        paper_floor(
+            r#"{"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},
+               {"id": "b<&>", "start": [15.0, 5.0], "goal": [5.0, 15.0], "radius": 0.9}"#,
         )
-        .expect("valid instance")
     }
 
     /// Tags open and close in order (a crude well-formedness check).

@@ -113,6 +113,7 @@ pub fn stage_order(scene: &Scene) -> Result<Vec<usize>, CyclicGoals> {
 mod tests {
     use super::*;
     use crate::scene::Scene;
+    use crate::test_scenes::paper_floor;
 
     fn scene(goals: &[(f64, f64)]) -> Scene {
         let objects: Vec<String> = goals
@@ -127,13 +128,7 @@ mod tests {
                 )
             })
             .collect();
-        Scene::from_json(&format!(
-            r#"{{"workspace": {{"width": 20.0, "depth": 20.0}},
-                "robot": {{"home": [10.0, -2.0], "path_width": 4.0}},
-                "object_radius": 1.0, "objects": [{}]}}"#,
-            objects.join(",")
-        ))
-        .unwrap()
+        paper_floor(&objects.join(","))
     }
 
     #[test]
