@@ -14,7 +14,7 @@ use rearrangement::plan::{Action, Metrics, PlanFile};
 use rearrangement::planner::{PlanOptions, Planner};
 use rearrangement::registry::DEFAULT_PLANNER;
 use rearrangement::scene::Scene;
-use rearrangement::validate::{lower_bounds, validate};
+use rearrangement::validate::validate;
 
 use crate::error::{self, CliError};
 
@@ -120,9 +120,6 @@ pub fn check(scene: &Scene, planner: &str, actions: Vec<Action>, elapsed: Durati
     match validate(scene, &actions) {
         Ok(mut metrics) => {
             metrics.planning_time_s = Some(elapsed.as_secs_f64());
-            if metrics.lower_bound_steps_tight.is_none() {
-                metrics.lower_bound_steps_tight = Some(lower_bounds(scene).steps_tight);
-            }
             Outcome::Solved { actions, metrics }
         }
         Err(v) => {

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use rearrangement::validate::{lower_bounds, validate_plan_file};
+use rearrangement::validate::validate_plan_file;
 
 use crate::error::{self, CliError};
 
@@ -26,9 +26,6 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode, CliError> {
         Ok(mut metrics) => {
             // The judge reports no planning time: it did not plan.
             metrics.planning_time_s = None;
-            if metrics.lower_bound_steps_tight.is_none() {
-                metrics.lower_bound_steps_tight = Some(lower_bounds(&scene).steps_tight);
-            }
             error::print(&format!("{}\n", to_json(&metrics)));
             Ok(ExitCode::SUCCESS)
         }
