@@ -279,6 +279,17 @@ impl MsMcts {
     }
 }
 
+impl MsMcts {
+    /// A complete plan as returned: post-optimised when the configuration says so.
+    fn finish(&self, scene: &Scene, actions: Vec<Action>) -> Vec<Action> {
+        if self.config.post_optimise {
+            post_optimise(scene, &actions)
+        } else {
+            actions
+        }
+    }
+}
+
 /// Plan quality for choosing among plans: fewer steps first, then less relocation.
 fn cost(actions: &[Action]) -> (usize, f64) {
     (actions.len(), actions.iter().map(Action::distance).sum())
@@ -326,11 +337,7 @@ impl Planner for MsMcts {
             ) {
                 if progress.complete() {
                     // A shift between two buffers sometimes merges away.
-                    let actions = if self.config.post_optimise {
-                        post_optimise(scene, &progress.actions)
-                    } else {
-                        progress.actions
-                    };
+                    let actions = self.finish(scene, progress.actions);
                     if !options.anytime {
                         stats.elapsed = started.elapsed();
                         return Ok(Planned { actions, stats });
@@ -387,11 +394,7 @@ impl Planner for MsMcts {
             };
             match attempt {
                 Attempt::Plan(actions) => {
-                    let actions = if self.config.post_optimise {
-                        post_optimise(scene, &actions)
-                    } else {
-                        actions
-                    };
+                    let actions = self.finish(scene, actions);
                     let better = best.as_ref().is_none_or(|b| cost(&actions) < cost(b));
                     if better {
                         best = Some(actions);
