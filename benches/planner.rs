@@ -12,14 +12,14 @@ use mcts::{Budget, Search, SearchConfig, StopMode};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
-use rearrangement::buffers::{BufferParams, BufferProposer, Constraints};
 use rearrangement::generate::paper_instance;
 use rearrangement::geometry::{Point, TOL, Tunnel};
 use rearrangement::planner::PlanOptions;
+use rearrangement::planners::ms_mcts::buffers::{BufferParams, BufferProposer, Constraints};
+use rearrangement::planners::ms_mcts::stage::{Arrangement, StageDomain, StageParams};
+use rearrangement::planners::ms_mcts::topology::stage_order;
 use rearrangement::registry::{DEFAULT_PLANNER, planner_by_name};
 use rearrangement::scene::Scene;
-use rearrangement::stage::{Arrangement, StageDomain, StageParams};
-use rearrangement::topology::stage_order;
 
 /// The fixed hard instance of the proposal and stage benchmarks.
 fn hard() -> Scene {
@@ -143,6 +143,7 @@ fn whole_plans(c: &mut Criterion) {
         time_limit: None,
         iterations: Some(100_000),
         anytime: false,
+        cancel: None,
     };
     let mut names = vec!["ms-mcts"];
     if DEFAULT_PLANNER != "ms-mcts" {

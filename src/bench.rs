@@ -287,6 +287,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
         time_limit: Some(error::time_limit(args.time_limit)?),
         iterations: args.iterations,
         anytime: false,
+        cancel: None,
     };
     if args.jobs == 0 || args.jobs > MAX_JOBS {
         return Err(CliError::usage(format!(

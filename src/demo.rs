@@ -56,7 +56,7 @@ pub fn run(args: &DemoArgs) -> Result<ExitCode, CliError> {
         scene.depth,
         args.seed
     ));
-    match plan_checked(planner, &scene, options, args.seed) {
+    match plan_checked(planner, &scene, &options, args.seed) {
         Outcome::Failed { reason } => {
             eprintln!("{reason}");
             Ok(ExitCode::from(1))
@@ -65,8 +65,12 @@ pub fn run(args: &DemoArgs) -> Result<ExitCode, CliError> {
             error::print(&report(&scene, &actions, &metrics));
             // The paper's planner first, then the project's default beside it.
             if DEFAULT_PLANNER != DEMO_PLANNER
-                && let Outcome::Solved { metrics: best, .. } =
-                    plan_checked(error::planner(DEFAULT_PLANNER)?, &scene, options, args.seed)
+                && let Outcome::Solved { metrics: best, .. } = plan_checked(
+                    error::planner(DEFAULT_PLANNER)?,
+                    &scene,
+                    &options,
+                    args.seed,
+                )
             {
                 error::print(&format!(
                     "\n{DEFAULT_PLANNER} (the default of `msmcts plan`) on the same scene: {} steps, \

@@ -6,7 +6,8 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::mpsc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
 
 use clap::Args;
@@ -75,18 +76,28 @@ pub enum Outcome {
 pub fn plan_checked(
     planner: Box<dyn Planner>,
     scene: &Scene,
-    options: PlanOptions,
+    options: &PlanOptions,
     seed: u64,
 ) -> Outcome {
     let name = planner.name().to_string();
     let (tx, rx) = mpsc::channel();
     let worker_scene = scene.clone();
+    // The worker gets a cancel flag of its own (chained to the caller's through `options`), so
+    // that a planner that overruns the deadline is told to stop instead of running on.
+    let cancel = options
+        .cancel
+        .clone()
+        .unwrap_or_else(|| Arc::new(AtomicBool::new(false)));
+    let worker_options = PlanOptions {
+        cancel: Some(Arc::clone(&cancel)),
+        ..options.clone()
+    };
     let spawned = std::thread::Builder::new()
         .name(format!("planner {name}"))
         .stack_size(64 << 20)
         .spawn(move || {
             let t0 = Instant::now();
-            let result = planner.plan(&worker_scene, &options, seed);
+            let result = planner.plan(&worker_scene, &worker_options, seed);
             // The receiver may have given up already; nothing to do then.
             let _ = tx.send((result, t0.elapsed()));
         });
@@ -104,7 +115,10 @@ pub fn plan_checked(
     };
     let (result, elapsed) = match received {
         Ok(r) => r,
-        Err(reason) => return Outcome::Failed { reason },
+        Err(reason) => {
+            cancel.store(true, Ordering::Relaxed);
+            return Outcome::Failed { reason };
+        }
     };
     match result {
         Err(failure) => Outcome::Failed {
@@ -144,6 +158,7 @@ pub fn options(
         time_limit: Some(error::time_limit(time_limit_s)?),
         iterations,
         anytime,
+        cancel: None,
     })
 }
 
@@ -153,7 +168,7 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode, CliError> {
     let options = options(args.time_limit, args.iterations, args.anytime)?;
     let scene = error::load_scene(&args.instance)?;
     let name = planner.name().to_string();
-    let outcome = plan_checked(planner, &scene, options, args.seed);
+    let outcome = plan_checked(planner, &scene, &options, args.seed);
     let (file, svg, code) = match &outcome {
         Outcome::Solved { actions, metrics } => (
             PlanFile::solved(&scene, actions, *metrics, &name),
@@ -276,9 +291,10 @@ mod tests {
             time_limit: Some(Duration::from_millis(200)),
             iterations: None,
             anytime: false,
+            cancel: None,
         };
         let t0 = Instant::now();
-        let outcome = plan_checked(Box::new(Sleepy), &spec_scene(), options, 0);
+        let outcome = plan_checked(Box::new(Sleepy), &spec_scene(), &options, 0);
         assert!(t0.elapsed() < Duration::from_secs(1), "{:?}", t0.elapsed());
         assert_eq!(
             outcome,

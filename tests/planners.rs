@@ -19,6 +19,7 @@ fn iterations(n: u64) -> PlanOptions {
         time_limit: None,
         iterations: Some(n),
         anytime: false,
+        cancel: None,
     }
 }
 
@@ -257,6 +258,7 @@ fn tiny_time_limit_is_honoured() {
         time_limit: Some(Duration::from_millis(1)),
         iterations: None,
         anytime: false,
+        cancel: None,
     };
     for i in 0..3 {
         let scene = paper_instance(8, 0, i);
@@ -286,6 +288,7 @@ fn anytime_never_worse_in_steps() {
     let first = iterations(20_000);
     let anytime = PlanOptions {
         anytime: true,
+        cancel: None,
         ..first
     };
     for name in ["ms-mcts", "ms-mcts-fvs"] {
@@ -314,6 +317,7 @@ fn anytime_without_budget_ends() {
         time_limit: None,
         iterations: None,
         anytime: true,
+        cancel: None,
     };
     let empty = Scene::from_json(
         r#"{"workspace": {"width": 20.0, "depth": 20.0},
@@ -372,7 +376,7 @@ proptest! {
         index in 0usize..80,
         seed in any::<u64>(),
     ) {
-        use rearrangement::postopt::post_optimise;
+        use rearrangement::planners::ms_mcts::postopt::post_optimise;
         let scene = paper_instance(objects, suite_seed, index);
         let what = format!("paper_instance({objects}, {suite_seed}, {index})");
         let raw = plan("ms-mcts-no-postopt", &scene, &iterations(20_000), seed)

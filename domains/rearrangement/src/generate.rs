@@ -252,7 +252,7 @@ pub fn instance_name(objects: usize, seed: u64, index: usize) -> String {
     format!("paper-n{objects}-s{seed}-{index}")
 }
 
-pub use crate::topology::{find_cycle, goal_dependency_graph};
+pub use crate::planners::ms_mcts::topology::{find_cycle, goal_dependency_graph};
 
 #[cfg(test)]
 mod tests {

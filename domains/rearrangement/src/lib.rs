@@ -12,13 +12,14 @@
 //! - [`plan`]: actions, metrics and plan files;
 //! - [`validate`]: the judge: rules, metrics, lower bounds (with the tight step bound);
 //! - [`generate`]: the paper's benchmark suite, seeded;
-//! - [`topology`]: goal dependency graph and stage order (paper IV-B);
-//! - [`buffers`]: buffer proposal (Algorithm 1);
-//! - [`stage`]: the single-stage search as an engine domain (Algorithm 2, IV-C);
-//! - [`ms_mcts`]: the multi-stage driver, retries, variants (IV-D);
-//! - [`postopt`]: post-optimisation (IV-D);
-//! - [`fvs`]: the constructive plan behind the variant `ms-mcts-fvs`;
 //! - [`planner`] and [`registry`]: the one [`planner::Planner`] interface and planners by name;
+//! - [`planners`]: every planner, one module each, all behind [`planner::Planner`]:
+//!   - [`planners::ms_mcts`]: the paper's Multi-Stage MCTS, its ablations and variants, with
+//!     [`planners::ms_mcts::topology`] (goal dependency graph and stage order, paper IV-B),
+//!     [`planners::ms_mcts::buffers`] (buffer proposal, Algorithm 1),
+//!     [`planners::ms_mcts::stage`] (the single-stage search as an engine domain, Algorithm 2,
+//!     IV-C) and [`planners::ms_mcts::postopt`] (post-optimisation, IV-D);
+//!   - [`planners::fvs`]: the constructive plan behind the variant `ms-mcts-fvs`;
 //! - [`render`]: SVG scenes and storyboards.
 //!
 //! # Plan, check, report
@@ -45,6 +46,7 @@
 //!     time_limit: Some(Duration::from_secs(5)),
 //!     iterations: Some(50_000), // with a fixed seed: the same plan on every machine
 //!     anytime: false,
+//!     cancel: None,
 //! };
 //! let planned = planner.plan(&scene, &options, 7)?;
 //! let metrics = validate(&scene, &planned.actions)?; // never trust a plan unchecked
@@ -56,19 +58,14 @@
 
 #![warn(missing_docs)]
 
-pub mod buffers;
-pub mod fvs;
 pub mod generate;
 pub mod geometry;
-pub mod ms_mcts;
 pub mod plan;
 pub mod planner;
-pub mod postopt;
+pub mod planners;
 pub mod registry;
 pub mod render;
 pub mod scene;
-pub mod stage;
-pub mod topology;
 pub mod validate;
 
 #[cfg(test)]

@@ -1,13 +1,15 @@
 //! The one [`Planner`] interface every planner (MS-MCTS, its ablations and variants, baselines)
 //! implements, and the registry of planners by name.
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use crate::plan::Action;
 use crate::scene::Scene;
 
 /// What a planner may spend, and whether it should keep improving after its first plan.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct PlanOptions {
     /// Wall-clock limit for the whole call (topology, search, post-optimisation).
     pub time_limit: Option<Duration>,
@@ -16,6 +18,19 @@ pub struct PlanOptions {
     pub iterations: Option<u64>,
     /// Keep searching after the first plan until the budget ends and return the best plan.
     pub anytime: bool,
+    /// A stop request from outside (another thread, a signal handler, the Python binding's
+    /// Ctrl-C): once it reads `true`, the planner returns within about 10 ms, with the best plan
+    /// found so far (anytime) or a [`PlanFailure::Budget`].
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+impl PlanOptions {
+    /// Whether a stop was requested through [`PlanOptions::cancel`].
+    pub fn cancelled(&self) -> bool {
+        self.cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed))
+    }
 }
 
 impl Default for PlanOptions {
@@ -25,6 +40,7 @@ impl Default for PlanOptions {
             time_limit: Some(Duration::from_secs(60)),
             iterations: None,
             anytime: false,
+            cancel: None,
         }
     }
 }

@@ -1,8 +1,8 @@
 //! Planners by name: the names the command line and the benchmark accept.
 
-use crate::buffers::BufferParams;
-use crate::ms_mcts::{MsMcts, MsMctsConfig, StageOrder};
 use crate::planner::Planner;
+use crate::planners::ms_mcts::buffers::BufferParams;
+use crate::planners::ms_mcts::{MsMcts, MsMctsConfig, StageOrder};
 
 /// The planner `msmcts plan` uses when none is named: the variant that wins the benchmark on
 /// every metric (docs/BENCHMARKS.md); the paper's algorithm stays available as `ms-mcts`.

@@ -18,11 +18,11 @@ use rand::Rng;
 
 use smallvec::SmallVec;
 
-use crate::buffers::{BufferParams, jittered_grid};
 use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap};
 use crate::plan::Action;
+use crate::planners::ms_mcts::buffers::{BufferParams, jittered_grid};
+use crate::planners::ms_mcts::topology::find_cycle;
 use crate::scene::Scene;
-use crate::topology::find_cycle;
 use crate::validate::{
     TIGHT_BOUND_SEARCH_NODES, check_action, feedback_vertex_bounds, min_feedback_vertex_set,
     off_goal, precedence_graph,

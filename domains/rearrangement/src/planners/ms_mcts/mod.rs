@@ -3,20 +3,27 @@
 //! static; then post-optimisation. [`MsMcts`] implements [`Planner`] for `ms-mcts`, its
 //! ablations and its variants, which differ only in their [`MsMctsConfig`].
 
+pub mod buffers;
+pub mod postopt;
+pub mod stage;
+pub mod topology;
+
 use std::time::{Duration, Instant};
 
 use mcts::{Budget, Search, SearchConfig, StopMode};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
-use crate::buffers::{BufferParams, BufferProposer};
-use crate::fvs::tight_plan;
 use crate::plan::Action;
 use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner};
-use crate::postopt::post_optimise;
+use crate::planners::fvs::tight_plan;
+use crate::planners::ms_mcts::buffers::{BufferParams, BufferProposer};
+use crate::planners::ms_mcts::postopt::post_optimise;
+use crate::planners::ms_mcts::stage::{
+    Arrangement, StageDomain, StageParams, goal_blocked_by_static, shuffle,
+};
+use crate::planners::ms_mcts::topology::stage_order;
 use crate::scene::Scene;
-use crate::stage::{Arrangement, StageDomain, StageParams, goal_blocked_by_static, shuffle};
-use crate::topology::stage_order;
 
 /// The most objects a scene may have: arrangements keep per-object flags in 64-bit masks.
 pub const MAX_OBJECTS: usize = 64;
@@ -60,7 +67,7 @@ pub struct MsMctsConfig {
     /// Run each stage search to its iteration budget and keep its best path, instead of
     /// stopping at the first goal node (the paper).
     pub stage_anytime: bool,
-    /// First try the constructive plan of [`crate::fvs`], which meets the tight step bound
+    /// First try the constructive plan of [`crate::planners::fvs`], which meets the tight step bound
     /// when it succeeds (a variant; the paper has no such step).
     pub tight_first: bool,
     /// Grid spacing of the constructive plan's buffer candidates, as a multiple of `r` (finer

@@ -8,8 +8,8 @@ use std::cell::RefCell;
 use mcts::{Domain, SearchRng};
 use smallvec::SmallVec;
 
-use crate::buffers::{BufferProposer, Constraints, admissible};
 use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, same_position};
+use crate::planners::ms_mcts::buffers::{BufferProposer, Constraints, admissible};
 use crate::scene::Scene;
 use rand::Rng;
 
