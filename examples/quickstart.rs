@@ -2,7 +2,7 @@
 //! validator and print its metrics beside the lower bounds.
 //!
 //! ```text
-//! cargo run --example quickstart                  # the instance of SPEC section 5
+//! cargo run --example quickstart                  # the two-disc swap of docs/MODEL.md
 //! cargo run --example quickstart -- scene.json    # your own instance
 //! ```
 
@@ -25,7 +25,7 @@ const EMBEDDED: &str = r#"{
 }"#;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    // 1. Load and check the instance (every rule of SPEC sections 1 and 5).
+    // 1. Load and check the instance (every rule of docs/MODEL.md, *Scene* and *File formats*).
     let text = match std::env::args().nth(1) {
         Some(path) => std::fs::read_to_string(path)?,
         None => EMBEDDED.to_string(),
@@ -40,7 +40,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let planned = planner.plan(&scene, &options, 0)?;
 
-    // 3. Never trust a plan unchecked: the validator replays every action (SPEC section 3).
+    // 3. Never trust a plan unchecked: the validator replays every action (docs/MODEL.md, *Actions
+    // and plans*).
     let metrics = validate(&scene, &planned.actions)?;
     let bounds = lower_bounds(&scene);
 

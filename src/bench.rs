@@ -1,5 +1,6 @@
-//! `msmcts bench`: every planner on the paper's suite (or on a directory of instances), every
-//! plan checked by the validator, and the paper's Table I in markdown (SPEC section 8).
+//! `msmcts bench`: every planner on the paper's suite (or on a directory of instances), every plan
+//! checked by the validator, and the paper's Table I in markdown (docs/MODEL.md, *The benchmark
+//! suite* and *Command line*).
 //!
 //! Timing fidelity: each instance is planned and timed on one thread; `--jobs N` runs instances
 //! in parallel on a rayon pool of `N` threads, and the table says when timings were taken under

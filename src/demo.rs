@@ -35,7 +35,7 @@ pub struct DemoArgs {
     pub time_limit: f64,
 }
 
-/// The demo plans with the paper's algorithm (SPEC section 8).
+/// The demo plans with the paper's algorithm (docs/MODEL.md, *Command line*).
 pub const DEMO_PLANNER: &str = "ms-mcts";
 
 /// The embedded demo scene.
@@ -188,7 +188,8 @@ mod tests {
 
     #[test]
     fn report_says_optimal_in_steps_at_the_tight_bound() {
-        // The plan of SPEC section 5: 3 steps, and no 2-step plan exists.
+        // The hand plan of the two-disc swap (docs/MODEL.md, *File formats*): 3 steps, and no
+        // 2-step plan exists.
         let scene = Scene::from_json(
             r#"{"workspace": {"width": 20.0, "depth": 20.0},
                 "robot": {"home": [10.0, -2.0], "path_width": 4.0}, "object_radius": 1.0,
@@ -214,7 +215,7 @@ mod tests {
                 to: p(15.0, 15.0),
             },
         ];
-        let mut m = validate(&scene, &actions).expect("the SPEC's plan is valid");
+        let mut m = validate(&scene, &actions).expect("the hand plan of the swap is valid");
         m.lower_bound_steps_tight = Some(lower_bounds(&scene).steps_tight);
         let text = report(&scene, &actions, &m);
         assert!(text.contains("optimal in steps"), "{text}");

@@ -1,5 +1,6 @@
 //! The one error type of the binary: bad input or bad usage, reported on stderr with exit 2
-//! (SPEC section 5). Every message names the file (or the option), the field and the problem.
+//! (docs/MODEL.md, *Exit statuses*). Every message names the file (or the option), the field and
+//! the problem.
 
 use std::fmt;
 use std::path::Path;
@@ -50,13 +51,14 @@ pub fn write_text(path: &Path, text: &str) -> Result<(), CliError> {
     std::fs::write(path, text).map_err(|e| CliError::io(path, "write the file", &e))
 }
 
-/// Reads and checks an instance file (SPEC sections 1 and 5).
+/// Reads and checks an instance file (docs/MODEL.md, *Scene* and *File formats*).
 pub fn load_scene(path: &Path) -> Result<Scene, CliError> {
     let text = read_text(path)?;
     Scene::from_json(&text).map_err(|e| CliError::input(path, &e))
 }
 
-/// Reads a plan file (SPEC section 5); object ids are resolved later, by the validator.
+/// Reads a plan file (docs/MODEL.md, *File formats*); object ids are resolved later, by the
+/// validator.
 pub fn load_plan(path: &Path) -> Result<PlanFile, CliError> {
     let text = read_text(path)?;
     PlanFile::from_json(&text).map_err(|e| CliError::input(path, &e))

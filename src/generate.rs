@@ -1,6 +1,6 @@
-//! `msmcts generate`: instances of the paper's suite (SPEC section 6). Instance `i` of object
-//! count `n` depends only on `(seed, n, i)`, so these are exactly the instances `msmcts bench
-//! --seed S` uses.
+//! `msmcts generate`: instances of the paper's suite (docs/MODEL.md, *The benchmark suite*).
+//! Instance `i` of object count `n` depends only on `(seed, n, i)`, so these are exactly the
+//! instances `msmcts bench --seed S` uses.
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -1,6 +1,8 @@
-//! `msmcts`: the command line of the Multi-Stage MCTS rearrangement planner (SPEC section 8).
+//! `msmcts`: the command line of the Multi-Stage MCTS rearrangement planner (docs/MODEL.md,
+//! *Command line*).
 //!
-//! Exit statuses (SPEC section 5): 0 success, 1 no plan / invalid plan, 2 bad input or usage.
+//! Exit statuses (docs/MODEL.md, *Exit statuses*): 0 success, 1 no plan / invalid plan, 2 bad input
+//! or usage.
 
 mod bench;
 mod demo;

@@ -1,5 +1,5 @@
 //! `msmcts plan`: plans one instance, checks the plan with the validator and writes it
-//! (SPEC sections 5 and 8).
+//! (docs/MODEL.md, *File formats* and *Command line*).
 //!
 //! The planner runs in a worker thread; the main thread enforces the deadline as a backstop, so
 //! the process exits within `--time-limit + 1` seconds even if a planner overruns.
@@ -28,7 +28,7 @@ pub const TIME_LIMIT_REACHED: &str = "time limit reached";
 /// Options of `msmcts plan`.
 #[derive(Debug, Args)]
 pub struct PlanArgs {
-    /// The instance file (SPEC section 5).
+    /// The instance file (format: docs/MODEL.md, File formats).
     pub instance: PathBuf,
     /// Planner name; an unknown name is answered with the list of known ones.
     #[arg(long, default_value = DEFAULT_PLANNER)]
@@ -60,7 +60,7 @@ pub enum Outcome {
     Solved {
         /// The actions, in order.
         actions: Vec<Action>,
-        /// Metrics of SPEC section 4.
+        /// Metrics of docs/MODEL.md, *Metrics and lower bounds*.
         metrics: Metrics,
     },
     /// No plan: the planner's reason, the time limit, or an invalid plan (a planner bug).

@@ -13,7 +13,7 @@ use crate::error::{self, CliError};
 /// Options of `msmcts render`.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// The instance file (SPEC section 5).
+    /// The instance file (format: docs/MODEL.md, File formats).
     pub instance: PathBuf,
     /// A plan file to draw step by step; without it, the scene alone.
     pub plan: Option<PathBuf>,

@@ -1,4 +1,5 @@
-//! `msmcts validate`: checks a plan against the rules of SPEC section 3 and prints its metrics.
+//! `msmcts validate`: checks a plan against the rules of docs/MODEL.md, *Actions and plans*, and
+//! prints its metrics.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -11,9 +12,9 @@ use crate::error::{self, CliError};
 /// Options of `msmcts validate`.
 #[derive(Debug, Args)]
 pub struct ValidateArgs {
-    /// The instance file (SPEC section 5).
+    /// The instance file (format: docs/MODEL.md, File formats).
     pub instance: PathBuf,
-    /// The plan file (SPEC section 5); extra keys are ignored.
+    /// The plan file (format: docs/MODEL.md, File formats); extra keys are ignored.
     pub plan: PathBuf,
 }
 
@@ -43,7 +44,7 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode, CliError> {
     }
 }
 
-/// `validate`'s answer to a broken rule, keys in the order of SPEC section 5.
+/// `validate`'s answer to a broken rule, keys in the order of docs/MODEL.md, *File formats*.
 #[derive(serde::Serialize)]
 struct ViolationReport<'a> {
     valid: bool,

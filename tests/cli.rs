@@ -1,5 +1,6 @@
-//! The command line's contract (SPEC sections 5 and 8): exit statuses, outputs, and one message
-//! naming the file, the field and the problem for every kind of bad input.
+//! The command line's contract (docs/MODEL.md, *File formats*, *Exit statuses* and *Command line*):
+//! exit statuses, outputs, and one message naming the file, the field and the problem for every
+//! kind of bad input.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -7,7 +8,8 @@ use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
-/// The instance of SPEC section 5: `a` and `b` each block the other's goal tunnel from the start.
+/// The two-disc swap of docs/MODEL.md, *File formats*: `a` and `b` each block the other's goal
+/// tunnel from the start.
 fn spec_instance() -> Value {
     json!({
         "workspace": {"width": 20.0, "depth": 20.0},
@@ -395,7 +397,7 @@ fn validate_pick_tunnel_rule() {
 
 #[test]
 fn validate_place_tunnel_rule() {
-    // Placing a at its goal sweeps through b at its start (SPEC section 5).
+    // Placing a at its goal sweeps through b at its start (docs/MODEL.md, *File formats*).
     broken(
         "rule_place",
         spec_instance(),

@@ -1,7 +1,8 @@
-//! Every registered planner against the judge (SPEC sections 3-7), through public APIs only:
-//! plans are valid, deterministic for a fixed seed and iteration budget, budgets are honoured,
-//! and the corner cases (empty scene, everything at its goal, a cyclic goal dependency graph)
-//! give the answers SPEC section 5 prescribes.
+//! Every registered planner against the judge (docs/MODEL.md, *Actions and plans* to *The
+//! planners*), through public APIs only: plans are valid, deterministic for a fixed seed and
+//! iteration budget, budgets are honoured, and the corner cases (empty scene, everything at its
+//! goal, a cyclic goal dependency graph) give the answers docs/MODEL.md, *Exit statuses*,
+//! prescribes.
 
 use std::time::{Duration, Instant};
 
@@ -40,7 +41,8 @@ fn describe(scene: &Scene) -> String {
     serde_json::to_string(&scene.to_instance()).expect("an instance serialises")
 }
 
-/// Asserts that `actions` is a valid plan of `scene` (SPEC section 3) and returns its steps.
+/// Asserts that `actions` is a valid plan of `scene` (docs/MODEL.md, *Actions and plans*) and
+/// returns its steps.
 fn assert_valid(name: &str, what: &str, scene: &Scene, seed: u64, actions: &[Action]) -> usize {
     match validate(scene, actions) {
         Ok(m) => {
@@ -82,7 +84,8 @@ fn paper_floor(objects: serde_json::Value) -> Scene {
     }))
 }
 
-/// SPEC section 5's swap: `a` and `b` each block the other's goal tunnel from the start.
+/// The two-disc swap of docs/MODEL.md, *File formats* (here with equal radii): `a` and `b` each
+/// block the other's goal tunnel from the start.
 fn swap_instance() -> Scene {
     paper_floor(serde_json::json!([
         {"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},
@@ -178,8 +181,8 @@ fn ms_mcts_solves_paper_suite_seed_0() {
     }
 }
 
-/// SPEC section 5's swap is solved by every planner that follows the topology; the FVS variant
-/// meets the tight bound of 3 steps.
+/// The two-disc swap is solved by every planner that follows the topology; the FVS variant meets
+/// the tight bound of 3 steps.
 #[test]
 fn swap_instance_solved() {
     let scene = swap_instance();
@@ -367,8 +370,8 @@ fn too_many_objects_is_unsupported() {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
 
-    /// Post-optimisation (SPEC section 7) of an unoptimised `ms-mcts` plan is valid, never
-    /// longer and never moves farther; and it is idempotent.
+    /// Post-optimisation (docs/MODEL.md, *The planners*) of an unoptimised `ms-mcts` plan is valid,
+    /// never longer and never moves farther; and it is idempotent.
     #[test]
     fn post_optimisation_keeps_plans_valid_and_never_worse(
         objects in 4usize..=8,

@@ -1,11 +1,11 @@
 //! The benchmark's outputs: the markdown table on stdout, `instances.csv` and `summary.json`
-//! (SPEC section 8).
+//! (docs/MODEL.md, *Command line*).
 
 use std::fmt::Write;
 
 use super::stats::{Record, Summary};
 
-/// The exact header of `instances.csv` (SPEC section 8).
+/// The exact header of `instances.csv` (docs/MODEL.md, *Command line*).
 pub const CSV_HEADER: &str = "planner,instance,objects,level,solved,valid,time_s,steps,relocation,gripper,lb_steps,lb_relocation";
 
 /// `mean ± std` with `digits` decimals; `-` where there is no data.

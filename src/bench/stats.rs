@@ -1,5 +1,5 @@
-//! Summary statistics of the benchmark (SPEC section 8): pure functions over per-instance
-//! records, pinned by hand-computed tests.
+//! Summary statistics of the benchmark (docs/MODEL.md, *Command line*): pure functions over
+//! per-instance records, pinned by hand-computed tests.
 //!
 //! Means, sample standard deviations and medians are over solved instances; a ratio to a lower
 //! bound is the mean of per-instance ratios, leaving out instances whose bound is 0; `None`
@@ -31,7 +31,7 @@ pub struct Record {
     pub lb_steps: usize,
     /// `relocation >= lb_relocation`.
     pub lb_relocation: f64,
-    /// The tight step bound of SPEC section 4.
+    /// The tight step bound of docs/MODEL.md, *Metrics and lower bounds*.
     pub lb_steps_tight: usize,
 }
 

@@ -1,5 +1,6 @@
-//! The blocking query (disc vs tunnel, SPEC section 2): tunnels tested per second over random
-//! arrangements of 8 discs, with the hand-written fast path and with parry's point distance.
+//! The blocking query (disc vs tunnel, docs/MODEL.md, *Tunnels and tolerances*): tunnels tested per
+//! second over random arrangements of 8 discs, with the hand-written fast path and with parry's
+//! point distance.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use rand::RngExt;

@@ -1,5 +1,6 @@
-//! The paper's benchmark suite (SPEC section 6, paper section V-A): seeded random instances that
-//! are the same on every machine, and the goal dependency graph that decides which are valid.
+//! The paper's benchmark suite (docs/MODEL.md, *The benchmark suite*; paper section V-A): seeded
+//! random instances that are the same on every machine, and the goal dependency graph that decides
+//! which are valid.
 //!
 //! Instance `index` of object count `objects` depends only on `(params, seed, objects, index)`:
 //! its random stream is a ChaCha8 generator keyed by a SplitMix64 mix of the three numbers, and
@@ -194,9 +195,10 @@ fn arrangement(
     })
 }
 
-/// Instance `index` of the suite for `objects` objects and `seed` (SPEC section 6), or why the
-/// parameters leave no room for one. Starts are drawn first, then goal arrangements until the
-/// goal dependency graph is acyclic; both are uniform with the spacing of `params`.
+/// Instance `index` of the suite for `objects` objects and `seed` (docs/MODEL.md, *The benchmark
+/// suite*), or why the parameters leave no room for one. Starts are drawn first, then goal
+/// arrangements until the goal dependency graph is acyclic; both are uniform with the spacing of
+/// `params`.
 pub fn try_instance(
     params: &SuiteParams,
     objects: usize,

@@ -1,4 +1,4 @@
-//! Tunnels and the tolerance predicates of SPEC section 2.
+//! Tunnels and the tolerance predicates of docs/MODEL.md, *Tunnels and tolerances*.
 //!
 //! Every predicate takes the tolerance `tol` it is judged with and errs in favour of validity:
 //! the validator passes [`TOL`]; the planner passes [`TOL`] for what the instance fixes and
@@ -15,7 +15,7 @@ use parry2d_f64::shape::Cuboid;
 /// A point or vector of the plane (glam's `DVec2`, as used by parry2d-f64).
 pub type Point = Vector;
 
-/// The judge's tolerance (SPEC section 2).
+/// The judge's tolerance (docs/MODEL.md, *Tunnels and tolerances*).
 pub const TOL: f64 = 1e-4;
 /// The extra margin the planner keeps for positions it chooses (buffers).
 pub const BUFFER_MARGIN: f64 = 1e-3;
@@ -42,9 +42,9 @@ pub fn same_position(p: Point, q: Point, tol: f64) -> bool {
     (p - q).length_squared() <= tol * tol
 }
 
-/// The swept volume `T(p)` of the linear motion planner (SPEC section 2): a rectangle of width
-/// `w` whose centre line starts at the home `p_m` and runs along `u = (p - p_m)/|p - p_m|` for
-/// `h = |p - p_m| + r`.
+/// The swept volume `T(p)` of the linear motion planner (docs/MODEL.md, *Tunnels and tolerances*):
+/// a rectangle of width `w` whose centre line starts at the home `p_m` and runs along `u = (p -
+/// p_m)/|p - p_m|` for `h = |p - p_m| + r`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tunnel {
     /// Start of the centre line (the robot home).

@@ -1,9 +1,11 @@
 //! Non-monotone object rearrangement in a confined shelf open only at the front, and the
 //! Multi-Stage MCTS planner (Ren & Qureshi) that solves it, running on the [`mcts`] engine.
 //!
-//! The model is the project's SPEC: a floor `[0, W] x [0, D]` open at `y = 0`, discs that a
-//! robot at `p_m` (in front of the opening) picks and places through straight tunnels of width
-//! `w`, one object at a time.
+//! The model: a floor `[0, W] x [0, D]` open at `y = 0`, discs that a robot at `p_m` (in front of
+//! the opening) picks and places through straight tunnels of width `w`, one object at a time. It
+//! is written out in full in the repository's `docs/MODEL.md` (the scene, tunnels and tolerances,
+//! the rules of actions and plans, metrics and lower bounds, file formats, exit statuses, the
+//! benchmark suite, the planners and the command line); this crate's docs cite it by section name.
 //!
 //! Data flows down this list, one module per idea:
 //! - [`geometry`]: tunnels and the tolerance predicates (hand-written fast path, tested
@@ -31,7 +33,7 @@
 //! use rearrangement::scene::Scene;
 //! use rearrangement::validate::validate;
 //!
-//! // Two discs that each block the other's way to its goal (SPEC section 5).
+//! // Two discs that each block the other's way to its goal (the two-disc swap of docs/MODEL.md).
 //! let scene = Scene::from_json(r#"{
 //!   "workspace": {"width": 20.0, "depth": 20.0},
 //!   "robot": {"home": [10.0, -2.0], "path_width": 4.0},

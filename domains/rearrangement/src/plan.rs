@@ -1,11 +1,12 @@
-//! Plans as data: relocation actions and the plan file of SPEC section 5.
+//! Plans as data: relocation actions and the plan file of docs/MODEL.md, *File formats*.
 
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::Point;
 use crate::scene::{Scene, SceneError, parse_json};
 
-/// One relocation `(object, from, to)` (SPEC section 3); `object` is an index into the scene.
+/// One relocation `(object, from, to)` (docs/MODEL.md, *Actions and plans*); `object` is an index
+/// into the scene.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Action {
     /// Index of the moved object in the scene.
@@ -34,7 +35,8 @@ pub struct ActionSpec {
     pub to: [f64; 2],
 }
 
-/// The metrics of a plan (SPEC section 4), as written in plan files and by `validate`.
+/// The metrics of a plan (docs/MODEL.md, *Metrics and lower bounds*), as written in plan files and
+/// by `validate`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Number of actions.
@@ -51,7 +53,7 @@ pub struct Metrics {
     /// `sum |start_i - goal_i|`.
     pub lower_bound_relocation: f64,
     /// Objects off their goal plus the minimum feedback vertex set of the precedence graph
-    /// (SPEC section 4).
+    /// (docs/MODEL.md, *Metrics and lower bounds*).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lower_bound_steps_tight: Option<usize>,
     /// Whether `lower_bound_steps_tight` is the exact minimum feedback vertex set bound (written
@@ -85,7 +87,7 @@ fn is_true(b: &bool) -> bool {
     *b
 }
 
-/// A plan file (SPEC section 5). Extra keys are accepted when reading.
+/// A plan file (docs/MODEL.md, *File formats*). Extra keys are accepted when reading.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanFile {
     /// Whether a plan was found.
@@ -114,8 +116,8 @@ impl PlanFile {
         serde_json::to_string_pretty(self).expect("a plan always serialises")
     }
 
-    /// Resolves object ids against `scene`. An unknown id is reported by index so that
-    /// `validate` can answer it as a rule violation (SPEC section 5), not bad input.
+    /// Resolves object ids against `scene`. An unknown id is reported by index so that `validate`
+    /// can answer it as a rule violation (docs/MODEL.md, *Exit statuses*), not bad input.
     pub fn actions(&self, scene: &Scene) -> Result<Vec<Action>, UnknownObject> {
         self.actions
             .iter()

@@ -34,7 +34,7 @@ impl PlanOptions {
 }
 
 impl Default for PlanOptions {
-    /// 60 s, no iteration cap, first plan (SPEC section 7).
+    /// 60 s, no iteration cap, first plan (docs/MODEL.md, *The planners*).
     fn default() -> Self {
         PlanOptions {
             time_limit: Some(Duration::from_secs(60)),

@@ -365,7 +365,8 @@ mod tests {
     use super::*;
     use crate::test_scenes::paper_floor;
 
-    /// The swap of SPEC section 5, with an id that needs escaping and a smaller second disc.
+    /// The two-disc swap of docs/MODEL.md, *File formats*, with an id that needs escaping and a
+    /// smaller second disc.
     fn swap() -> Scene {
         paper_floor(
             r#"{"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},

@@ -1,15 +1,15 @@
-//! Instances as data (SPEC section 5) and the validated [`Scene`] the rest of the crate uses
-//! (SPEC section 1).
+//! Instances as data (docs/MODEL.md, *File formats*) and the validated [`Scene`] the rest of the
+//! crate uses (docs/MODEL.md, *Scene*).
 //!
 //! [`Instance`] is the JSON file as it is written: strict (unknown fields are errors).
-//! [`Scene::from_instance`] checks every rule of SPEC sections 1 and 5 and names the first
-//! field that breaks one.
+//! [`Scene::from_instance`] checks every rule of docs/MODEL.md, *Scene* and *File formats*, and
+//! names the first field that breaks one.
 
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::{Point, TOL, Tunnel, discs_overlap, inside_floor};
 
-/// Largest magnitude a number of an instance may have (SPEC section 5).
+/// Largest magnitude a number of an instance may have (docs/MODEL.md, *File formats*).
 pub const MAX_MAGNITUDE: f64 = 1e6;
 
 /// The floor `[0, width] x [0, depth]`.
@@ -47,7 +47,7 @@ pub struct ObjectSpec {
     pub radius: Option<f64>,
 }
 
-/// An instance file (SPEC section 5), exactly as serialised.
+/// An instance file (docs/MODEL.md, *File formats*), exactly as serialised.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Instance {
@@ -157,7 +157,7 @@ fn check_point(field: &str, p: [f64; 2]) -> Result<Point, SceneError> {
 }
 
 impl Scene {
-    /// Checks an instance against SPEC sections 1 and 5.
+    /// Checks an instance against docs/MODEL.md, *Scene* and *File formats*.
     pub fn from_instance(inst: &Instance) -> Result<Scene, SceneError> {
         check_size("workspace.width", inst.workspace.width)?;
         check_size("workspace.depth", inst.workspace.depth)?;
@@ -291,7 +291,8 @@ impl Scene {
         self.ids.iter().position(|x| x == id)
     }
 
-    /// The tunnel `T(p)` for reaching `p` with object `i` (SPEC section 2).
+    /// The tunnel `T(p)` for reaching `p` with object `i` (docs/MODEL.md, *Tunnels and
+    /// tolerances*).
     pub fn tunnel(&self, p: Point, i: usize) -> Tunnel {
         Tunnel::new(self.home, p, self.radii[i], self.path_width)
     }
@@ -307,7 +308,8 @@ impl Scene {
         !self.check_walls || !t.hits_walls(self.width, self.depth, tol)
     }
 
-    /// Whether disc `j` at `q` blocks the tunnel `t` (SPEC section 2, tolerance `tol`).
+    /// Whether disc `j` at `q` blocks the tunnel `t` (docs/MODEL.md, *Tunnels and tolerances*;
+    /// tolerance `tol`).
     pub fn blocks(&self, t: &Tunnel, j: usize, q: Point, tol: f64) -> bool {
         t.blocked_by(q, self.radii[j], tol)
     }

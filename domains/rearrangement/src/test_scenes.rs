@@ -13,7 +13,7 @@ pub(crate) fn paper_floor(objects: &str) -> Scene {
     .expect("a valid test scene")
 }
 
-/// The objects of SPEC section 5's swap: each one's placing tunnel sweeps through the other's
-/// start.
+/// The objects of the two-disc swap of docs/MODEL.md, *File formats* (here with equal radii): each
+/// one's placing tunnel sweeps through the other's start.
 pub(crate) const SWAP: &str = r#"{"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},
     {"id": "b", "start": [15.0, 5.0], "goal": [5.0, 15.0]}"#;

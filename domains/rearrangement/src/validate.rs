@@ -1,10 +1,10 @@
-//! The plan judge (SPEC sections 3 and 4): the rules an action must keep, the metrics of a plan
-//! and its lower bounds.
+//! The plan judge (docs/MODEL.md, *Actions and plans* and *Metrics and lower bounds*): the rules an
+//! action must keep, the metrics of a plan and its lower bounds.
 //!
 //! Everything here is written plainly, one rule after another, so that it can be read against
-//! the SPEC line by line; planners must not share code with it beyond the geometric predicates.
-//! Steps are numbered from 0 (the index of the action in the plan); a plan that ends with an
-//! object away from its goal is reported at step `actions.len()`.
+//! docs/MODEL.md line by line; planners must not share code with it beyond the geometric
+//! predicates. Steps are numbered from 0 (the index of the action in the plan); a plan that ends
+//! with an object away from its goal is reported at step `actions.len()`.
 
 use std::fmt::Write as _;
 
@@ -12,7 +12,7 @@ use crate::geometry::{Point, TOL, discs_overlap, same_position};
 use crate::plan::{Action, Metrics, PlanFile};
 use crate::scene::Scene;
 
-/// The rule an action (or the plan as a whole) breaks (SPEC section 3).
+/// The rule an action (or the plan as a whole) breaks (docs/MODEL.md, *Actions and plans*).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Rule {
     /// Rule 1: `from` is not where the object stands.
@@ -65,8 +65,8 @@ pub struct Violation {
 }
 
 impl Violation {
-    /// The report `validate` prints (SPEC section 5):
-    /// `{"valid": false, "step": K, "rule": "...", "message": "..."}`.
+    /// The report `validate` prints (docs/MODEL.md, *File formats*): `{"valid": false, "step": K,
+    /// "rule": "...", "message": "..."}`.
     pub fn to_json(&self) -> serde_json::Value {
         serde_json::json!({
             "valid": false,
@@ -104,8 +104,8 @@ fn list_at(scene: &Scene, objs: &[usize], arrangement: &[Point]) -> String {
     parts.join(" and ")
 }
 
-/// Checks one action at `arrangement` (rules 1 to 4 of SPEC section 3, in that order), reporting
-/// it as step `step`. The arrangement is not changed.
+/// Checks one action at `arrangement` (rules 1 to 4 of docs/MODEL.md, *Actions and plans*, in that
+/// order), reporting it as step `step`. The arrangement is not changed.
 pub fn check_action(
     scene: &Scene,
     arrangement: &[Point],
@@ -221,8 +221,8 @@ pub fn check_action(
     Ok(())
 }
 
-/// Judges a plan (SPEC section 3): the first rule it breaks, or its metrics with every lower
-/// bound (`planning_time_s` is `None`).
+/// Judges a plan (docs/MODEL.md, *Actions and plans*): the first rule it breaks, or its metrics
+/// with every lower bound (`planning_time_s` is `None`).
 pub fn validate(scene: &Scene, actions: &[Action]) -> Result<Metrics, Violation> {
     check_plan(scene, actions)?;
     Ok(metrics(scene, actions))
@@ -261,7 +261,8 @@ pub fn check_plan(scene: &Scene, actions: &[Action]) -> Result<(), Violation> {
     Ok(())
 }
 
-/// The metrics of a plan (SPEC section 4) with every lower bound, without checking it.
+/// The metrics of a plan (docs/MODEL.md, *Metrics and lower bounds*) with every lower bound,
+/// without checking it.
 pub fn metrics(scene: &Scene, actions: &[Action]) -> Metrics {
     let lb = lower_bounds(scene);
     let relocation_distance = actions.iter().map(Action::distance).sum();
@@ -281,7 +282,7 @@ pub fn metrics(scene: &Scene, actions: &[Action]) -> Metrics {
     }
 }
 
-/// Lower bounds on any valid plan of a scene (SPEC section 4).
+/// Lower bounds on any valid plan of a scene (docs/MODEL.md, *Metrics and lower bounds*).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LowerBounds {
     /// Objects whose start differs from their goal.
@@ -305,7 +306,7 @@ pub(crate) fn off_goal(scene: &Scene, i: usize) -> bool {
     !same_position(scene.starts[i], scene.goals[i], TOL)
 }
 
-/// The lower bounds of SPEC section 4.
+/// The lower bounds of docs/MODEL.md, *Metrics and lower bounds*.
 pub fn lower_bounds(scene: &Scene) -> LowerBounds {
     let steps = (0..scene.len()).filter(|&i| off_goal(scene, i)).count();
     let relocation = (0..scene.len())
@@ -320,10 +321,11 @@ pub fn lower_bounds(scene: &Scene) -> LowerBounds {
     }
 }
 
-/// The precedence graph of SPEC section 4 as adjacency lists indexed by object: an edge `i -> j`
-/// means that, if both move only once (start to goal), `i` must move before `j`. That is the case
-/// when `s_i` blocks `T(s_j)` or `T(g_j)` or overlaps `g_j`, or when `g_j` blocks `T(s_i)` or
-/// `T(g_i)`. Only objects away from their goal take part; the others have no edges.
+/// The precedence graph of docs/MODEL.md, *Metrics and lower bounds*, as adjacency lists indexed by
+/// object: an edge `i -> j` means that, if both move only once (start to goal), `i` must move
+/// before `j`. That is the case when `s_i` blocks `T(s_j)` or `T(g_j)` or overlaps `g_j`, or when
+/// `g_j` blocks `T(s_i)` or `T(g_i)`. Only objects away from their goal take part; the others have
+/// no edges.
 pub fn precedence_graph(scene: &Scene) -> Vec<Vec<usize>> {
     let n = scene.len();
     let tunnels_s: Vec<_> = (0..n).map(|i| scene.tunnel(scene.starts[i], i)).collect();

@@ -45,7 +45,7 @@ fn swap_plan() -> Vec<Action> {
 #[test]
 fn swap_plan_metrics() {
     let s = swap_scene();
-    let m = validate(&s, &swap_plan()).expect("the SPEC's plan is valid");
+    let m = validate(&s, &swap_plan()).expect("the hand plan of the swap is valid");
     assert_eq!(m.steps, 3);
     assert!((m.relocation_distance - 33.1496).abs() < 1e-4);
     assert!((m.gripper_distance - 78.2572).abs() < 1e-4);

@@ -1,16 +1,16 @@
 //! A constructive planner that reaches the fewest steps its model allows (used by the variant
 //! `ms-mcts-fvs`, which falls back to MS-MCTS when it finds nothing).
 //!
-//! SPEC section 4: objects that move only once must induce an acyclic subgraph of the precedence
-//! graph, so some set `F` of objects moves twice (start to a buffer, buffer to goal). This module
-//! makes that exact as a schedule of *events*: an object outside `F` has one event `M` (start to
-//! goal); an object of `F` has `L` (leave its start for a buffer) and then `A` (arrive at its
-//! goal). An object's start must be left before any event whose tunnels or target it is in the
-//! way of; an event whose tunnels or target a goal is in the way of must come before that goal is
-//! taken. Buffers are assumed to be in nobody's way (they are chosen so). `F` is searched
-//! smallest first, starting from the minimum feedback vertex set size; the first `F` whose event
-//! graph is acyclic *and* whose schedule finds buffers gives a plan of `n_off + |F|` steps, which
-//! meets the tight bound whenever `|F|` equals the minimum feedback vertex set.
+//! docs/MODEL.md, *Metrics and lower bounds*: objects that move only once must induce an acyclic
+//! subgraph of the precedence graph, so some set `F` of objects moves twice (start to a buffer,
+//! buffer to goal). This module makes that exact as a schedule of *events*: an object outside `F`
+//! has one event `M` (start to goal); an object of `F` has `L` (leave its start for a buffer) and
+//! then `A` (arrive at its goal). An object's start must be left before any event whose tunnels or
+//! target it is in the way of; an event whose tunnels or target a goal is in the way of must come
+//! before that goal is taken. Buffers are assumed to be in nobody's way (they are chosen so). `F`
+//! is searched smallest first, starting from the minimum feedback vertex set size; the first `F`
+//! whose event graph is acyclic *and* whose schedule finds buffers gives a plan of `n_off + |F|`
+//! steps, which meets the tight bound whenever `|F|` equals the minimum feedback vertex set.
 
 use std::time::Instant;
 
@@ -881,8 +881,8 @@ mod tests {
 
     #[test]
     fn swap_meets_the_tight_bound() {
-        // SPEC section 5: each object's placing tunnel sweeps through the other's start, so
-        // one object must wait in a buffer: 3 steps, the tight bound.
+        // The two-disc swap (docs/MODEL.md, *File formats*): each object's placing tunnel sweeps
+        // through the other's start, so one object must wait in a buffer: 3 steps, the tight bound.
         let s = paper_floor(SWAP);
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let p = tight_plan(&s, &BufferParams::default(), 64, None, &mut rng).unwrap();

@@ -1,4 +1,4 @@
-//! Buffer proposal (paper Algorithm 1, SPEC section 7).
+//! Buffer proposal (paper Algorithm 1; docs/MODEL.md, *The planners*).
 //!
 //! Candidates are the points of a grid of spacing `r` over the floor, each moved by a Gaussian
 //! offset `N(0, r^2 I)` (continuous) or not at all (discrete), sorted by distance to the object's

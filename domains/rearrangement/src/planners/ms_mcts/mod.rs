@@ -37,7 +37,8 @@ pub enum StageOrder {
     Random,
 }
 
-/// Every knob of MS-MCTS; [`MsMctsConfig::paper`] holds the defaults of SPEC section 7.
+/// Every knob of MS-MCTS; [`MsMctsConfig::paper`] holds the defaults of docs/MODEL.md, *The
+/// planners*.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MsMctsConfig {
     /// Buffer proposal layout (grid spacing, Gaussian sigma, `m`).
@@ -81,7 +82,7 @@ pub struct MsMctsConfig {
 }
 
 impl MsMctsConfig {
-    /// The paper's algorithm with SPEC section 7's defaults.
+    /// The paper's algorithm with the defaults of docs/MODEL.md, *The planners*.
     pub fn paper() -> Self {
         MsMctsConfig {
             buffers: BufferParams::default(),

@@ -61,7 +61,8 @@ pub struct Move {
 /// Knobs of the single-stage search beyond the buffer layout.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StageParams {
-    /// Depth after which expansion falls back to every feasible object (SPEC: `2 n`).
+    /// Depth after which expansion falls back to every feasible object (`2 n`: docs/MODEL.md, *The
+    /// planners*).
     pub fallback_depth: usize,
     /// Cost added to every move on top of its relocation distance (the paper: 0, the reward is
     /// minus the relocation distance only).

@@ -1,5 +1,5 @@
-//! Object stage topology (paper section IV-B, SPEC section 7): the goal dependency graph and
-//! its topological sort with the longitude heuristic.
+//! Object stage topology (paper section IV-B; docs/MODEL.md, *The planners*): the goal dependency
+//! graph and its topological sort with the longitude heuristic.
 
 use crate::geometry::TOL;
 use crate::scene::Scene;
