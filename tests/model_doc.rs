@@ -26,6 +26,10 @@ const SECTIONS: &[&str] = &[
 /// Sections that later work adds after those, in this order when present.
 const LATER_SECTIONS: &[&str] = &["Execution", "Static obstacles", "Python"];
 
+/// Names of documents outside the repository that nothing in it may cite (in pieces, so that
+/// this file does not contain them either).
+const OUTSIDE: [&str; 2] = [concat!("SP", "EC"), concat!("../", "shared")];
+
 /// How a citation starts (built in pieces so that this file does not cite itself).
 const CITATION: &str = concat!("docs/MODEL.md", ", *");
 
@@ -139,6 +143,30 @@ fn every_citation_names_a_real_section() {
     assert!(cited > 50, "only {cited} citations found");
 }
 
+/// The repository stands on its own: no source, doc or manifest cites a document outside it.
+#[test]
+fn nothing_cites_documents_outside_the_repository() {
+    let mut files = Vec::new();
+    collect(&root(), &mut files);
+    assert!(files.len() > 50, "only {} files found", files.len());
+    let mut hits = Vec::new();
+    for file in &files {
+        let Ok(text) = std::fs::read_to_string(file) else {
+            continue;
+        };
+        for (n, line) in text.lines().enumerate() {
+            if OUTSIDE.iter().any(|o| line.contains(o)) {
+                hits.push(format!("{}:{}: {line}", file.display(), n + 1));
+            }
+        }
+    }
+    assert!(
+        hits.is_empty(),
+        "citations of outside documents:\n{}",
+        hits.join("\n")
+    );
+}
+
 fn collect(dir: &Path, out: &mut Vec<PathBuf>) {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
@@ -146,7 +174,10 @@ fn collect(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in entries.flatten() {
         let path = entry.path();
         if path.is_dir() {
-            if path.file_name().is_some_and(|n| n != "target") {
+            if path
+                .file_name()
+                .is_some_and(|n| n != "target" && !n.to_string_lossy().starts_with('.'))
+            {
                 collect(&path, out);
             }
         } else if path
@@ -232,7 +263,9 @@ fn help_texts_cite_the_model() {
             .expect("msmcts runs");
         assert!(out.status.success(), "{command} --help");
         let help = String::from_utf8_lossy(&out.stdout);
-        assert!(!help.contains("SPEC"), "{command} --help: {help}");
+        for outside in OUTSIDE {
+            assert!(!help.contains(outside), "{command} --help: {help}");
+        }
         if ["plan", "validate", "render"].contains(&command) {
             assert!(
                 help.contains("docs/MODEL.md, File formats"),
