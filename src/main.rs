@@ -6,8 +6,10 @@ mod bench;
 mod demo;
 mod error;
 mod generate;
+mod import;
 mod plan;
 mod render;
+mod schema;
 mod validate;
 
 use std::process::ExitCode;
@@ -45,6 +47,11 @@ enum Command {
     /// The paper's Table I (or a scaling sweep) over every planner, with validated plans; exit 1
     /// if any planner returned an invalid plan.
     Bench(bench::BenchArgs),
+    /// Print the JSON Schema (draft 2020-12) of an instance file or a plan file.
+    Schema(schema::SchemaArgs),
+    /// Convert the MS-MCTS authors' test cases (RAW_DIR/test_<i>.txt) into instance files
+    /// OUT_DIR/test_<i>.json.
+    ImportAuthors(import::ImportArgs),
 }
 
 fn main() -> ExitCode {
@@ -61,6 +68,8 @@ fn main() -> ExitCode {
         Some(Command::Generate(a)) => generate::run(a),
         Some(Command::Render(a)) => render::run(a),
         Some(Command::Bench(a)) => bench::run(a),
+        Some(Command::Schema(a)) => schema::run(a),
+        Some(Command::ImportAuthors(a)) => import::run(a),
     };
     match result {
         Ok(code) => code,
