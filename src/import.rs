@@ -151,6 +151,14 @@ fn parse(text: &str) -> Result<(Vec<Row>, Vec<Row>), RawError> {
             format!("end of the file, but no {GOAL_HEADER:?} line came"),
         ));
     };
+    if let Some(i) =
+        (1..lines.len()).find(|&i| i != g && [START_HEADER, GOAL_HEADER].contains(&lines[i]))
+    {
+        return Err(RawError::new(
+            i + 1,
+            format!("a second {:?} line", lines[i]),
+        ));
+    }
     let block = |from: usize, to: usize| -> Result<Vec<Row>, RawError> {
         (from..to).map(|i| row(i + 1, lines[i])).collect()
     };
@@ -174,10 +182,7 @@ fn parse(text: &str) -> Result<(Vec<Row>, Vec<Row>), RawError> {
     {
         return Err(RawError::new(
             r.line,
-            format!(
-                "colour {:?} is not in the {START_HEADER:?} block",
-                r.colour
-            ),
+            format!("colour {:?} is not in the {START_HEADER:?} block", r.colour),
         ));
     }
     Ok((start, goal))
@@ -318,13 +323,15 @@ pub fn import_dir(raw_dir: &Path, out_dir: &Path) -> Result<Summary, CliError> {
         let path = raw_dir.join(name);
         let text = error::read_text(&path)?;
         let c = convert(&text).map_err(|e| {
-            CliError(format!("{}: line {}: {}", path.display(), e.line, e.problem))
+            CliError(format!(
+                "{}: line {}: {}",
+                path.display(),
+                e.line,
+                e.problem
+            ))
         })?;
         summary.files += 1;
-        *summary
-            .objects
-            .entry(c.instance.objects.len())
-            .or_insert(0) += 1;
+        *summary.objects.entry(c.instance.objects.len()).or_insert(0) += 1;
         let stem = name.strip_suffix(".txt").unwrap_or(name);
         converted.push((out_dir.join(format!("{stem}.json")), c.json));
     }
@@ -347,7 +354,8 @@ pub fn run(args: &ImportArgs) -> Result<ExitCode, CliError> {
 mod tests {
     use super::*;
 
-    const TWO: &str = "curr config\n10 7 1 red\n4 6 0.5 navy\ngoal config\n2 7 0.5 navy\n13 17 1 red\n";
+    const TWO: &str =
+        "curr config\n10 7 1 red\n4 6 0.5 navy\ngoal config\n2 7 0.5 navy\n13 17 1 red\n";
 
     #[test]
     fn rows_are_shifted_and_matched_by_colour() {
@@ -399,7 +407,10 @@ mod tests {
         );
         assert_eq!(err("curr config\n1 1 1 a\ngoal config\n1 1 1 b\n").line, 4);
         assert_eq!(err("curr config\n1 1 1 a\ngoal config\n1 1 2 a\n").line, 4);
-        assert_eq!(err("curr config\n1 1 1 a\ngoal config\n1 1 inf a\n").line, 4);
+        assert_eq!(
+            err("curr config\n1 1 1 a\ngoal config\n1 1 inf a\n").line,
+            4
+        );
     }
 
     #[test]

@@ -27,7 +27,7 @@ pub enum Which {
 #[derive(Debug, Args)]
 pub struct SchemaArgs {
     /// The file format whose schema to print.
-    #[arg(value_enum)]
+    #[arg(value_enum, value_name = "FORMAT")]
     pub which: Which,
 }
 
@@ -54,8 +54,7 @@ mod tests {
         for which in [Which::Instance, Which::Plan] {
             let v: serde_json::Value = serde_json::from_str(text(which)).expect("schema is JSON");
             assert_eq!(
-                v["$schema"],
-                "https://json-schema.org/draft/2020-12/schema",
+                v["$schema"], "https://json-schema.org/draft/2020-12/schema",
                 "{which:?}"
             );
         }

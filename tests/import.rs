@@ -43,8 +43,7 @@ fn stderr(out: &Output) -> String {
 }
 
 fn read_json(path: &Path) -> Value {
-    let text = std::fs::read_to_string(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
@@ -85,7 +84,13 @@ fn converts_the_test_files_and_ignores_the_rest() {
         "curr config\r\n0 0 1 red\r\n 6.5  3 0.5 blue \r\ngoal config\r\n2 9.25 0.5 blue\r\n17 18 1 red\r\n\r\n",
     )
     .expect("write");
-    for ignored in ["README.md", "test_x.txt", "test_1.json", "test_3.txt.bak", "notes.txt"] {
+    for ignored in [
+        "README.md",
+        "test_x.txt",
+        "test_1.json",
+        "test_3.txt.bak",
+        "notes.txt",
+    ] {
         std::fs::write(raw.join(ignored), "not a test case").expect("write");
     }
     let out_dir = dir.join("out").join("authors");
@@ -183,12 +188,18 @@ fn a_missing_goal_header() {
 }
 
 #[test]
-fn a_second_goal_header_is_not_a_row() {
+fn a_second_header() {
     bad_file(
         "two_goal_headers",
         "curr config\n10 7 1 red\ngoal config\n1 1 1 red\ngoal config\n",
         5,
-        &["x y radius colour", "2 fields"],
+        &["a second \"goal config\" line"],
+    );
+    bad_file(
+        "two_start_headers",
+        "curr config\n10 7 1 red\ncurr config\ngoal config\n1 1 1 red\n",
+        3,
+        &["a second \"curr config\" line"],
     );
 }
 
@@ -385,7 +396,10 @@ fn difference(a: &Value, b: &Value, path: &str) -> Option<String> {
 #[test]
 fn the_difference_check_can_fail() {
     let a = json!({"x": [1.0, 2.0], "id": "a"});
-    assert_eq!(difference(&a, &json!({"x": [1.0, 2.0 + 1e-12], "id": "a"}), ""), None);
+    assert_eq!(
+        difference(&a, &json!({"x": [1.0, 2.0 + 1e-12], "id": "a"}), ""),
+        None
+    );
     assert!(difference(&a, &json!({"x": [1.0, 2.001], "id": "a"}), "").is_some());
     assert!(difference(&a, &json!({"x": [1.0, 2.0], "id": "b"}), "").is_some());
     assert!(difference(&a, &json!({"x": [1.0, 2.0]}), "").is_some());
@@ -433,11 +447,17 @@ fn the_reference_set_converts_to_its_stored_instances() {
     assert_eq!(ours, names(&stored), "the same files");
     assert!(!ours.is_empty());
     let err = stderr(&out);
-    assert!(err.contains(&format!("converted {} files", ours.len())), "{err}");
+    assert!(
+        err.contains(&format!("converted {} files", ours.len())),
+        "{err}"
+    );
     let mut counts = std::collections::BTreeMap::new();
     let schema = instance_schema();
     for name in &ours {
-        let (a, b) = (read_json(&out_dir.join(name)), read_json(&stored.join(name)));
+        let (a, b) = (
+            read_json(&out_dir.join(name)),
+            read_json(&stored.join(name)),
+        );
         assert!(schema.is_valid(&a), "{name} breaks the instance schema");
         if let Some(d) = difference(&a, &b, "") {
             panic!("{name}: {d}");

@@ -16,7 +16,10 @@ fn root() -> &'static Path {
 }
 
 fn schema_path(name: &str) -> PathBuf {
-    root().join("docs").join("schema").join(format!("{name}.json"))
+    root()
+        .join("docs")
+        .join("schema")
+        .join(format!("{name}.json"))
 }
 
 fn schema(name: &str) -> Value {
@@ -37,7 +40,10 @@ fn complaints(v: &Validator, value: &Value) -> Vec<String> {
 
 fn assert_valid(v: &Validator, value: &Value, what: &str) {
     let errs = complaints(v, value);
-    assert!(errs.is_empty(), "{what} breaks the schema: {errs:?}\n{value}");
+    assert!(
+        errs.is_empty(),
+        "{what} breaks the schema: {errs:?}\n{value}"
+    );
 }
 
 fn msmcts<I, S>(args: I) -> Output
@@ -99,7 +105,10 @@ fn cyclic() -> Value {
 fn the_schemas_are_valid_draft_2020_12_schemas() {
     for name in ["instance", "plan"] {
         let s = schema(name);
-        assert_eq!(s["$schema"], json!("https://json-schema.org/draft/2020-12/schema"));
+        assert_eq!(
+            s["$schema"],
+            json!("https://json-schema.org/draft/2020-12/schema")
+        );
         if let Err(e) = jsonschema::draft202012::meta::validate(&s) {
             panic!("{name}.json is not a valid schema: {e}");
         }
@@ -120,7 +129,8 @@ fn the_schemas_are_valid_draft_2020_12_schemas() {
 fn the_demo_the_examples_and_generated_instances_are_valid() {
     let v = validator("instance");
     let mut checked = 0;
-    let demo = std::fs::read_to_string(root().join("src").join("demo_instance.json")).expect("demo");
+    let demo =
+        std::fs::read_to_string(root().join("src").join("demo_instance.json")).expect("demo");
     Scene::from_json(&demo).expect("the demo parses");
     assert_valid(&v, &serde_json::from_str(&demo).expect("JSON"), "the demo");
     checked += 1;
@@ -153,7 +163,11 @@ fn the_demo_the_examples_and_generated_instances_are_valid() {
     let text = instance(&SuiteParams::scaled(24), 24, 5, 0)
         .to_instance()
         .to_json();
-    assert_valid(&v, &serde_json::from_str(&text).expect("JSON"), "scaled n24");
+    assert_valid(
+        &v,
+        &serde_json::from_str(&text).expect("JSON"),
+        "scaled n24",
+    );
     assert!(checked >= 5);
 }
 
@@ -189,7 +203,12 @@ fn plans_written_by_the_cli_are_valid() {
 
     let path = dir.join("cyclic.json");
     std::fs::write(&path, cyclic().to_string()).expect("write");
-    let out = msmcts(["plan".as_ref(), path.as_os_str(), "--time-limit".as_ref(), "2".as_ref()]);
+    let out = msmcts([
+        "plan".as_ref(),
+        path.as_os_str(),
+        "--time-limit".as_ref(),
+        "2".as_ref(),
+    ]);
     assert_eq!(out.status.code(), Some(1), "{out:?}");
     let unsolved = stdout_json(&out);
     assert_eq!(unsolved["solved"], json!(false));
@@ -212,38 +231,110 @@ fn malformed() -> Vec<(&'static str, Value)> {
         v
     };
     vec![
-        ("unknown top-level field", edit(&|v| v["colour"] = json!("red"))),
-        ("unknown workspace field", edit(&|v| v["workspace"]["height"] = json!(3.0))),
-        ("unknown robot field", edit(&|v| v["robot"]["speed"] = json!(1.0))),
-        ("unknown object field", edit(&|v| v["objects"][0]["mass"] = json!(1.0))),
-        ("missing object_radius", edit(&|v| {
-            v.as_object_mut().expect("object").remove("object_radius");
-        })),
-        ("missing workspace.depth", edit(&|v| {
-            v["workspace"].as_object_mut().expect("object").remove("depth");
-        })),
-        ("missing objects[0].goal", edit(&|v| {
-            v["objects"][0].as_object_mut().expect("object").remove("goal");
-        })),
-        ("missing objects", edit(&|v| {
-            v.as_object_mut().expect("object").remove("objects");
-        })),
-        ("width as a string", edit(&|v| v["workspace"]["width"] = json!("20"))),
-        ("id as a number", edit(&|v| v["objects"][0]["id"] = json!(7))),
+        (
+            "unknown top-level field",
+            edit(&|v| v["colour"] = json!("red")),
+        ),
+        (
+            "unknown workspace field",
+            edit(&|v| v["workspace"]["height"] = json!(3.0)),
+        ),
+        (
+            "unknown robot field",
+            edit(&|v| v["robot"]["speed"] = json!(1.0)),
+        ),
+        (
+            "unknown object field",
+            edit(&|v| v["objects"][0]["mass"] = json!(1.0)),
+        ),
+        (
+            "missing object_radius",
+            edit(&|v| {
+                v.as_object_mut().expect("object").remove("object_radius");
+            }),
+        ),
+        (
+            "missing workspace.depth",
+            edit(&|v| {
+                v["workspace"]
+                    .as_object_mut()
+                    .expect("object")
+                    .remove("depth");
+            }),
+        ),
+        (
+            "missing objects[0].goal",
+            edit(&|v| {
+                v["objects"][0]
+                    .as_object_mut()
+                    .expect("object")
+                    .remove("goal");
+            }),
+        ),
+        (
+            "missing objects",
+            edit(&|v| {
+                v.as_object_mut().expect("object").remove("objects");
+            }),
+        ),
+        (
+            "width as a string",
+            edit(&|v| v["workspace"]["width"] = json!("20")),
+        ),
+        (
+            "id as a number",
+            edit(&|v| v["objects"][0]["id"] = json!(7)),
+        ),
         ("objects as an object", edit(&|v| v["objects"] = json!({}))),
-        ("a coordinate as null", edit(&|v| v["objects"][1]["goal"] = json!([5.0, null]))),
-        ("3-element start", edit(&|v| v["objects"][0]["start"] = json!([5.0, 5.0, 0.0]))),
-        ("1-element goal", edit(&|v| v["objects"][1]["goal"] = json!([5.0]))),
-        ("3-element home", edit(&|v| v["robot"]["home"] = json!([10.0, -2.0, 1.0]))),
-        ("zero object radius", edit(&|v| v["objects"][0]["radius"] = json!(0.0))),
-        ("negative object_radius", edit(&|v| v["object_radius"] = json!(-1.0))),
-        ("zero path width", edit(&|v| v["robot"]["path_width"] = json!(0.0))),
-        ("negative depth", edit(&|v| v["workspace"]["depth"] = json!(-20.0))),
-        ("coordinate above 1e6", edit(&|v| v["objects"][0]["start"] = json!([2e6, 5.0]))),
-        ("home below -1e6", edit(&|v| v["robot"]["home"] = json!([-1.5e6, -2.0]))),
-        ("width above 1e6", edit(&|v| v["workspace"]["width"] = json!(1e7))),
+        (
+            "a coordinate as null",
+            edit(&|v| v["objects"][1]["goal"] = json!([5.0, null])),
+        ),
+        (
+            "3-element start",
+            edit(&|v| v["objects"][0]["start"] = json!([5.0, 5.0, 0.0])),
+        ),
+        (
+            "1-element goal",
+            edit(&|v| v["objects"][1]["goal"] = json!([5.0])),
+        ),
+        (
+            "3-element home",
+            edit(&|v| v["robot"]["home"] = json!([10.0, -2.0, 1.0])),
+        ),
+        (
+            "zero object radius",
+            edit(&|v| v["objects"][0]["radius"] = json!(0.0)),
+        ),
+        (
+            "negative object_radius",
+            edit(&|v| v["object_radius"] = json!(-1.0)),
+        ),
+        (
+            "zero path width",
+            edit(&|v| v["robot"]["path_width"] = json!(0.0)),
+        ),
+        (
+            "negative depth",
+            edit(&|v| v["workspace"]["depth"] = json!(-20.0)),
+        ),
+        (
+            "coordinate above 1e6",
+            edit(&|v| v["objects"][0]["start"] = json!([2e6, 5.0])),
+        ),
+        (
+            "home below -1e6",
+            edit(&|v| v["robot"]["home"] = json!([-1.5e6, -2.0])),
+        ),
+        (
+            "width above 1e6",
+            edit(&|v| v["workspace"]["width"] = json!(1e7)),
+        ),
         ("empty id", edit(&|v| v["objects"][1]["id"] = json!(""))),
-        ("home inside the shelf", edit(&|v| v["robot"]["home"] = json!([10.0, 0.0]))),
+        (
+            "home inside the shelf",
+            edit(&|v| v["robot"]["home"] = json!([10.0, 0.0])),
+        ),
         ("not an object", json!([1, 2])),
     ]
 }
@@ -308,28 +399,64 @@ fn plans_the_parser_rejects_the_schema_rejects() {
         p
     };
     for (case, value) in [
-        ("from as a string", edit(&|p| p["actions"][0]["from"] = json!("here"))),
-        ("3-element to", edit(&|p| p["actions"][0]["to"] = json!([1.0, 2.0, 3.0]))),
-        ("missing object", edit(&|p| {
-            p["actions"][0].as_object_mut().expect("object").remove("object");
-        })),
-        ("object as a number", edit(&|p| p["actions"][0]["object"] = json!(3))),
-        ("missing actions", edit(&|p| {
-            p.as_object_mut().expect("object").remove("actions");
-        })),
-        ("missing solved", edit(&|p| {
-            p.as_object_mut().expect("object").remove("solved");
-        })),
+        (
+            "from as a string",
+            edit(&|p| p["actions"][0]["from"] = json!("here")),
+        ),
+        (
+            "3-element to",
+            edit(&|p| p["actions"][0]["to"] = json!([1.0, 2.0, 3.0])),
+        ),
+        (
+            "missing object",
+            edit(&|p| {
+                p["actions"][0]
+                    .as_object_mut()
+                    .expect("object")
+                    .remove("object");
+            }),
+        ),
+        (
+            "object as a number",
+            edit(&|p| p["actions"][0]["object"] = json!(3)),
+        ),
+        (
+            "missing actions",
+            edit(&|p| {
+                p.as_object_mut().expect("object").remove("actions");
+            }),
+        ),
+        (
+            "missing solved",
+            edit(&|p| {
+                p.as_object_mut().expect("object").remove("solved");
+            }),
+        ),
         ("solved as a string", edit(&|p| p["solved"] = json!("yes"))),
-        ("steps as a string", edit(&|p| p["metrics"]["steps"] = json!("1"))),
-        ("metrics without steps", edit(&|p| {
-            p["metrics"].as_object_mut().expect("object").remove("steps");
-        })),
+        (
+            "steps as a string",
+            edit(&|p| p["metrics"]["steps"] = json!("1")),
+        ),
+        (
+            "metrics without steps",
+            edit(&|p| {
+                p["metrics"]
+                    .as_object_mut()
+                    .expect("object")
+                    .remove("steps");
+            }),
+        ),
         ("reason as a number", edit(&|p| p["reason"] = json!(1))),
     ] {
         let text = value.to_string();
-        assert!(PlanFile::from_json(&text).is_err(), "{case}: the parser accepts {text}");
-        assert!(!complaints(&v, &value).is_empty(), "{case}: the schema accepts {text}");
+        assert!(
+            PlanFile::from_json(&text).is_err(),
+            "{case}: the parser accepts {text}"
+        );
+        assert!(
+            !complaints(&v, &value).is_empty(),
+            "{case}: the schema accepts {text}"
+        );
     }
     // What `plan` writes, beyond what `validate` needs: a solved plan has metrics, an unsolved
     // one a reason and no actions.
