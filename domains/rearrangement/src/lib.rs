@@ -11,6 +11,8 @@
 //! - [`scene`]: instance files and the checked [`scene::Scene`];
 //! - [`plan`]: actions, metrics and plan files;
 //! - [`validate`]: the judge: rules, metrics, lower bounds (with the tight step bound);
+//! - [`execution`]: minimal retrieval: the swept volume of a turn, free and executed reach,
+//!   waypoints and length of every action's motion;
 //! - [`generate`]: the paper's benchmark suite, seeded;
 //! - [`planner`] and [`registry`]: the one [`planner::Planner`] interface and planners by name;
 //! - [`planners`]: every planner, one module each, all behind [`planner::Planner`]:
@@ -58,6 +60,7 @@
 
 #![warn(missing_docs)]
 
+pub mod execution;
 pub mod generate;
 pub mod geometry;
 pub mod plan;

@@ -1,0 +1,673 @@
+//! Execution with minimal retrieval (docs/MODEL.md, *Execution*; paper, section IV-D): the
+//! robot retracts the grasped object only as far as it must, turns its base there, and extends
+//! along the placing direction.
+//!
+//! This module is model geometry, not a planner: the swept volume of a turn at reach `rho`, the
+//! two predicates on it (the judge's and the planner's), the free and the executed reach, the
+//! six waypoints and the length of the motion, and [`execute`], which annotates any plan.
+//!
+//! # The swept volume and its exact distance
+//!
+//! With the home `p_m` as origin, `R(theta, L)` is the rectangle of width `w = 2h` whose centre
+//! line runs from `p_m` along `u(theta) = (cos theta, sin theta)` for length `L = rho + r`. The
+//! turn sweeps `S = U R(theta, L)` over `theta` in the interval `I` between `theta_f` and
+//! `theta_t` (the smaller angle). [`Turn::distance`] computes the distance from a point `q` to
+//! `S` exactly, with four rectangle distances:
+//!
+//! > `dist(q, S) = min dist(q, R(theta, L))` over `theta` in `{theta_lo, theta_hi} u
+//! > ({phi - beta, phi + beta} n I)`, where `phi` is the polar angle of `q - p_m` and
+//! > `beta = atan2(h, L)` is the angle of the far corners of `R(0, L)`.
+//!
+//! *Proof.* Rotating the picture by `-theta` about `p_m` shows `dist(q, R(theta, L)) = f(alpha)`
+//! with `alpha = phi - theta`, where `f(alpha)` is the distance from the point
+//! `x(alpha) = rho_q (cos alpha, sin alpha)` (`rho_q = |q - p_m|`) to the fixed rectangle
+//! `K = [0, L] x [-h, h]`. So `dist(q, S)` is the minimum of `f` over the interval
+//! `J = phi - I`, which the minimum over the ends of `J` covers unless `f` has its minimum at an
+//! interior point `alpha*`. Two cases:
+//!
+//! 1. `f(alpha*) > 0`. The distance to a convex set is differentiable outside it, with gradient
+//!    the unit vector from the nearest point `c` of `K` to `x`; `f` is then differentiable at
+//!    `alpha*` with `f' = 0`, so `x - c` is parallel to `x` (radial). Going through the nearest
+//!    features of `K`: the far edge (`c = (L, b)`, `|b| < h`) needs `alpha = 0`, where `f =
+//!    rho_q - L` is a local maximum (`rho_q cos alpha - L` falls both ways); the back edge needs
+//!    `alpha = pi`, a maximum (`f = -rho_q cos alpha`); a side edge `t = +-h` with `0 < s < L`
+//!    needs `x` on the `t` axis, which puts `c` at a near corner, not inside the edge; the near
+//!    corners `(0, +-h)` need `alpha = +-pi/2`, again maxima (towards `alpha = 0` the point
+//!    enters the side region, where `f = rho_q |sin alpha| - h` is smaller); the far corners
+//!    `(L, +-h)` need `x` on the ray through the corner, `alpha = +-beta`, with
+//!    `f = rho_q - sqrt(L^2 + h^2)`: the global minimum of `f` over the whole circle. So `alpha*`
+//!    is `+-beta`.
+//! 2. `f(alpha*) = 0`: `x(alpha*)` lies in `K`. The set `Z = {alpha : x(alpha) in K}` is, for
+//!    `rho_q <= h`, `|alpha| <= pi/2`; for `h < rho_q <= L`, `|alpha| <= asin(h / rho_q)`; for
+//!    `L < rho_q <= sqrt(L^2 + h^2)`, the two intervals `acos(L / rho_q) <= |alpha| <=
+//!    asin(h / rho_q)`; beyond, empty. Since `cos beta = L / sqrt(L^2 + h^2)` and
+//!    `sin beta = h / sqrt(L^2 + h^2)`, every component of `Z` contains `beta` or `-beta`. The
+//!    component holding `alpha*` either lies inside `J`, so `f(+-beta) = 0` is a candidate, or
+//!    it reaches an end of `J`, where `f = 0` too.
+//!
+//! Either way a candidate attains the minimum. The same argument holds for any `L > 0`,
+//! `h > 0`, and angles are compared modulo `2 pi`. The shape itself is the sector of radius
+//! `sqrt(L^2 + h^2)` between the far-corner rays, with the two end rectangles and the bands
+//! their near edges sweep; the formula above never needs it spelled out.
+//!
+//! Obstacles are not part of the scene yet. When they are, [`Turn::free`] is the place to
+//! check them, per `theta` like a disc (docs/MODEL.md, *Static obstacles*).
+
+use crate::geometry::{Point, TOL, Tunnel};
+use crate::plan::{Action, Motion};
+use crate::scene::Scene;
+
+/// The margin the planner keeps on the reach: it writes a reach whose turn is free at a reach
+/// `REACH_MARGIN` larger, so the written reach lies within `[rho_free - 1e-3, rho_free]`.
+pub const REACH_MARGIN: f64 = 5e-4;
+
+/// A turn wider than this (radians) is shorter at home: the executed reach is then 0.
+pub const WIDE_TURN: f64 = 2.0;
+
+/// Bisection steps for the free reach (the bracket shrinks below `1e-12` of the reach).
+const BISECTION_STEPS: usize = 48;
+
+/// Rotation step of the planner's wall check (radians): it checks the rectangles at this spacing
+/// and covers the angles between them by a margin of `sqrt(L^2 + h^2) * step / 2`.
+const PLANNER_WALL_STEP: f64 = 1e-3;
+
+/// Most rectangles the judge's wall check samples for one turn.
+const JUDGE_WALL_SAMPLES: usize = 1 << 20;
+
+/// The swept volume of one turn about the home `p_m`: the union of the rectangles
+/// `R(theta, L)`, width `2 half_width`, over `theta` in `[theta_lo, theta_lo + span]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Turn {
+    /// The home `p_m`, centre of the turn.
+    pub home: Point,
+    /// The smaller end angle (radians).
+    pub theta_lo: f64,
+    /// The angle turned through, in `[0, pi]` (the smaller angle between the two directions).
+    pub span: f64,
+    /// Half the path width.
+    pub half_width: f64,
+}
+
+/// The angle of `p - home` (along +Y for `p` at the home, as [`Tunnel::new`] does).
+fn angle_from(home: Point, p: Point) -> f64 {
+    let d = p - home;
+    if d.length_squared() > 0.0 {
+        d.y.atan2(d.x)
+    } else {
+        std::f64::consts::FRAC_PI_2
+    }
+}
+
+/// `x` reduced to `[0, 2 pi)`.
+fn wrap(x: f64) -> f64 {
+    let t = x.rem_euclid(std::f64::consts::TAU);
+    if t >= std::f64::consts::TAU { 0.0 } else { t }
+}
+
+impl Turn {
+    /// The turn from the direction of `from` to the direction of `to`, both seen from `home`,
+    /// through the smaller angle, with path width `width`.
+    pub fn new(home: Point, from: Point, to: Point, width: f64) -> Turn {
+        let a = angle_from(home, from);
+        let b = angle_from(home, to);
+        // The signed smaller angle from a to b, in (-pi, pi].
+        let mut d = wrap(b - a);
+        if d > std::f64::consts::PI {
+            d -= std::f64::consts::TAU;
+        }
+        let (lo, span) = if d >= 0.0 { (a, d) } else { (b, -d) };
+        Turn {
+            home,
+            theta_lo: lo,
+            span,
+            half_width: 0.5 * width,
+        }
+    }
+
+    /// The rectangle `R(theta, length)`.
+    pub fn rectangle(&self, theta: f64, length: f64) -> Tunnel {
+        Tunnel {
+            origin: self.home,
+            dir: Point::new(theta.cos(), theta.sin()),
+            length,
+            half_width: self.half_width,
+        }
+    }
+
+    /// Whether `theta` lies in the turn's interval (modulo `2 pi`).
+    pub fn contains_angle(&self, theta: f64) -> bool {
+        wrap(theta - self.theta_lo) <= self.span
+    }
+
+    /// The exact distance from `q` to the swept volume at rectangle length `length`
+    /// (`rho + r`); 0 inside. See the module documentation for the proof.
+    pub fn distance(&self, q: Point, length: f64) -> f64 {
+        let v = q - self.home;
+        if v.length_squared() == 0.0 {
+            return 0.0;
+        }
+        let phi = v.y.atan2(v.x);
+        let beta = self.half_width.atan2(length);
+        let mut best = self.rectangle(self.theta_lo, length).distance(q).min(
+            self.rectangle(self.theta_lo + self.span, length)
+                .distance(q),
+        );
+        for theta in [phi - beta, phi + beta] {
+            if self.contains_angle(theta) {
+                best = best.min(self.rectangle(theta, length).distance(q));
+            }
+        }
+        best
+    }
+
+    /// The same distance by dense sampling of `theta` (`samples + 1` rectangles, ends
+    /// included): an upper bound on [`Turn::distance`] that exceeds it by at most
+    /// `sqrt(length^2 + half_width^2) * span / (2 samples)`. The reference of the tests.
+    pub fn distance_sampled(&self, q: Point, length: f64, samples: usize) -> f64 {
+        let n = samples.max(1);
+        (0..=n)
+            .map(|i| {
+                let theta = self.theta_lo + self.span * i as f64 / n as f64;
+                self.rectangle(theta, length).distance(q)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Whether a disc of radius `r` at `q` penetrates the swept volume at length `length`:
+    /// `distance < r - tol` (touching is allowed), the disc rule of a tunnel.
+    pub fn blocked_by(&self, q: Point, r: f64, length: f64, tol: f64) -> bool {
+        let s = r - tol;
+        if s <= 0.0 {
+            return false;
+        }
+        // Cheap rejection: every point of the volume is within sqrt(L^2 + h^2) of the home.
+        let reach = (length * length + self.half_width * self.half_width).sqrt();
+        if (q - self.home).length() >= reach + s {
+            return false;
+        }
+        self.distance(q, length) < s
+    }
+
+    /// Whether the rectangles of the turn, sampled `samples + 1` times (ends included), cross a
+    /// side wall (`x = 0`, `x = width`) or the back wall (`y = depth`) by more than `tol` with
+    /// their part above `y = clip_y`.
+    fn walls_sampled(
+        &self,
+        length: f64,
+        width: f64,
+        depth: f64,
+        tol: f64,
+        clip_y: f64,
+        samples: usize,
+    ) -> bool {
+        let n = samples.max(1);
+        (0..=n).any(|i| {
+            let theta = self.theta_lo + self.span * i as f64 / n as f64;
+            rectangle_hits_walls(&self.rectangle(theta, length), width, depth, tol, clip_y)
+        })
+    }
+
+    /// The judge's wall check: samples so dense that a penetration between two samples is at
+    /// most `tol` deeper than at the nearer one, and reports a hit only where a sampled
+    /// rectangle itself crosses a wall by more than `tol`. It never calls a turn blocked that
+    /// is clear; it may miss a crossing of up to `2 tol`.
+    pub fn hits_walls_judge(&self, length: f64, width: f64, depth: f64, tol: f64) -> bool {
+        let radius = (length * length + self.half_width * self.half_width).sqrt();
+        let step = 2.0 * tol / radius.max(1e-12);
+        let samples = ((self.span / step).ceil() as usize).clamp(1, JUDGE_WALL_SAMPLES);
+        self.walls_sampled(length, width, depth, tol, 0.0, samples)
+    }
+
+    /// The planner's wall check: rectangles every [`PLANNER_WALL_STEP`] radians, each checked
+    /// against the walls stricter by `e = sqrt(L^2 + h^2) * step / 2` (and from `y = -e` up),
+    /// which covers every angle between two samples: a point of `R(theta', L)` lies within `e`
+    /// of the rotated point of the nearest sampled rectangle. It never calls a turn clear that
+    /// crosses a wall by more than `tol`.
+    pub fn hits_walls_planner(&self, length: f64, width: f64, depth: f64, tol: f64) -> bool {
+        let radius = (length * length + self.half_width * self.half_width).sqrt();
+        let samples = ((self.span / PLANNER_WALL_STEP).ceil() as usize).max(1);
+        let step = self.span / samples as f64;
+        let e = radius * step / 2.0;
+        self.walls_sampled(length, width, depth, tol - e, -e, samples)
+    }
+}
+
+/// Whether the part of rectangle `t` above `y = clip_y` crosses a side wall or the back wall by
+/// more than `tol` (the clipped convex polygon's vertices decide, as for a tunnel).
+fn rectangle_hits_walls(t: &Tunnel, w: f64, d: f64, tol: f64, clip_y: f64) -> bool {
+    let c = t.corners();
+    let check = |p: Point| p.x < -tol || p.x > w + tol || p.y > d + tol;
+    for k in 0..4 {
+        let a = c[k];
+        let b = c[(k + 1) % 4];
+        if a.y >= clip_y && check(a) {
+            return true;
+        }
+        if (a.y < clip_y) != (b.y < clip_y) {
+            let s = (a.y - clip_y) / (a.y - b.y);
+            if check(a + (b - a) * s) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Which of the two predicates a check uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Judge {
+    /// The validator: exact on discs at tolerance [`TOL`], erring towards validity.
+    Validator,
+    /// A planner: never calls a blocked turn free (keeps [`REACH_MARGIN`] on the reach).
+    Planner,
+}
+
+/// One action's turn in its arrangement: what [`turn_free`] needs.
+#[derive(Debug, Clone, Copy)]
+pub struct TurnCase<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// The arrangement before the action.
+    pub arrangement: &'a [Point],
+    /// The moved object.
+    pub object: usize,
+    /// Pick position.
+    pub from: Point,
+    /// Place position.
+    pub to: Point,
+}
+
+impl TurnCase<'_> {
+    /// The swept volume of this action's turn.
+    pub fn turn(&self) -> Turn {
+        Turn::new(self.scene.home, self.from, self.to, self.scene.path_width)
+    }
+
+    /// `min(d_f, d_t)`: the largest reach an action may turn at.
+    pub fn max_reach(&self) -> f64 {
+        let h = self.scene.home;
+        (self.from - h).length().min((self.to - h).length())
+    }
+
+    /// Whether the turn at reach `rho` is free (docs/MODEL.md, *Execution*): reach 0 always;
+    /// otherwise no other object penetrates the swept volume (the disc rule at tolerance
+    /// [`TOL`]), and it stays clear of the walls when the scene checks them.
+    ///
+    /// [`Judge::Validator`] is exact on discs (up to rounding) and errs towards validity on
+    /// walls ([`Turn::hits_walls_judge`]): it never calls a free turn blocked. [`Judge::Planner`]
+    /// judges the turn at `rho + REACH_MARGIN` (nested volumes: free there means free at `rho`),
+    /// with `1e-9` of slack for rounding on the distances and [`Turn::hits_walls_planner`] on the
+    /// walls: it never calls a blocked turn free.
+    pub fn turn_free(&self, rho: f64, judge: Judge) -> bool {
+        if rho <= 0.0 {
+            return true;
+        }
+        let scene = self.scene;
+        let k = self.object;
+        let (rho, tol) = match judge {
+            Judge::Validator => (rho, TOL),
+            Judge::Planner => (rho + REACH_MARGIN, TOL - 1e-9),
+        };
+        let length = rho + scene.radii[k];
+        let turn = self.turn();
+        for (j, &q) in self.arrangement.iter().enumerate() {
+            if j != k && turn.blocked_by(q, scene.radii[j], length, tol) {
+                return false;
+            }
+        }
+        // Static obstacles, once the scene has them, are checked here, per theta like a disc.
+        if scene.check_walls {
+            let hit = match judge {
+                Judge::Validator => turn.hits_walls_judge(length, scene.width, scene.depth, tol),
+                Judge::Planner => turn.hits_walls_planner(length, scene.width, scene.depth, tol),
+            };
+            if hit {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// The free reach under `judge`: the largest `rho` in `[0, min(d_f, d_t)]` whose turn
+    /// [`TurnCase::turn_free`] accepts, by bisection (freedom is monotone in `rho`). The
+    /// validator's value is within `1e-12` relative below the true `rho_free`; the planner's
+    /// lies in `[rho_free - 1e-3, rho_free]` against discs (with walls checked its wall margin
+    /// is taken on the distance, so its reach may lie further below).
+    pub fn free_reach(&self, judge: Judge) -> f64 {
+        let max = self.max_reach();
+        if self.turn_free(max, judge) {
+            return max;
+        }
+        let (mut lo, mut hi) = (0.0, max);
+        for _ in 0..BISECTION_STEPS {
+            let mid = 0.5 * (lo + hi);
+            if self.turn_free(mid, judge) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+}
+
+/// The smaller angle between the directions of `from` and `to` seen from `home`, in `[0, pi]`.
+pub fn turn_angle(home: Point, from: Point, to: Point) -> f64 {
+    Turn::new(home, from, to, 0.0).span
+}
+
+/// The six waypoints of the motion at reach `rho`: `p_m, from, p_m + rho u_f, p_m + rho u_t,
+/// to, p_m` (the third and fourth are joined by the arc of centre `p_m`).
+pub fn waypoints(home: Point, from: Point, to: Point, rho: f64) -> [Point; 6] {
+    let unit = |p: Point| {
+        let d = p - home;
+        let l = d.length();
+        if l > 0.0 { d / l } else { Point::new(0.0, 1.0) }
+    };
+    [
+        home,
+        from,
+        home + unit(from) * rho,
+        home + unit(to) * rho,
+        to,
+        home,
+    ]
+}
+
+/// The length of the motion at reach `rho`: `2 (d_f + d_t) - rho (2 - |theta_t - theta_f|)`.
+pub fn motion_length(home: Point, from: Point, to: Point, rho: f64) -> f64 {
+    let df = (from - home).length();
+    let dt = (to - home).length();
+    2.0 * (df + dt) - rho * (2.0 - turn_angle(home, from, to))
+}
+
+/// The executed reach given the free reach: `rho_free` when the turn is narrower than
+/// [`WIDE_TURN`], else 0 (turning at home is then shorter).
+pub fn executed_reach(home: Point, from: Point, to: Point, free_reach: f64) -> f64 {
+    if turn_angle(home, from, to) < WIDE_TURN {
+        free_reach
+    } else {
+        0.0
+    }
+}
+
+/// How one action is executed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Execution {
+    /// The executed reach `rho*` (the planner's free reach, or 0 for a wide turn).
+    pub reach: f64,
+    /// The six waypoints at that reach.
+    pub waypoints: [Point; 6],
+    /// The motion's length at that reach.
+    pub length: f64,
+    /// The same motion with full retrieval (`rho = 0`): `2 (d_f + d_t)`.
+    pub full_length: f64,
+    /// Whether the carried object's centre is inside the shelf at the turn
+    /// (`p_m.y + rho* u_f.y > 0`).
+    pub turns_inside: bool,
+}
+
+impl Execution {
+    /// The reach and waypoints as a plan file carries them.
+    pub fn motion(&self) -> Motion {
+        Motion {
+            reach: Some(self.reach),
+            waypoints: Some(self.waypoints.to_vec()),
+        }
+    }
+}
+
+/// The execution of one action at `arrangement` (the arrangement before it), with the
+/// planner's predicate.
+pub fn execute_action(scene: &Scene, arrangement: &[Point], action: &Action) -> Execution {
+    let home = scene.home;
+    let (from, to) = (action.from, action.to);
+    let wide = turn_angle(home, from, to) >= WIDE_TURN;
+    let reach = if wide || action.object >= scene.len() {
+        0.0
+    } else {
+        TurnCase {
+            scene,
+            arrangement,
+            object: action.object,
+            from,
+            to,
+        }
+        .free_reach(Judge::Planner)
+    };
+    let waypoints = waypoints(home, from, to, reach);
+    Execution {
+        reach,
+        waypoints,
+        length: motion_length(home, from, to, reach),
+        full_length: motion_length(home, from, to, 0.0),
+        turns_inside: waypoints[2].y > 0.0,
+    }
+}
+
+/// The execution of every action of a plan, replaying the arrangement from the start: the
+/// annotation every planner's plan gets after planning (the planners themselves are untouched).
+/// Actions naming an object the scene does not have get reach 0 and do not move anything.
+pub fn execute(scene: &Scene, actions: &[Action]) -> Vec<Execution> {
+    let mut arrangement = scene.starts.clone();
+    actions
+        .iter()
+        .map(|a| {
+            let e = execute_action(scene, &arrangement, a);
+            if let Some(p) = arrangement.get_mut(a.object) {
+                *p = a.to;
+            }
+            e
+        })
+        .collect()
+}
+
+/// Totals of a plan's executions.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ExecutionTotals {
+    /// Sum of the executed lengths.
+    pub executed: f64,
+    /// Sum of the full-retrieval lengths.
+    pub full_retrieval: f64,
+    /// Actions that turn inside the shelf.
+    pub turns_inside: usize,
+    /// Actions.
+    pub actions: usize,
+}
+
+/// The totals of `executions`.
+pub fn totals(executions: &[Execution]) -> ExecutionTotals {
+    ExecutionTotals {
+        executed: executions.iter().map(|e| e.length).sum(),
+        full_retrieval: executions.iter().map(|e| e.full_length).sum(),
+        turns_inside: executions.iter().filter(|e| e.turns_inside).count(),
+        actions: executions.len(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_scenes::paper_floor;
+
+    fn close(a: f64, b: f64, eps: f64) -> bool {
+        (a - b).abs() <= eps
+    }
+
+    #[test]
+    fn distance_to_a_quarter_turn_by_hand() {
+        // Home at the origin, L = 5, h = 1, turn from 0 to pi/2.
+        let turn = Turn {
+            home: Point::new(0.0, 0.0),
+            theta_lo: 0.0,
+            span: std::f64::consts::FRAC_PI_2,
+            half_width: 1.0,
+        };
+        let r = 26f64.sqrt();
+        // On the bisector, beyond the far corners' circle: distance rho_q - sqrt(L^2 + h^2).
+        let q = Point::new(10.0, 10.0) * (0.5f64).sqrt() * 0.5 * 2.0;
+        assert!(close(turn.distance(q, 5.0), q.length() - r, 1e-12));
+        // Inside the sector.
+        assert_eq!(turn.distance(Point::new(2.0, 2.0), 5.0), 0.0);
+        // Behind the start rectangle (below the x axis): distance to the band y >= -1.
+        assert!(close(turn.distance(Point::new(3.0, -3.0), 5.0), 2.0, 1e-12));
+        // Beyond the end rectangle's side (x < -1), within its length.
+        assert!(close(turn.distance(Point::new(-4.0, 3.0), 5.0), 3.0, 1e-12));
+    }
+
+    #[test]
+    fn waypoints_and_length_by_hand() {
+        let home = Point::new(10.0, -2.0);
+        let from = Point::new(10.0, 8.0); // d_f = 10, straight ahead
+        let to = Point::new(16.0, 6.0); // d_t = 10, at angle atan2(8, 6)
+        let w = waypoints(home, from, to, 5.0);
+        assert_eq!(w[0], home);
+        assert_eq!(w[5], home);
+        assert!(close(w[2].x, 10.0, 1e-12) && close(w[2].y, 3.0, 1e-12));
+        assert!(close(w[3].x, 13.0, 1e-12) && close(w[3].y, 2.0, 1e-12));
+        let dtheta = std::f64::consts::FRAC_PI_2 - 8f64.atan2(6.0);
+        assert!(close(
+            motion_length(home, from, to, 5.0),
+            40.0 - 5.0 * (2.0 - dtheta),
+            1e-12
+        ));
+        // Retract 5, arc 5 dtheta, extend 5, out and back 10 each.
+        assert!(close(
+            motion_length(home, from, to, 5.0),
+            10.0 + 5.0 + 5.0 * dtheta + 5.0 + 10.0,
+            1e-12
+        ));
+    }
+
+    fn case<'a>(s: &'a Scene, k: usize) -> TurnCase<'a> {
+        TurnCase {
+            scene: s,
+            arrangement: &s.starts,
+            object: k,
+            from: s.starts[k],
+            to: s.goals[k],
+        }
+    }
+
+    #[test]
+    fn a_turn_free_at_full_reach() {
+        // a turns from (6, 10) to (14, 10); the only other disc is far behind the swept volume
+        // (every point of it is within sqrt(13.65^2 + 4) = 13.8 of the home, b is 21.5 away).
+        let s = paper_floor(
+            r#"{"id": "a", "start": [6.0, 10.0], "goal": [14.0, 10.0]},
+               {"id": "b", "start": [18.0, 18.0], "goal": [18.0, 18.0]}"#,
+        );
+        let c = case(&s, 0);
+        let d = 160f64.sqrt();
+        assert!(close(c.max_reach(), d, 1e-12));
+        assert_eq!(c.free_reach(Judge::Validator), d);
+        assert_eq!(c.free_reach(Judge::Planner), d);
+        let e = execute(
+            &s,
+            &[Action {
+                object: 0,
+                from: s.starts[0],
+                to: s.goals[0],
+            }],
+        );
+        assert_eq!(e[0].reach, d);
+        // Out d, in d, the arc d * dtheta: 2 d + d dtheta, dtheta = 2 atan(4 / 12).
+        let dtheta = 2.0 * (4.0f64 / 12.0).atan();
+        assert!(close(e[0].length, 2.0 * d + d * dtheta, 1e-9));
+        assert!(close(e[0].full_length, 4.0 * d, 1e-12));
+        assert!(e[0].turns_inside);
+    }
+
+    #[test]
+    fn a_disc_between_the_tunnels_limits_the_reach() {
+        // a turns from (4, 10) to (16, 10) through pi/2, where b stands at (10, 12), 14 from the
+        // home, clear of both tunnels (perpendicular distance 84 / sqrt(180) = 6.26 > 3). The
+        // far corners of R(theta, rho + 1) sweep the circle of radius sqrt((rho + 1)^2 + 4),
+        // and their rays point at b inside the turn, so b's distance to the volume is
+        // 14 - sqrt((rho + 1)^2 + 4). It blocks below 1 - tol: the judge's free reach is
+        // sqrt((13 + tol)^2 - 4) - 1 = 11.8454...
+        let s = paper_floor(
+            r#"{"id": "a", "start": [4.0, 10.0], "goal": [16.0, 10.0]},
+               {"id": "b", "start": [10.0, 12.0], "goal": [10.0, 12.0]}"#,
+        );
+        let c = case(&s, 0);
+        let by_hand = ((13.0 + TOL) * (13.0 + TOL) - 4.0).sqrt() - 1.0;
+        let judge = c.free_reach(Judge::Validator);
+        assert!(close(judge, by_hand, 1e-9), "{judge} vs {by_hand}");
+        let planner = c.free_reach(Judge::Planner);
+        assert!(planner <= by_hand && planner >= by_hand - 1e-3, "{planner}");
+        assert!(c.turn_free(planner, Judge::Validator));
+        assert!(!c.turn_free(by_hand + 1e-6, Judge::Validator));
+        assert!(!c.turn_free(planner, Judge::Planner) || planner + REACH_MARGIN <= by_hand);
+        let e = execute(
+            &s,
+            &[Action {
+                object: 0,
+                from: s.starts[0],
+                to: s.goals[0],
+            }],
+        );
+        assert_eq!(e[0].reach, planner);
+        assert!(e[0].turns_inside);
+    }
+
+    #[test]
+    fn a_turn_blocked_at_every_reach_but_zero() {
+        // a (radius 2) turns through 1.9 rad about pi/2; b (radius 0.2) stands at (10, 0.9),
+        // 2.9 straight ahead of the home. Already at rho -> 0 the far corners of R(theta, 2)
+        // sweep the circle of radius sqrt(2^2 + 2^2) = 2.828 towards b: distance 0.072 < 0.2.
+        // Both tunnels clear b: its perpendicular distance is 2.9 sin(0.95) = 2.35 > 2.2.
+        let (sn, cs) = 0.95f64.sin_cos();
+        let (fx, fy) = (10.0 - 8.0 * sn, -2.0 + 8.0 * cs);
+        let s = paper_floor(&format!(
+            r#"{{"id": "a", "radius": 2.0, "start": [{fx}, {fy}], "goal": [{}, {fy}]}},
+               {{"id": "b", "radius": 0.2, "start": [10.0, 0.9], "goal": [10.0, 0.9]}}"#,
+            20.0 - fx
+        ));
+        let c = case(&s, 0);
+        assert!(close(c.turn().span, 1.9, 1e-12));
+        for k in 0..s.len() {
+            let t = s.tunnel(s.starts[0], 0);
+            assert!(k == 0 || !s.blocks(&t, k, s.starts[k], TOL));
+        }
+        assert!(c.free_reach(Judge::Validator) < 1e-9);
+        assert_eq!(c.free_reach(Judge::Planner), 0.0);
+        assert!(!c.turn_free(1e-6, Judge::Validator));
+        assert!(c.turn_free(0.0, Judge::Validator));
+        let e = execute(
+            &s,
+            &[Action {
+                object: 0,
+                from: s.starts[0],
+                to: s.goals[0],
+            }],
+        );
+        assert_eq!(e[0].reach, 0.0);
+        assert_eq!(e[0].length, e[0].full_length);
+        assert!(!e[0].turns_inside);
+    }
+
+    #[test]
+    fn a_turn_wider_than_two_radians_is_executed_at_home() {
+        // a turns from (2, 3) to (18, 3): 2 atan2(8, 5) = 2.02 rad; nothing else, so the turn is
+        // free at full reach, yet the motion is shorter at home.
+        let s = paper_floor(r#"{"id": "a", "start": [2.0, 3.0], "goal": [18.0, 3.0]}"#);
+        let c = case(&s, 0);
+        assert!(close(c.turn().span, 2.0 * 8f64.atan2(5.0), 1e-12));
+        assert!(c.turn().span > WIDE_TURN);
+        assert_eq!(c.free_reach(Judge::Validator), c.max_reach());
+        let e = execute(
+            &s,
+            &[Action {
+                object: 0,
+                from: s.starts[0],
+                to: s.goals[0],
+            }],
+        );
+        assert_eq!(e[0].reach, 0.0);
+        assert_eq!(e[0].length, e[0].full_length);
+        assert!(motion_length(s.home, s.starts[0], s.goals[0], c.max_reach()) > e[0].full_length);
+        assert_eq!(e[0].waypoints[2], s.home);
+        assert_eq!(e[0].waypoints[3], s.home);
+    }
+}
