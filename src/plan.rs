@@ -11,11 +11,12 @@ use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
 
 use clap::Args;
+use rearrangement::execution::{Execution, execute};
 use rearrangement::plan::{Action, Metrics, PlanFile};
 use rearrangement::planner::{PlanOptions, Planner};
 use rearrangement::registry::DEFAULT_PLANNER;
 use rearrangement::scene::Scene;
-use rearrangement::validate::validate;
+use rearrangement::validate::{validate, validate_with_motions};
 
 use crate::error::{self, CliError};
 
@@ -60,8 +61,10 @@ pub enum Outcome {
     Solved {
         /// The actions, in order.
         actions: Vec<Action>,
-        /// Metrics of SPEC section 4.
+        /// Metrics of SPEC section 4, with the executed gripper distance.
         metrics: Metrics,
+        /// How each action is executed (minimal retrieval), checked by the validator.
+        executions: Vec<Execution>,
     },
     /// No plan: the planner's reason, the time limit, or an invalid plan (a planner bug).
     Failed {
@@ -128,13 +131,24 @@ pub fn plan_checked(
     }
 }
 
-/// Validates a planner's actions and completes their metrics. An invalid plan becomes a failure
-/// whose reason says it is a planner bug; the caller reports it on stderr.
+/// Validates a planner's actions, annotates them with their execution (minimal retrieval,
+/// [`execute`]), validates them again with their reaches and waypoints, and completes their
+/// metrics. An invalid plan becomes a failure whose reason says it is a planner bug; the caller
+/// reports it on stderr.
 pub fn check(scene: &Scene, planner: &str, actions: Vec<Action>, elapsed: Duration) -> Outcome {
-    match validate(scene, &actions) {
-        Ok(mut metrics) => {
+    let checked = validate(scene, &actions).and_then(|_| {
+        let executions = execute(scene, &actions);
+        let motions: Vec<_> = executions.iter().map(Execution::motion).collect();
+        validate_with_motions(scene, &actions, &motions).map(|m| (m, executions))
+    });
+    match checked {
+        Ok((mut metrics, executions)) => {
             metrics.planning_time_s = Some(elapsed.as_secs_f64());
-            Outcome::Solved { actions, metrics }
+            Outcome::Solved {
+                actions,
+                metrics,
+                executions,
+            }
         }
         Err(v) => {
             let reason = format!(
@@ -170,8 +184,12 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode, CliError> {
     let name = planner.name().to_string();
     let outcome = plan_checked(planner, &scene, &options, args.seed);
     let (file, svg, code) = match &outcome {
-        Outcome::Solved { actions, metrics } => (
-            PlanFile::solved(&scene, actions, *metrics, &name),
+        Outcome::Solved {
+            actions,
+            metrics,
+            executions,
+        } => (
+            PlanFile::solved(&scene, actions, *metrics, &name).with_executions(executions),
             args.svg
                 .as_ref()
                 .map(|_| rearrangement::render::storyboard_svg(&scene, actions)),

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use rearrangement::render::{scene_svg, storyboard_svg};
-use rearrangement::validate::validate;
+use rearrangement::render::{scene_svg, storyboard_svg, storyboard_svg_with_reaches};
+use rearrangement::validate::validate_with_motions;
 
 use crate::error::{self, CliError};
 
@@ -36,7 +36,8 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode, CliError> {
                     return Ok(ExitCode::from(1));
                 }
             };
-            if let Err(v) = validate(&scene, &actions) {
+            let motions = plan.motions();
+            if let Err(v) = validate_with_motions(&scene, &actions, &motions) {
                 eprintln!(
                     "{}: invalid plan: step {}: {}: {}",
                     path.display(),
@@ -46,7 +47,15 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode, CliError> {
                 );
                 return Ok(ExitCode::from(1));
             }
-            storyboard_svg(&scene, &actions)
+            // The plan's own reaches when it gives every one, else the planner's minimal
+            // retrieval.
+            let given: Option<Vec<f64>> = motions.iter().map(|m| m.reach).collect();
+            match given {
+                Some(reaches) if !actions.is_empty() => {
+                    storyboard_svg_with_reaches(&scene, &actions, &reaches)
+                }
+                _ => storyboard_svg(&scene, &actions),
+            }
         }
     };
     error::write_text(&args.svg, &svg)?;

@@ -203,6 +203,120 @@ fn plan_then_validate() {
     assert_eq!(v["lower_bound_steps"], json!(2));
     assert!(v.get("lower_bound_relocation").is_some());
     assert!(v.get("lower_bound_steps_tight").is_some());
+    // Every action carries its execution; validate reports the executed distance from them.
+    for a in plan["actions"].as_array().expect("actions") {
+        assert!(a["retrieval_reach"].as_f64().is_some(), "{a}");
+        assert_eq!(a["waypoints"].as_array().map(Vec::len), Some(6), "{a}");
+    }
+    let executed = v["executed_gripper_distance"]
+        .as_f64()
+        .expect("executed distance");
+    let full = v["full_retrieval_gripper_distance"]
+        .as_f64()
+        .expect("full distance");
+    assert!(executed <= full + 1e-9, "{v}");
+    assert_eq!(
+        m["executed_gripper_distance"],
+        v["executed_gripper_distance"]
+    );
+}
+
+/// `a` turns from (4, 10) to (16, 10) past `b` at (10, 12), which limits the reach to
+/// `sqrt((13 + 1e-4)^2 - 4) - 1` (the far corners of the turning rectangle sweep the circle of
+/// radius `sqrt((rho + 1)^2 + 4)` about the home, 14 from `b`).
+fn limiting_disc_instance() -> Value {
+    json!({
+        "workspace": {"width": 20.0, "depth": 20.0},
+        "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+        "object_radius": 1.0,
+        "objects": [
+            {"id": "a", "start": [4.0, 10.0], "goal": [16.0, 10.0]},
+            {"id": "b", "start": [10.0, 12.0], "goal": [10.0, 12.0]}
+        ]
+    })
+}
+
+/// The one action of [`limiting_disc_instance`] at reach `rho`, with its six waypoints.
+fn limiting_action(rho: f64) -> Value {
+    let home = (10.0f64, -2.0f64);
+    let l = 180f64.sqrt();
+    let (uf, ut) = ((-6.0 / l, 12.0 / l), (6.0 / l, 12.0 / l));
+    json!([{
+        "object": "a", "from": [4.0, 10.0], "to": [16.0, 10.0], "retrieval_reach": rho,
+        "waypoints": [[home.0, home.1], [4.0, 10.0],
+                      [home.0 + rho * uf.0, home.1 + rho * uf.1],
+                      [home.0 + rho * ut.0, home.1 + rho * ut.1],
+                      [16.0, 10.0], [home.0, home.1]]
+    }])
+}
+
+#[test]
+fn planned_reach_validates_and_a_reach_above_the_limiting_disc_is_rotation_blocked() {
+    let dir = scratch("limiting_disc");
+    let inst = write_json(&dir, "scene.json", &limiting_disc_instance());
+    let out = msmcts([
+        "plan".as_ref(),
+        inst.as_os_str(),
+        "--iterations".as_ref(),
+        "2000".as_ref(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let plan = stdout_json(&out);
+    let actions = plan["actions"].as_array().expect("actions");
+    assert_eq!(actions.len(), 1, "{plan}");
+    let rho = actions[0]["retrieval_reach"].as_f64().expect("a reach");
+    let free = (13.0001f64 * 13.0001 - 4.0).sqrt() - 1.0;
+    assert!(rho <= free && rho >= free - 1e-3, "{rho} vs {free}");
+    let ok = write_json(
+        &dir,
+        "ok.json",
+        &json!({"solved": true, "actions": limiting_action(rho)}),
+    );
+    let out = msmcts(["validate".as_ref(), inst.as_os_str(), ok.as_os_str()]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    broken(
+        "limiting_disc_raised",
+        limiting_disc_instance(),
+        limiting_action(rho + 0.01),
+        0,
+        "rotation-blocked",
+    );
+}
+
+#[test]
+fn validate_reach_out_of_range_and_waypoints_mismatch() {
+    // The nearer distance is sqrt(180) = 13.42.
+    broken(
+        "reach_out_of_range",
+        limiting_disc_instance(),
+        json!([{"object": "a", "from": [4.0, 10.0], "to": [16.0, 10.0], "retrieval_reach": 13.5}]),
+        0,
+        "reach-out-of-range",
+    );
+    let mut wrong = limiting_action(5.0);
+    wrong[0]["waypoints"][2] = json!([10.0, 3.0]);
+    broken(
+        "waypoints_mismatch",
+        limiting_disc_instance(),
+        wrong,
+        0,
+        "waypoints-mismatch",
+    );
+    // Reach 0 is always accepted, and a plan without reaches is judged as before.
+    let dir = scratch("reach_zero");
+    let inst = write_json(&dir, "scene.json", &limiting_disc_instance());
+    for actions in [
+        limiting_action(0.0),
+        json!([{"object": "a", "from": [4.0, 10.0], "to": [16.0, 10.0]}]),
+    ] {
+        let plan = write_json(
+            &dir,
+            "plan.json",
+            &json!({"solved": true, "actions": actions}),
+        );
+        let out = msmcts(["validate".as_ref(), inst.as_os_str(), plan.as_os_str()]);
+        assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    }
 }
 
 #[test]

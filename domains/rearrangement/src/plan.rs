@@ -32,6 +32,23 @@ pub struct ActionSpec {
     pub from: [f64; 2],
     /// Place position.
     pub to: [f64; 2],
+    /// The reach `rho*` at which the robot turns (docs/MODEL.md, *Execution*); optional when
+    /// read, so that plans without it still validate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub retrieval_reach: Option<f64>,
+    /// The six waypoints of the executed motion at that reach; optional when read.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waypoints: Option<Vec<[f64; 2]>>,
+}
+
+/// How a plan says one action is executed (docs/MODEL.md, *Execution*): the reach and the
+/// waypoints as given, each optional.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Motion {
+    /// The retrieval reach `rho*`, when given.
+    pub reach: Option<f64>,
+    /// The waypoints, when given (any number: the judge checks there are six).
+    pub waypoints: Option<Vec<Point>>,
 }
 
 /// The metrics of a plan (SPEC section 4), as written in plan files and by `validate`.
@@ -59,6 +76,13 @@ pub struct Metrics {
     /// exceed it, which leaves a weaker bound that is still valid).
     #[serde(default = "yes", skip_serializing_if = "is_true")]
     pub lower_bound_steps_tight_exact: bool,
+    /// The length of the executed motions (docs/MODEL.md, *Execution*), when every action has
+    /// a reach.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub executed_gripper_distance: Option<f64>,
+    /// The same motions with full retrieval: `sum 2 (d_f + d_t)`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub full_retrieval_gripper_distance: Option<f64>,
 }
 
 impl Default for Metrics {
@@ -73,6 +97,8 @@ impl Default for Metrics {
             lower_bound_relocation: 0.0,
             lower_bound_steps_tight: None,
             lower_bound_steps_tight_exact: true,
+            executed_gripper_distance: None,
+            full_retrieval_gripper_distance: None,
         }
     }
 }
@@ -144,12 +170,38 @@ impl PlanFile {
                     object: scene.ids[a.object].clone(),
                     from: [a.from.x, a.from.y],
                     to: [a.to.x, a.to.y],
+                    retrieval_reach: None,
+                    waypoints: None,
                 })
                 .collect(),
             metrics: Some(metrics),
             reason: None,
             planner: Some(planner.to_string()),
         }
+    }
+
+    /// The plan with each action's execution written beside it (`retrieval_reach` and
+    /// `waypoints`; `executions` in the order of the actions).
+    pub fn with_executions(mut self, executions: &[crate::execution::Execution]) -> Self {
+        for (a, e) in self.actions.iter_mut().zip(executions) {
+            a.retrieval_reach = Some(e.reach);
+            a.waypoints = Some(e.waypoints.iter().map(|p| [p.x, p.y]).collect());
+        }
+        self
+    }
+
+    /// The motion of each action as the file gives it.
+    pub fn motions(&self) -> Vec<Motion> {
+        self.actions
+            .iter()
+            .map(|a| Motion {
+                reach: a.retrieval_reach,
+                waypoints: a
+                    .waypoints
+                    .as_ref()
+                    .map(|w| w.iter().map(|p| Point::new(p[0], p[1])).collect()),
+            })
+            .collect()
     }
 
     /// The plan file of a failure.

@@ -192,6 +192,38 @@ fn draw_tunnel(out: &mut String, v: &View, t: &Tunnel, fill: &str, dashed: bool,
     );
 }
 
+/// The executed motion of one action at reach `rho` (docs/MODEL.md, *Execution*): the retract
+/// along the picking direction, the arc about the home at reach `rho`, the extend along the
+/// placing direction, as one dark path with a dot where the turn starts.
+fn draw_executed(out: &mut String, scene: &Scene, v: &View, a: &Action, rho: f64) {
+    let w = crate::execution::waypoints(scene.home, a.from, a.to, rho);
+    let (fx, fy) = v.p(w[1]);
+    let (rx, ry) = v.p(w[2]);
+    let (ex, ey) = v.p(w[3]);
+    let (tx, ty) = v.p(w[4]);
+    let uf = w[2] - scene.home;
+    let ut = w[3] - scene.home;
+    // Counter-clockwise in the scene is clockwise on the flipped screen: SVG's sweep flag 1.
+    let sweep = u8::from(uf.perp_dot(ut) > 0.0);
+    let arc = if rho > 0.0 {
+        format!(
+            "A {:.2} {:.2} 0 0 {sweep} {ex:.2} {ey:.2}",
+            rho * v.s,
+            rho * v.s
+        )
+    } else {
+        format!("L {ex:.2} {ey:.2}")
+    };
+    let _ = writeln!(
+        out,
+        r##"<path class="executed" d="M {fx:.2} {fy:.2} L {rx:.2} {ry:.2} {arc} L {tx:.2} {ty:.2}" fill="none" stroke="#111" stroke-width="1.6" stroke-opacity="0.85"/>"##
+    );
+    let _ = writeln!(
+        out,
+        r##"<circle class="turn" cx="{rx:.2}" cy="{ry:.2}" r="2.5" fill="#111"/>"##
+    );
+}
+
 /// The SVG header with an arrowhead marker.
 fn header(out: &mut String, w: f64, h: f64) {
     let _ = writeln!(
@@ -266,10 +298,27 @@ pub fn scene_svg(scene: &Scene) -> String {
 /// arrangement after step `k` with the moved object highlighted, its picking tunnel (solid edge)
 /// and placing tunnel (dashed edge) as translucent rectangles, an arrow from the pick to the
 /// place position, its goal outline, and the caption `step k: id (x, y) -> (x, y), d = ..`.
-/// Actions naming an object the scene does not have are skipped.
+/// Actions naming an object the scene does not have are skipped. Each step also shows its
+/// executed motion with minimal retrieval (retract, arc, extend) at the reach
+/// [`crate::execution::execute`] finds.
 pub fn storyboard_svg(scene: &Scene, actions: &[Action]) -> String {
+    let reaches: Vec<f64> = crate::execution::execute(scene, actions)
+        .iter()
+        .map(|e| e.reach)
+        .collect();
+    storyboard_svg_with_reaches(scene, actions, &reaches)
+}
+
+/// [`storyboard_svg`] with the executed motion of action `i` drawn at `reaches[i]` (0 where
+/// missing), e.g. the reaches a plan file gives.
+pub fn storyboard_svg_with_reaches(scene: &Scene, actions: &[Action], reaches: &[f64]) -> String {
     let v = View::new(scene, PANEL_SCALE);
-    let actions: Vec<&Action> = actions.iter().filter(|a| a.object < scene.len()).collect();
+    let actions: Vec<(&Action, f64)> = actions
+        .iter()
+        .enumerate()
+        .filter(|(_, a)| a.object < scene.len())
+        .map(|(i, a)| (a, reaches.get(i).copied().unwrap_or(0.0)))
+        .collect();
     let panels = actions.len() + 1;
     let cols = panels.min(COLUMNS);
     let rows = panels.div_ceil(cols);
@@ -280,7 +329,7 @@ pub fn storyboard_svg(scene: &Scene, actions: &[Action]) -> String {
     let height = title_h + rows as f64 * ph;
     let mut out = String::new();
     header(&mut out, width, height);
-    let total: f64 = actions.iter().map(|a| a.distance()).sum();
+    let total: f64 = actions.iter().map(|(a, _)| a.distance()).sum();
     let _ = writeln!(
         out,
         r##"<text x="8" y="19" font-size="15" font-weight="bold" fill="#111">Plan: {} steps, relocation {}</text>"##,
@@ -313,7 +362,7 @@ pub fn storyboard_svg(scene: &Scene, actions: &[Action]) -> String {
             caption = "start (dashed: goals)".to_string();
         } else {
             let step = panel - 1;
-            let a = actions[step];
+            let (a, rho) = actions[step];
             let k = a.object;
             arrangement[k] = a.to;
             let c = colour(k);
@@ -336,16 +385,18 @@ pub fn storyboard_svg(scene: &Scene, actions: &[Action]) -> String {
             let (tx, ty) = v.p(a.to);
             let _ = writeln!(
                 out,
-                r##"<line x1="{fx:.2}" y1="{fy:.2}" x2="{tx:.2}" y2="{ty:.2}" stroke="#111" stroke-width="1.8" marker-end="url(#arrow)"/>"##
+                r##"<line x1="{fx:.2}" y1="{fy:.2}" x2="{tx:.2}" y2="{ty:.2}" stroke="#111" stroke-width="1.8" stroke-opacity="0.35" marker-end="url(#arrow)"/>"##
             );
+            draw_executed(&mut out, scene, &v, a, rho);
             caption = format!(
-                "step {step}: {} ({}, {}) -> ({}, {}), d = {}",
+                "step {step}: {} ({}, {}) -> ({}, {}), d = {}, turn at reach {}",
                 scene.ids[k],
                 c2(a.from.x),
                 c2(a.from.y),
                 c2(a.to.x),
                 c2(a.to.y),
-                c2(a.distance())
+                c2(a.distance()),
+                c2(rho)
             );
         }
         let _ = writeln!(
@@ -436,8 +487,18 @@ mod tests {
         assert_eq!(svg.matches(r#"class="panel""#).count(), 4);
         assert_eq!(svg.matches(r#"class="pick""#).count(), 3);
         assert_eq!(svg.matches(r#"class="place""#).count(), 3);
-        assert!(svg.contains("step 0: a (5, 5) -&gt; (2, 8), d = 4.24"));
-        assert!(svg.contains("step 2: a (2, 8) -&gt; (15, 15), d = 14.76"));
+        assert!(svg.contains("step 0: a (5, 5) -&gt; (2, 8), d = 4.24, turn at reach"));
+        assert!(svg.contains("step 2: a (2, 8) -&gt; (15, 15), d = 14.76, turn at reach"));
+        // Every step draws its executed motion: retract, arc (when the reach is positive),
+        // extend.
+        assert_eq!(svg.matches(r#"class="executed""#).count(), 3);
+        let reaches: Vec<f64> = crate::execution::execute(&s, &plan)
+            .iter()
+            .map(|e| e.reach)
+            .collect();
+        let arcs = svg.matches(" A ").count();
+        assert_eq!(arcs, reaches.iter().filter(|&&r| r > 0.0).count());
+        assert!(arcs > 0, "{reaches:?}");
         for id in ["a", "b&lt;&amp;&gt;"] {
             assert!(svg.contains(id));
         }

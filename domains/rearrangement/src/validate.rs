@@ -8,8 +8,9 @@
 
 use std::fmt::Write as _;
 
+use crate::execution::{Judge, TurnCase};
 use crate::geometry::{Point, TOL, discs_overlap, same_position};
-use crate::plan::{Action, Metrics, PlanFile};
+use crate::plan::{Action, Metrics, Motion, PlanFile};
 use crate::scene::Scene;
 
 /// The rule an action (or the plan as a whole) breaks (SPEC section 3).
@@ -27,6 +28,12 @@ pub enum Rule {
     Goal,
     /// An action names an object the scene does not have.
     UnknownObject,
+    /// The retrieval reach lies outside `[0, min(d_f, d_t)]` (docs/MODEL.md, *Execution*).
+    ReachOutOfRange,
+    /// The turn at the given reach sweeps through another object (or a wall, when checked).
+    RotationBlocked,
+    /// The waypoints are not the six points of the given reach.
+    WaypointsMismatch,
 }
 
 impl Rule {
@@ -39,6 +46,9 @@ impl Rule {
             Rule::PlaceTunnel => "place-tunnel",
             Rule::Goal => "goal",
             Rule::UnknownObject => "unknown-object",
+            Rule::ReachOutOfRange => "reach-out-of-range",
+            Rule::RotationBlocked => "rotation-blocked",
+            Rule::WaypointsMismatch => "waypoints-mismatch",
         }
     }
 }
@@ -228,6 +238,150 @@ pub fn validate(scene: &Scene, actions: &[Action]) -> Result<Metrics, Violation>
     Ok(metrics(scene, actions))
 }
 
+/// Checks how one action is executed (docs/MODEL.md, *Execution*), after rules 1 to 4 held, at
+/// the arrangement before it: a reach outside `[0, min(d_f, d_t)]` (up to `tol`) is
+/// [`Rule::ReachOutOfRange`]; a turn at that reach that is not free is [`Rule::RotationBlocked`]
+/// (reach 0 always passes; a reach within `tol` above the range is judged at its end); waypoints
+/// other than the six points of that reach (up to `tol` each; of reach 0 when no reach is given)
+/// are [`Rule::WaypointsMismatch`].
+pub fn check_motion(
+    scene: &Scene,
+    arrangement: &[Point],
+    step: usize,
+    action: &Action,
+    motion: &Motion,
+) -> Result<(), Violation> {
+    let k = action.object;
+    let id = &scene.ids[k];
+    let home = scene.home;
+    let d_f = (action.from - home).length();
+    let d_t = (action.to - home).length();
+    let max = d_f.min(d_t);
+    let rho = motion.reach.unwrap_or(0.0);
+    if let Some(rho) = motion.reach {
+        if !(rho >= -TOL && rho <= max + TOL) {
+            return Err(Violation {
+                step,
+                rule: Rule::ReachOutOfRange,
+                objects: vec![k],
+                message: format!(
+                    "step {step}: retrieval reach {} of {id:?} is outside [0, {}] (the nearer of \
+                     its pick and place distances from the home)",
+                    num(rho),
+                    num(max)
+                ),
+            });
+        }
+        let case = TurnCase {
+            scene,
+            arrangement,
+            object: k,
+            from: action.from,
+            to: action.to,
+        };
+        if !case.turn_free(rho.min(max), Judge::Validator) {
+            let turn = case.turn();
+            let length = rho.min(max) + scene.radii[k];
+            let blockers: Vec<usize> = (0..scene.len())
+                .filter(|&j| j != k && turn.blocked_by(arrangement[j], scene.radii[j], length, TOL))
+                .collect();
+            let what = if blockers.is_empty() {
+                "a wall of the shelf".to_string()
+            } else {
+                list_at(scene, &blockers, arrangement)
+            };
+            let mut objects = vec![k];
+            objects.extend(&blockers);
+            return Err(Violation {
+                step,
+                rule: Rule::RotationBlocked,
+                objects,
+                message: format!(
+                    "step {step}: turning {id:?} from {} towards {} at reach {} sweeps through {what}",
+                    pt(action.from),
+                    pt(action.to),
+                    num(rho)
+                ),
+            });
+        }
+    }
+    if let Some(given) = &motion.waypoints {
+        let unit = |p: Point| (p - home) / (p - home).length();
+        let expected = [
+            home,
+            action.from,
+            home + unit(action.from) * rho,
+            home + unit(action.to) * rho,
+            action.to,
+            home,
+        ];
+        let bad = given.len() != 6
+            || given
+                .iter()
+                .zip(&expected)
+                .any(|(&g, &e)| !same_position(g, e, TOL));
+        if bad {
+            let listed: Vec<String> = expected.iter().map(|&p| pt(p)).collect();
+            return Err(Violation {
+                step,
+                rule: Rule::WaypointsMismatch,
+                objects: vec![k],
+                message: format!(
+                    "step {step}: the waypoints of {id:?} are not the six points of reach {}: \
+                     expected {}",
+                    num(rho),
+                    listed.join(", ")
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Judges a plan together with how each action is executed (docs/MODEL.md, *Execution*):
+/// every rule of [`validate`], then per action the rules of [`check_motion`] (`motions[i]`
+/// belongs to action `i`; missing entries are actions without a reach, judged as before). The
+/// metrics include `executed_gripper_distance`, computed from the given reaches, when every
+/// action has one.
+pub fn validate_with_motions(
+    scene: &Scene,
+    actions: &[Action],
+    motions: &[Motion],
+) -> Result<Metrics, Violation> {
+    let none = Motion::default();
+    let mut arrangement = scene.starts.clone();
+    for (step, a) in actions.iter().enumerate() {
+        check_action(scene, &arrangement, step, a)?;
+        check_motion(
+            scene,
+            &arrangement,
+            step,
+            a,
+            motions.get(step).unwrap_or(&none),
+        )?;
+        arrangement[a.object] = a.to;
+    }
+    check_plan(scene, actions)?;
+    let mut m = metrics(scene, actions);
+    let reaches: Option<Vec<f64>> = (0..actions.len())
+        .map(|i| motions.get(i).and_then(|m| m.reach))
+        .collect();
+    if let Some(reaches) = reaches {
+        let home = scene.home;
+        let executed = actions
+            .iter()
+            .zip(&reaches)
+            .map(|(a, &rho)| {
+                let (d_f, d_t) = ((a.from - home).length(), (a.to - home).length());
+                let turn = crate::execution::turn_angle(home, a.from, a.to);
+                2.0 * (d_f + d_t) - rho * (2.0 - turn)
+            })
+            .sum();
+        m.executed_gripper_distance = Some(executed);
+    }
+    Ok(m)
+}
+
 /// The rules of [`validate`] without the metrics (and so without the lower bounds, whose tight
 /// bound is a search): for callers that judge many candidate plans, such as post-optimisation.
 pub fn check_plan(scene: &Scene, actions: &[Action]) -> Result<(), Violation> {
@@ -265,7 +419,7 @@ pub fn check_plan(scene: &Scene, actions: &[Action]) -> Result<(), Violation> {
 pub fn metrics(scene: &Scene, actions: &[Action]) -> Metrics {
     let lb = lower_bounds(scene);
     let relocation_distance = actions.iter().map(Action::distance).sum();
-    let gripper_distance = actions
+    let gripper_distance: f64 = actions
         .iter()
         .map(|a| (a.from - scene.home).length() + (a.to - scene.home).length())
         .sum();
@@ -278,6 +432,8 @@ pub fn metrics(scene: &Scene, actions: &[Action]) -> Metrics {
         lower_bound_relocation: lb.relocation,
         lower_bound_steps_tight: Some(lb.steps_tight),
         lower_bound_steps_tight_exact: lb.steps_tight_exact,
+        executed_gripper_distance: None,
+        full_retrieval_gripper_distance: Some(2.0 * gripper_distance),
     }
 }
 
@@ -553,7 +709,7 @@ pub fn validate_plan_file(scene: &Scene, plan: &PlanFile) -> Result<Metrics, Vio
         objects: Vec::new(),
         message: e.to_string(),
     })?;
-    validate(scene, &actions)
+    validate_with_motions(scene, &actions, &plan.motions())
 }
 
 #[cfg(test)]
