@@ -18,11 +18,12 @@ use std::time::{Duration, Instant};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
+use rearrangement::execution::{Execution, execute, totals};
 use rearrangement::generate::{SuiteParams, instance_name, level_of, try_instance};
 use rearrangement::planner::{PlanOptions, Planner};
 use rearrangement::registry::BENCH_DEFAULT_PLANNERS;
 use rearrangement::scene::Scene;
-use rearrangement::validate::{lower_bounds, validate};
+use rearrangement::validate::{lower_bounds, validate, validate_with_motions};
 
 use self::stats::{PlanFigures, Record};
 use crate::error::{self, CliError};
@@ -184,13 +185,24 @@ fn run_case(
         lb_steps_tight: bounds.steps_tight,
     };
     if let Ok(planned) = result {
-        match validate(&case.scene, &planned.actions) {
-            Ok(m) => {
+        // The plan is judged as it is, then with the execution every plan gets (minimal
+        // retrieval): its reaches and waypoints must pass the judge too.
+        let judged = validate(&case.scene, &planned.actions).and_then(|_| {
+            let executions = execute(&case.scene, &planned.actions);
+            let motions: Vec<_> = executions.iter().map(Execution::motion).collect();
+            validate_with_motions(&case.scene, &planned.actions, &motions)
+                .map(|m| (m, totals(&executions)))
+        });
+        match judged {
+            Ok((m, t)) => {
                 record.valid = Some(true);
                 record.plan = Some(PlanFigures {
                     steps: m.steps,
                     relocation: m.relocation_distance,
                     gripper: m.gripper_distance,
+                    executed: m.executed_gripper_distance.unwrap_or(t.executed),
+                    full_retrieval: t.full_retrieval,
+                    turns_inside: t.turns_inside,
                 });
                 record.solved = options
                     .time_limit

@@ -927,7 +927,7 @@ fn bench_writes_csv_and_summary() {
     assert_eq!(
         lines.next(),
         Some(
-            "planner,instance,objects,level,solved,valid,time_s,steps,relocation,gripper,lb_steps,lb_relocation"
+            "planner,instance,objects,level,solved,valid,time_s,steps,relocation,gripper,lb_steps,lb_relocation,executed_gripper,full_retrieval_gripper,turns_inside"
         )
     );
     let rows: Vec<&str> = lines.collect();
@@ -943,6 +943,15 @@ fn bench_writes_csv_and_summary() {
     let rows = summary.as_array().expect("a list");
     let levels: Vec<&str> = rows.iter().filter_map(|r| r["level"].as_str()).collect();
     assert_eq!(levels, ["easy", "medium", "easy+medium"]);
+    for r in rows {
+        let executed = r["executed_mean"].as_f64().expect("executed_mean");
+        let full = r["full_retrieval_mean"]
+            .as_f64()
+            .expect("full_retrieval_mean");
+        assert!(executed <= full, "{r}");
+        assert!(r["execution_saving_pct"].as_f64().is_some(), "{r}");
+        assert!(r["turns_inside_pct"].as_f64().is_some(), "{r}");
+    }
     for key in [
         "planner",
         "level",

@@ -390,3 +390,34 @@ proptest! {
         prop_assert_eq!(post_optimise(&scene, &optimised), optimised);
     }
 }
+
+/// `ms-mcts-fvs-exec` builds the default's constructive plan first and more realisations after
+/// it, keeping the best by (steps, executed distance, relocation): it is never worse than
+/// `ms-mcts-fvs` in steps, nor, at equal steps, in executed distance; and its plans execute
+/// validly with their reaches.
+#[test]
+fn fvs_exec_never_worse_than_fvs() {
+    use rearrangement::execution::{Execution, execute, totals};
+    use rearrangement::validate::validate_with_motions;
+    for (n, i, seed) in [(8, 0, 0), (8, 1, 5), (7, 2, 11), (8, 3, 42), (6, 4, 1)] {
+        let scene = paper_instance(n, 0, i);
+        let what = format!("paper_instance({n}, 0, {i})");
+        let a = plan("ms-mcts-fvs", &scene, &iterations(20_000), seed).expect("fvs");
+        let b = plan("ms-mcts-fvs-exec", &scene, &iterations(20_000), seed).expect("fvs-exec");
+        let sa = assert_valid("ms-mcts-fvs", &what, &scene, seed, &a.actions);
+        let sb = assert_valid("ms-mcts-fvs-exec", &what, &scene, seed, &b.actions);
+        let (ea, eb) = (execute(&scene, &a.actions), execute(&scene, &b.actions));
+        let motions: Vec<_> = eb.iter().map(Execution::motion).collect();
+        let m = validate_with_motions(&scene, &b.actions, &motions)
+            .unwrap_or_else(|v| panic!("{what}: {v}"));
+        let (xa, xb) = (totals(&ea).executed, totals(&eb).executed);
+        let judged = m
+            .executed_gripper_distance
+            .expect("every action has a reach");
+        assert!((judged - xb).abs() < 1e-9, "{what}: {judged} vs {xb}");
+        assert!(
+            sb < sa || (sb == sa && xb <= xa + 1e-9),
+            "{what}: fvs-exec {sb} steps {xb:.3}, fvs {sa} steps {xa:.3}"
+        );
+    }
+}

@@ -6,7 +6,7 @@ use std::fmt::Write;
 use super::stats::{Record, Summary};
 
 /// The exact header of `instances.csv` (SPEC section 8).
-pub const CSV_HEADER: &str = "planner,instance,objects,level,solved,valid,time_s,steps,relocation,gripper,lb_steps,lb_relocation";
+pub const CSV_HEADER: &str = "planner,instance,objects,level,solved,valid,time_s,steps,relocation,gripper,lb_steps,lb_relocation,executed_gripper,full_retrieval_gripper,turns_inside";
 
 /// `mean ± std` with `digits` decimals; `-` where there is no data.
 pub fn mean_std(mean: Option<f64>, std: Option<f64>, digits: usize) -> String {
@@ -28,16 +28,16 @@ pub fn markdown(summaries: &[Summary], header: &str) -> String {
     let _ = writeln!(s, "{header}\n");
     let _ = writeln!(
         s,
-        "| planner | level | instances | success % | time s | steps | relocation | gripper | steps/LB | relocation/LB | steps/tight LB | optimal in steps |"
+        "| planner | level | instances | success % | time s | steps | relocation | gripper | steps/LB | relocation/LB | steps/tight LB | optimal in steps | executed gripper | saving % | turns inside % |"
     );
     let _ = writeln!(
         s,
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     );
     for m in summaries {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {}/{} |",
+            "| {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {}/{} | {} | {} | {} |",
             m.planner,
             m.level,
             m.instances,
@@ -51,6 +51,9 @@ pub fn markdown(summaries: &[Summary], header: &str) -> String {
             opt(m.steps_tight_lb_ratio, 3),
             m.optimal_steps,
             m.solved,
+            mean_std(m.executed_mean, m.executed_std, 2),
+            opt(m.execution_saving_pct, 1),
+            opt(m.turns_inside_pct, 1),
         );
     }
     s
@@ -78,9 +81,17 @@ pub fn instances_csv(records: &[Record]) -> String {
             ),
             None => (String::new(), String::new(), String::new()),
         };
+        let (executed, full, inside) = match &r.plan {
+            Some(p) => (
+                format!("{}", p.executed),
+                format!("{}", p.full_retrieval),
+                p.turns_inside.to_string(),
+            ),
+            None => (String::new(), String::new(), String::new()),
+        };
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             cell(&r.planner),
             cell(&r.instance),
             r.objects,
@@ -93,6 +104,9 @@ pub fn instances_csv(records: &[Record]) -> String {
             gripper,
             r.lb_steps,
             r.lb_relocation,
+            executed,
+            full,
+            inside,
         );
     }
     s
@@ -130,17 +144,20 @@ mod tests {
             steps: 5,
             relocation: 40.5,
             gripper: 99.0,
+            executed: 150.5,
+            full_retrieval: 198.0,
+            turns_inside: 3,
         });
         let csv = instances_csv(&[r, solved]);
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines[0], CSV_HEADER);
         assert_eq!(
             lines[1],
-            "ms-mcts,paper-n4-s0-0,4,easy,false,,10.5,,,,4,30.25"
+            "ms-mcts,paper-n4-s0-0,4,easy,false,,10.5,,,,4,30.25,,,"
         );
         assert_eq!(
             lines[2],
-            "ms-mcts,paper-n4-s0-0,4,easy,true,true,10.5,5,40.5,99,4,30.25"
+            "ms-mcts,paper-n4-s0-0,4,easy,true,true,10.5,5,40.5,99,4,30.25,150.5,198,3"
         );
     }
 

@@ -44,6 +44,12 @@ pub struct PlanFigures {
     pub relocation: f64,
     /// Gripper distance.
     pub gripper: f64,
+    /// Executed gripper distance with minimal retrieval (docs/MODEL.md, *Execution*).
+    pub executed: f64,
+    /// The same motions with full retrieval (`sum 2 (d_f + d_t)`).
+    pub full_retrieval: f64,
+    /// Actions that turn inside the shelf.
+    pub turns_inside: usize,
 }
 
 /// One row of `summary.json`: a planner on a level (or on an object count, in scaling mode).
@@ -85,6 +91,16 @@ pub struct Summary {
     pub steps_tight_lb_ratio: Option<f64>,
     /// Solved instances whose plan meets the tight step bound.
     pub optimal_steps: usize,
+    /// Executed gripper distance with minimal retrieval.
+    pub executed_mean: Option<f64>,
+    /// Sample std of the executed gripper distance.
+    pub executed_std: Option<f64>,
+    /// Gripper distance of the same motions with full retrieval.
+    pub full_retrieval_mean: Option<f64>,
+    /// `100 (1 - executed_mean / full_retrieval_mean)`: what minimal retrieval saves.
+    pub execution_saving_pct: Option<f64>,
+    /// Percentage of all actions of the solved plans that turn inside the shelf.
+    pub turns_inside_pct: Option<f64>,
 }
 
 /// Arithmetic mean; `None` for no values.
@@ -150,6 +166,10 @@ pub fn summarise<'a>(
     let steps = col(&|_, p| p.steps as f64);
     let relocation = col(&|_, p| p.relocation);
     let gripper = col(&|_, p| p.gripper);
+    let executed = col(&|_, p| p.executed);
+    let full_retrieval = col(&|_, p| p.full_retrieval);
+    let actions: usize = solved.iter().map(|(_, p)| p.steps).sum();
+    let inside: usize = solved.iter().map(|(_, p)| p.turns_inside).sum();
     let pairs = |f: &dyn Fn(&Record, &PlanFigures) -> (f64, f64)| -> Vec<(f64, f64)> {
         solved.iter().map(|(r, p)| f(r, p)).collect()
     };
@@ -180,6 +200,14 @@ pub fn summarise<'a>(
             .iter()
             .filter(|(r, p)| p.steps == r.lb_steps_tight)
             .count(),
+        executed_mean: mean(&executed),
+        executed_std: sample_std(&executed),
+        full_retrieval_mean: mean(&full_retrieval),
+        execution_saving_pct: match (mean(&executed), mean(&full_retrieval)) {
+            (Some(e), Some(f)) if f > 0.0 => Some(100.0 * (1.0 - e / f)),
+            _ => None,
+        },
+        turns_inside_pct: (actions > 0).then(|| 100.0 * inside as f64 / actions as f64),
     }
 }
 
@@ -240,6 +268,9 @@ mod tests {
                 steps,
                 relocation: 2.0 * steps as f64,
                 gripper: 10.0 * steps as f64,
+                executed: 15.0 * steps as f64,
+                full_retrieval: 20.0 * steps as f64,
+                turns_inside: steps / 2,
             }),
             lb_steps: lb,
             lb_relocation: lb as f64,
@@ -303,6 +334,12 @@ mod tests {
         // Steps / tight LB: 6/5 and 5/5 = 1.1; optimal: the 5-step plan and the empty plan.
         assert!(close(s.steps_tight_lb_ratio, 1.1));
         assert_eq!(s.optimal_steps, 2);
+        // Executed 15 per step against 20 per step at full retrieval: a 25 % saving; the
+        // turns inside the shelf are 3 of 6 and 2 of 5 actions: 5 of 11.
+        assert!(close(s.executed_mean, 55.0));
+        assert!(close(s.full_retrieval_mean, 220.0 / 3.0));
+        assert!(close(s.execution_saving_pct, 25.0));
+        assert!(close(s.turns_inside_pct, 100.0 * 5.0 / 11.0));
     }
 
     #[test]

@@ -16,6 +16,7 @@ pub const PLANNER_NAMES: &[&str] = &[
     "ms-mcts-no-postopt",
     "ms-mcts-restarts",
     "ms-mcts-fvs",
+    "ms-mcts-fvs-exec",
 ];
 
 /// What `msmcts bench` runs without `--planners`: `ms-mcts`, its ablations and its variants.
@@ -49,6 +50,11 @@ pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
         },
         "ms-mcts-fvs" => MsMctsConfig {
             tight_first: true,
+            ..paper
+        },
+        "ms-mcts-fvs-exec" => MsMctsConfig {
+            tight_first: true,
+            exec_candidates: 8,
             ..paper
         },
         _ => return None,

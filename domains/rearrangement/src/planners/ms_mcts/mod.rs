@@ -78,6 +78,12 @@ pub struct MsMctsConfig {
     /// Whole plans to build with fresh seeds (best one kept); 1 is the paper's algorithm.
     /// With `--anytime` the planner keeps building plans until the budget ends regardless.
     pub restarts: u32,
+    /// Variant `ms-mcts-fvs-exec`: how many realisations of the constructive plan to build
+    /// (fresh seeds, the first the default's); among complete plans the planner keeps the one
+    /// with the fewest steps, then the smallest executed gripper distance (minimal retrieval,
+    /// docs/MODEL.md, *Execution*), then the least relocation. The same order ranks anytime
+    /// plans. 0 or 1: off (fewest steps, then least relocation).
+    pub exec_candidates: u32,
 }
 
 impl MsMctsConfig {
@@ -99,6 +105,7 @@ impl MsMctsConfig {
             tight_spacing: 0.5,
             tight_sets: 4096,
             restarts: 1,
+            exec_candidates: 1,
         }
     }
 }
@@ -302,6 +309,28 @@ fn cost(actions: &[Action]) -> (usize, f64) {
     (actions.len(), actions.iter().map(Action::distance).sum())
 }
 
+/// The ranking of the variant that prefers short executions: steps, executed gripper distance,
+/// relocation.
+fn exec_cost(scene: &Scene, actions: &[Action]) -> (usize, f64, f64) {
+    let executed = crate::execution::totals(&crate::execution::execute(scene, actions)).executed;
+    (
+        actions.len(),
+        executed,
+        actions.iter().map(Action::distance).sum(),
+    )
+}
+
+impl MsMcts {
+    /// Whether plan `a` ranks before plan `b` under this configuration.
+    fn better(&self, scene: &Scene, a: &[Action], b: &[Action]) -> bool {
+        if self.config.exec_candidates > 1 {
+            exec_cost(scene, a) < exec_cost(scene, b)
+        } else {
+            cost(a) < cost(b)
+        }
+    }
+}
+
 impl Planner for MsMcts {
     fn name(&self) -> &str {
         &self.name
@@ -332,19 +361,52 @@ impl Planner for MsMcts {
         if self.config.tight_first {
             stage_order(scene).map_err(|e| PlanFailure::Unsolvable(e.to_string()))?;
             let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX - 2, 0));
-            if let Some(progress) = tight_plan(
+            let params = BufferParams {
+                spacing: self.config.tight_spacing,
+                ..self.config.buffers
+            };
+            let first = tight_plan(
                 scene,
-                &BufferParams {
-                    spacing: self.config.tight_spacing,
-                    ..self.config.buffers
-                },
+                &params,
                 self.config.tight_sets,
                 allowance.deadline,
                 &mut rng,
-            ) {
-                if progress.complete() {
-                    // A shift between two buffers sometimes merges away.
-                    let actions = self.finish(scene, progress.actions);
+            );
+            // Variant `ms-mcts-fvs-exec`: more realisations of a complete constructive plan,
+            // the best kept by (steps, executed distance, relocation).
+            let mut first = first.map(|p| {
+                if p.complete() {
+                    let actions = self.finish(scene, p.actions.clone());
+                    (p, Some(actions))
+                } else {
+                    (p, None)
+                }
+            });
+            if let Some((_, Some(best_actions))) = first.as_mut() {
+                for c in 1..self.config.exec_candidates as u64 {
+                    if options.cancelled() || allowance.exhausted() {
+                        break;
+                    }
+                    let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX - 2, c));
+                    let Some(p) = tight_plan(
+                        scene,
+                        &params,
+                        self.config.tight_sets,
+                        allowance.deadline,
+                        &mut rng,
+                    ) else {
+                        continue;
+                    };
+                    if p.complete() {
+                        let actions = self.finish(scene, p.actions);
+                        if self.better(scene, &actions, best_actions) {
+                            *best_actions = actions;
+                        }
+                    }
+                }
+            }
+            if let Some((progress, finished)) = first {
+                if let Some(actions) = finished {
                     if !options.anytime {
                         stats.elapsed = started.elapsed();
                         return Ok(Planned { actions, stats });
@@ -402,7 +464,9 @@ impl Planner for MsMcts {
             match attempt {
                 Attempt::Plan(actions) => {
                     let actions = self.finish(scene, actions);
-                    let better = best.as_ref().is_none_or(|b| cost(&actions) < cost(b));
+                    let better = best
+                        .as_ref()
+                        .is_none_or(|b| self.better(scene, &actions, b));
                     if better {
                         best = Some(actions);
                     }
