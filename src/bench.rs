@@ -23,7 +23,7 @@ use rearrangement::generate::{SuiteParams, instance_name, level_of, try_instance
 use rearrangement::planner::{PlanOptions, Planner};
 use rearrangement::registry::BENCH_DEFAULT_PLANNERS;
 use rearrangement::scene::Scene;
-use rearrangement::validate::{lower_bounds, validate, validate_with_motions};
+use rearrangement::validate::{lower_bounds, validate_with_motions};
 
 use self::stats::{PlanFigures, Record};
 use crate::error::{self, CliError};
@@ -185,14 +185,12 @@ fn run_case(
         lb_steps_tight: bounds.steps_tight,
     };
     if let Ok(planned) = result {
-        // The plan is judged as it is, then with the execution every plan gets (minimal
-        // retrieval): its reaches and waypoints must pass the judge too.
-        let judged = validate(&case.scene, &planned.actions).and_then(|_| {
-            let executions = execute(&case.scene, &planned.actions);
-            let motions: Vec<_> = executions.iter().map(Execution::motion).collect();
-            validate_with_motions(&case.scene, &planned.actions, &motions)
-                .map(|m| (m, totals(&executions)))
-        });
+        // The plan is judged with the execution every plan gets (minimal retrieval): its
+        // reaches and waypoints must pass the judge too.
+        let executions = execute(&case.scene, &planned.actions);
+        let motions: Vec<_> = executions.iter().map(Execution::motion).collect();
+        let judged = validate_with_motions(&case.scene, &planned.actions, &motions)
+            .map(|m| (m, totals(&executions)));
         match judged {
             Ok((m, t)) => {
                 record.valid = Some(true);

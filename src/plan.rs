@@ -16,7 +16,7 @@ use rearrangement::plan::{Action, Metrics, PlanFile};
 use rearrangement::planner::{PlanOptions, Planner};
 use rearrangement::registry::DEFAULT_PLANNER;
 use rearrangement::scene::Scene;
-use rearrangement::validate::{validate, validate_with_motions};
+use rearrangement::validate::validate_with_motions;
 
 use crate::error::{self, CliError};
 
@@ -136,11 +136,11 @@ pub fn plan_checked(
 /// metrics. An invalid plan becomes a failure whose reason says it is a planner bug; the caller
 /// reports it on stderr.
 pub fn check(scene: &Scene, planner: &str, actions: Vec<Action>, elapsed: Duration) -> Outcome {
-    let checked = validate(scene, &actions).and_then(|_| {
-        let executions = execute(scene, &actions);
-        let motions: Vec<_> = executions.iter().map(Execution::motion).collect();
-        validate_with_motions(scene, &actions, &motions).map(|m| (m, executions))
-    });
+    // One pass of the judge (its tight bound is a search): the rules of every action, then its
+    // execution's.
+    let executions = execute(scene, &actions);
+    let motions: Vec<_> = executions.iter().map(Execution::motion).collect();
+    let checked = validate_with_motions(scene, &actions, &motions).map(|m| (m, executions));
     match checked {
         Ok((mut metrics, executions)) => {
             metrics.planning_time_s = Some(elapsed.as_secs_f64());

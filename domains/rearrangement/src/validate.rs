@@ -348,20 +348,7 @@ pub fn validate_with_motions(
     actions: &[Action],
     motions: &[Motion],
 ) -> Result<Metrics, Violation> {
-    let none = Motion::default();
-    let mut arrangement = scene.starts.clone();
-    for (step, a) in actions.iter().enumerate() {
-        check_action(scene, &arrangement, step, a)?;
-        check_motion(
-            scene,
-            &arrangement,
-            step,
-            a,
-            motions.get(step).unwrap_or(&none),
-        )?;
-        arrangement[a.object] = a.to;
-    }
-    check_plan(scene, actions)?;
+    check_plan_with_motions(scene, actions, motions)?;
     let mut m = metrics(scene, actions);
     let reaches: Option<Vec<f64>> = (0..actions.len())
         .map(|i| motions.get(i).and_then(|m| m.reach))
@@ -385,9 +372,22 @@ pub fn validate_with_motions(
 /// The rules of [`validate`] without the metrics (and so without the lower bounds, whose tight
 /// bound is a search): for callers that judge many candidate plans, such as post-optimisation.
 pub fn check_plan(scene: &Scene, actions: &[Action]) -> Result<(), Violation> {
+    check_plan_with_motions(scene, actions, &[])
+}
+
+/// The rules of [`validate_with_motions`] without the metrics: per action rules 1 to 4, then
+/// (for the actions `motions` covers) the rules of [`check_motion`]; then the goal.
+pub fn check_plan_with_motions(
+    scene: &Scene,
+    actions: &[Action],
+    motions: &[Motion],
+) -> Result<(), Violation> {
     let mut arrangement = scene.starts.clone();
     for (step, a) in actions.iter().enumerate() {
         check_action(scene, &arrangement, step, a)?;
+        if let Some(m) = motions.get(step) {
+            check_motion(scene, &arrangement, step, a, m)?;
+        }
         arrangement[a.object] = a.to;
     }
     let off: Vec<usize> = (0..scene.len())
