@@ -890,10 +890,34 @@ fn render_scene_and_storyboard() {
         story.as_os_str(),
     ]);
     assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let text = std::fs::read_to_string(&story).expect("svg");
+    assert!(text.contains("<svg"));
+    // Each step draws its executed motion (retract, arc, extend) at the plan's reaches.
+    let steps = serde_json::from_str::<Value>(&std::fs::read_to_string(&plan).expect("plan"))
+        .expect("plan JSON")["actions"]
+        .as_array()
+        .map_or(0, Vec::len);
+    assert!(steps > 0);
+    assert_eq!(text.matches(r#"class="executed""#).count(), steps);
+    // A plan whose reach sweeps through an object is not drawn.
+    let bad = write_json(
+        &dir,
+        "bad.json",
+        &json!({"solved": true, "actions": limiting_action(12.5)}),
+    );
+    let inst2 = write_json(&dir, "limiting.json", &limiting_disc_instance());
+    let out = msmcts([
+        "render".as_ref(),
+        inst2.as_os_str(),
+        bad.as_os_str(),
+        "--svg".as_ref(),
+        story.as_os_str(),
+    ]);
+    assert_eq!(code(&out), 1, "stderr: {}", stderr(&out));
     assert!(
-        std::fs::read_to_string(&story)
-            .expect("svg")
-            .contains("<svg")
+        stderr(&out).contains("rotation-blocked"),
+        "{}",
+        stderr(&out)
     );
 }
 
