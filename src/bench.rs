@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use rearrangement::generate::{SuiteParams, instance_name, level_of, try_instance};
+use rearrangement::generate::{SuiteParams, level_of};
 use rearrangement::planner::{PlanOptions, Planner};
 use rearrangement::registry::BENCH_DEFAULT_PLANNERS;
 use rearrangement::scene::Scene;
@@ -64,6 +64,9 @@ pub struct BenchArgs {
     /// Search iterations per instance (a machine-independent budget), besides the time limit.
     #[arg(long)]
     pub iterations: Option<u64>,
+    /// Add this many static obstacles to every generated instance (same objects as without).
+    #[arg(long, conflicts_with = "instances")]
+    pub obstacles: Option<usize>,
 }
 
 /// Largest `--jobs`.
@@ -134,19 +137,36 @@ fn generate_suite(
     per_count: usize,
     seed: u64,
     scaled: bool,
+    obstacles: Option<usize>,
 ) -> Result<Vec<Case>, CliError> {
     let mut cases = Vec::new();
     for &n in counts {
         for i in 0..per_count {
             let (name, scene) = if scaled {
-                let scene = try_instance(&SuiteParams::scaled(n), n, seed, i)
-                    .map_err(|e| CliError::usage(format!("--objects: {e}")))?;
-                (format!("scaled-n{n}-s{seed}-{i}"), scene)
+                let name = match obstacles {
+                    Some(k) => format!("scaled-n{n}-s{seed}-k{k}-{i}"),
+                    None => format!("scaled-n{n}-s{seed}-{i}"),
+                };
+                let scene = crate::generate::with_obstacles(
+                    &SuiteParams::scaled(n),
+                    n,
+                    seed,
+                    i,
+                    obstacles,
+                    &name,
+                )?;
+                (name, scene)
             } else {
-                (
-                    instance_name(n, seed, i),
-                    crate::generate::paper(n, seed, i)?,
-                )
+                let name = crate::generate::stem(n, seed, i, obstacles);
+                let scene = crate::generate::with_obstacles(
+                    &SuiteParams::paper(),
+                    n,
+                    seed,
+                    i,
+                    obstacles,
+                    &name,
+                )?;
+                (name, scene)
             };
             cases.push(Case {
                 name,
@@ -168,7 +188,12 @@ fn run_case(
 ) -> Record {
     let bounds = lower_bounds(&case.scene);
     let t0 = Instant::now();
-    let result = planner.plan(&case.scene, options, case.seed);
+    // The obstacle rule first (as `plan` does), so every planner answers an instance it makes
+    // unsolvable at once.
+    let result = match case.scene.obstacle_infeasibility() {
+        Some(reason) => Err(rearrangement::planner::PlanFailure::Unsolvable(reason)),
+        None => planner.plan(&case.scene, options, case.seed),
+    };
     let elapsed = t0.elapsed();
     let mut record = Record {
         planner: planner.name().to_string(),
@@ -295,6 +320,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
             args.jobs
         )));
     }
+    crate::generate::check_obstacles(args.obstacles)?;
     if args.per_count == 0 && args.instances.is_none() {
         return Err(CliError::usage("--per-count: must be at least 1"));
     }
@@ -313,7 +339,13 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
     }
     let cases = match &args.instances {
         Some(dir) => load_dir(dir, args.seed)?,
-        None => generate_suite(&counts, args.per_count, args.seed, args.scaling)?,
+        None => generate_suite(
+            &counts,
+            args.per_count,
+            args.seed,
+            args.scaling,
+            args.obstacles,
+        )?,
     };
     if let Some(out) = &args.out {
         std::fs::create_dir_all(out).map_err(|e| CliError::io(out, "create the directory", &e))?;
@@ -327,12 +359,14 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
     let suite = match &args.instances {
         Some(dir) => format!("{} instance files of {}", cases.len(), dir.display()),
         None => format!(
-            "{} suite ({} instances: {} per count, objects {:?}, seed {})",
+            "{} suite ({} instances: {} per count, objects {:?}, seed {}{})",
             if args.scaling { "scaled" } else { "paper" },
             cases.len(),
             args.per_count,
             counts,
-            args.seed
+            args.seed,
+            args.obstacles
+                .map_or(String::new(), |k| format!(", {k} obstacles each"))
         ),
     };
     let load = if args.jobs > 1 {

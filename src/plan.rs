@@ -80,6 +80,12 @@ pub fn plan_checked(
     seed: u64,
 ) -> Outcome {
     let name = planner.name().to_string();
+    // An instance the obstacles make unsolvable is answered at once, whatever the planner.
+    if let Some(reason) = scene.obstacle_infeasibility() {
+        return Outcome::Failed {
+            reason: rearrangement::planner::PlanFailure::Unsolvable(reason).to_string(),
+        };
+    }
     let (tx, rx) = mpsc::channel();
     let worker_scene = scene.clone();
     // The worker gets a cancel flag of its own (chained to the caller's through `options`), so

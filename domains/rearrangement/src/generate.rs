@@ -10,7 +10,8 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
-use crate::geometry::Point;
+use crate::geometry::{Point, TOL};
+use crate::obstacles::{Obstacle, obstacle_overlaps_disc, obstacles_overlap};
 use crate::scene::Scene;
 
 /// Difficulty level of the paper's Table I.
@@ -215,6 +216,7 @@ pub fn try_instance(
         starts,
         goals: Vec::new(),
         check_walls: false,
+        obstacles: Vec::new(),
     };
     for _ in 0..GOAL_DRAWS {
         scene.goals = arrangement(params, objects, &mut rng)?;
@@ -252,6 +254,99 @@ pub fn instance_name(objects: usize, seed: u64, index: usize) -> String {
     format!("paper-n{objects}-s{seed}-{index}")
 }
 
+/// Draws per obstacle before an instance is given fewer obstacles than asked for.
+pub const OBSTACLE_TRIES: usize = 1000;
+
+/// The obstacle stream of instance `(seed, objects, index)` with `k` obstacles: like
+/// [`instance_rng`], keyed by a SplitMix64 chain over the four numbers, started from a different
+/// constant so that it never coincides with an instance's own stream.
+fn obstacle_rng(seed: u64, objects: usize, index: usize, k: usize) -> ChaCha8Rng {
+    let mut h = splitmix64(seed ^ 0x6F62_7374_6163_6C65); // "obstacle"
+    h = splitmix64(h ^ (objects as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));
+    h = splitmix64(h ^ (index as u64).wrapping_mul(0x8CB9_2BA7_2F3D_8DD7));
+    h = splitmix64(h ^ (k as u64).wrapping_mul(0xA24B_AED4_963E_E407));
+    let mut key = [0u8; 32];
+    for (j, chunk) in key.chunks_exact_mut(8).enumerate() {
+        h = splitmix64(h.wrapping_add(j as u64));
+        chunk.copy_from_slice(&h.to_le_bytes());
+    }
+    ChaCha8Rng::from_seed(key)
+}
+
+/// One obstacle draw (docs/MODEL.md, *Static obstacles*): a disc or a box with equal chance
+/// (one word: below one half a disc), the centre uniform over the floor (x, then y), then a
+/// disc's radius uniform in `[0.5, 1.5]`, or a box's half extents uniform in `[0.5, 2]` and
+/// `[0.25, 1]` and its angle uniform in `[0, pi)`.
+fn draw_obstacle(params: &SuiteParams, id: String, rng: &mut ChaCha8Rng) -> Obstacle {
+    let disc = uniform(rng, 0.0, 1.0) < 0.5;
+    let center = Point::new(
+        uniform(rng, 0.0, params.width),
+        uniform(rng, 0.0, params.depth),
+    );
+    if disc {
+        Obstacle::disc(id, center, uniform(rng, 0.5, 1.5))
+    } else {
+        let hx = uniform(rng, 0.5, 2.0);
+        let hy = uniform(rng, 0.25, 1.0);
+        // [0, pi): the top 53 bits never give exactly 1.
+        let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+        Obstacle::boxed(id, center, [hx, hy], u * std::f64::consts::PI)
+    }
+}
+
+/// Whether `o` may join the obstacles of `scene`: inside the floor, overlapping no other
+/// obstacle, no start and no goal, and leaving the instance solvable by the rule of
+/// [`Scene::obstacle_infeasibility`].
+fn obstacle_fits(scene: &Scene, o: &Obstacle) -> bool {
+    if !o.inside_floor(scene.width, scene.depth, TOL)
+        || scene
+            .obstacles
+            .iter()
+            .any(|p| obstacles_overlap(o, p, TOL))
+        || (0..scene.len()).any(|j| {
+            obstacle_overlaps_disc(o, scene.starts[j], scene.radii[j], TOL)
+                || obstacle_overlaps_disc(o, scene.goals[j], scene.radii[j], TOL)
+        })
+    {
+        return false;
+    }
+    let mut with = scene.clone();
+    with.obstacles.push(o.clone());
+    with.obstacle_infeasibility().is_none()
+}
+
+/// Instance `index` of the suite (exactly the objects of [`try_instance`]) with up to `k`
+/// static obstacles `obs0`, `obs1`, ... drawn from their own stream of `(seed, objects, index,
+/// k)`. A draw that leaves the floor, overlaps an obstacle, a start or a goal, or makes the
+/// instance unsolvable is redrawn; after [`OBSTACLE_TRIES`] draws for one obstacle the instance
+/// keeps the obstacles it has (fewer than `k`: the caller says so).
+pub fn try_instance_with_obstacles(
+    params: &SuiteParams,
+    objects: usize,
+    seed: u64,
+    index: usize,
+    k: usize,
+) -> Result<Scene, GenerateError> {
+    let mut scene = try_instance(params, objects, seed, index)?;
+    let mut rng = obstacle_rng(seed, objects, index, k);
+    'obstacles: for m in 0..k {
+        for _ in 0..OBSTACLE_TRIES {
+            let o = draw_obstacle(params, format!("obs{m}"), &mut rng);
+            if obstacle_fits(&scene, &o) {
+                scene.obstacles.push(o);
+                continue 'obstacles;
+            }
+        }
+        break;
+    }
+    Ok(scene)
+}
+
+/// The file stem of a generated instance with `k` obstacles: `paper-n{objects}-s{seed}-k{k}-{index}`.
+pub fn obstacle_instance_name(objects: usize, seed: u64, k: usize, index: usize) -> String {
+    format!("paper-n{objects}-s{seed}-k{k}-{index}")
+}
+
 pub use crate::planners::ms_mcts::topology::{find_cycle, goal_dependency_graph};
 
 #[cfg(test)]
@@ -276,6 +371,7 @@ mod tests {
         assert_eq!(level_of(8).map(|l| l.as_str()), Some("hard"));
         assert_eq!(level_of(9), None);
         assert_eq!(instance_name(7, 42, 3), "paper-n7-s42-3");
+        assert_eq!(obstacle_instance_name(7, 42, 2, 3), "paper-n7-s42-k2-3");
     }
 
     #[test]
@@ -286,5 +382,23 @@ mod tests {
         assert!((p.width - 800f64.sqrt()).abs() < 1e-12);
         assert!((p.width * p.depth / 12.0 - 400.0 / 6.0).abs() < 1e-9);
         assert_eq!(p.home, [0.5 * p.width, -2.0]);
+    }
+
+    #[test]
+    fn obstacles_keep_the_objects_and_the_rules() {
+        let params = SuiteParams::paper();
+        for (n, i, k) in [(4, 0, 2), (6, 3, 4), (8, 5, 4)] {
+            let plain = try_instance(&params, n, 7, i).unwrap();
+            let with = try_instance_with_obstacles(&params, n, 7, i, k).unwrap();
+            assert_eq!(with.starts, plain.starts);
+            assert_eq!(with.goals, plain.goals);
+            assert!(with.obstacles.len() <= k);
+            assert!(with.obstacle_infeasibility().is_none());
+            // The same draw again, and a valid instance file that round-trips.
+            let again = try_instance_with_obstacles(&params, n, 7, i, k).unwrap();
+            assert_eq!(again, with);
+            let back = Scene::from_json(&with.to_instance().to_json()).unwrap();
+            assert_eq!(back, with);
+        }
     }
 }

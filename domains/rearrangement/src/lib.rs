@@ -60,6 +60,7 @@
 
 pub mod generate;
 pub mod geometry;
+pub mod obstacles;
 pub mod plan;
 pub mod planner;
 pub mod planners;

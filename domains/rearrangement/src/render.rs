@@ -8,6 +8,7 @@
 use std::fmt::Write as _;
 
 use crate::geometry::{Point, Tunnel};
+use crate::obstacles::ObstacleShape;
 use crate::plan::Action;
 use crate::scene::Scene;
 
@@ -128,6 +129,46 @@ fn draw_shelf(out: &mut String, scene: &Scene, v: &View) {
         hx + s + 3.0,
         hy + 4.0
     );
+    draw_obstacles(out, scene, v);
+}
+
+/// The static obstacles, hatched grey, each with its id.
+fn draw_obstacles(out: &mut String, scene: &Scene, v: &View) {
+    for o in scene.obstacles() {
+        let (cx, cy) = v.p(o.center);
+        match o.shape {
+            ObstacleShape::Disc { radius } => {
+                let _ = writeln!(
+                    out,
+                    r##"<circle class="obstacle" cx="{cx:.2}" cy="{cy:.2}" r="{:.2}" fill="url(#hatch)" stroke="#555" stroke-width="1.5"/>"##,
+                    radius * v.s
+                );
+            }
+            ObstacleShape::Box { .. } => {
+                let pts: Vec<String> = o
+                    .rect()
+                    .map(|r| r.corners().to_vec())
+                    .unwrap_or_default()
+                    .into_iter()
+                    .map(|p| {
+                        let (x, y) = v.p(p);
+                        format!("{x:.2},{y:.2}")
+                    })
+                    .collect();
+                let _ = writeln!(
+                    out,
+                    r##"<polygon class="obstacle" points="{}" fill="url(#hatch)" stroke="#555" stroke-width="1.5"/>"##,
+                    pts.join(" ")
+                );
+            }
+        }
+        let _ = writeln!(
+            out,
+            r##"<text x="{cx:.2}" y="{:.2}" font-size="9" text-anchor="middle" fill="#222">{}</text>"##,
+            cy + 3.0,
+            esc(&o.id)
+        );
+    }
 }
 
 /// A filled disc with its label.
@@ -200,7 +241,7 @@ fn header(out: &mut String, w: f64, h: f64) {
     );
     let _ = writeln!(
         out,
-        r##"<defs><marker id="arrow" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="7" markerHeight="7" orient="auto-start-reverse"><path d="M 0 0 L 10 5 L 0 10 z" fill="#111"/></marker></defs>"##
+        r##"<defs><marker id="arrow" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="7" markerHeight="7" orient="auto-start-reverse"><path d="M 0 0 L 10 5 L 0 10 z" fill="#111"/></marker><pattern id="hatch" width="6" height="6" patternUnits="userSpaceOnUse" patternTransform="rotate(45)"><rect width="6" height="6" fill="#d4d4d4"/><line x1="0" y1="0" x2="0" y2="6" stroke="#777" stroke-width="2"/></pattern></defs>"##
     );
     let _ = writeln!(
         out,
@@ -242,8 +283,13 @@ pub fn scene_svg(scene: &Scene) -> String {
     let ly = title_h + v.h + 6.0;
     let _ = writeln!(
         out,
-        r##"<g class="legend"><text x="8" y="{:.2}" font-size="11" fill="#333">filled: start, dashed: goal (id*), thick: walls, dashed line: open front</text>"##,
-        ly + 10.0
+        r##"<g class="legend"><text x="8" y="{:.2}" font-size="11" fill="#333">filled: start, dashed: goal (id*), thick: walls, dashed line: open front{}</text>"##,
+        ly + 10.0,
+        if scene.obstacles().is_empty() {
+            ""
+        } else {
+            ", hatched grey: obstacles"
+        }
     );
     for i in 0..scene.len() {
         let x = 8.0 + (i % 4) as f64 * 90.0;

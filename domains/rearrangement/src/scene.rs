@@ -8,6 +8,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::{Point, TOL, Tunnel, discs_overlap, inside_floor};
+use crate::obstacles::{
+    Obstacle, ObstacleShape, obstacle_blocks_tunnel, obstacle_overlaps_disc, obstacles_overlap,
+};
 
 /// Largest magnitude a number of an instance may have (SPEC section 5).
 pub const MAX_MAGNITUDE: f64 = 1e6;
@@ -47,6 +50,29 @@ pub struct ObjectSpec {
     pub radius: Option<f64>,
 }
 
+/// One static obstacle of an instance file (docs/MODEL.md, *Static obstacles*): a disc
+/// (`radius`) or an oriented box (`half_extents`, optional `angle` in radians, counter-clockwise,
+/// default 0). Fields that do not belong to the shape are errors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Unique, non-empty label (unique among the objects' ids too).
+    pub id: String,
+    /// `"disc"` or `"box"`.
+    pub shape: String,
+    /// Centre of the disc or of the box.
+    pub center: [f64; 2],
+    /// Radius of a disc.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Half extents of a box along its own axes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_extents: Option<[f64; 2]>,
+    /// Rotation of a box in radians, counter-clockwise (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angle: Option<f64>,
+}
+
 /// An instance file (SPEC section 5), exactly as serialised.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -59,6 +85,9 @@ pub struct Instance {
     pub object_radius: f64,
     /// The objects, in file order.
     pub objects: Vec<ObjectSpec>,
+    /// Static obstacles (optional; omitted when empty).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<ObstacleSpec>,
 }
 
 /// Why an instance is bad input: the field (a JSON path such as `objects[2].start`) and the
@@ -127,6 +156,8 @@ pub struct Scene {
     /// Whether tunnels are also checked against the side and back walls (off by default, as in
     /// the paper; not part of the file format).
     pub check_walls: bool,
+    /// Static obstacles (docs/MODEL.md, *Static obstacles*); usually empty.
+    pub obstacles: Vec<Obstacle>,
 }
 
 fn check_number(field: &str, v: f64) -> Result<(), SceneError> {
@@ -184,6 +215,7 @@ impl Scene {
             starts: Vec::with_capacity(n),
             goals: Vec::with_capacity(n),
             check_walls: false,
+            obstacles: Vec::new(),
         };
         let mut seen = std::collections::HashMap::new();
         for (i, o) in inst.objects.iter().enumerate() {
@@ -243,6 +275,7 @@ impl Scene {
                 }
             }
         }
+        scene.obstacles = check_obstacles(inst, &scene, &seen)?;
         Ok(scene)
     }
 
@@ -273,6 +306,7 @@ impl Scene {
                     radius: (self.radii[i] != base).then_some(self.radii[i]),
                 })
                 .collect(),
+            obstacles: self.obstacles.iter().map(obstacle_spec).collect(),
         }
     }
 
@@ -325,5 +359,282 @@ impl Scene {
             .enumerate()
             .filter(move |&(j, &q)| Some(j) != except && t.blocked_by(q, self.radii[j], tol))
             .map(|(j, _)| j)
+    }
+}
+
+/// The file form of an obstacle.
+fn obstacle_spec(o: &Obstacle) -> ObstacleSpec {
+    let (radius, half_extents, angle) = match o.shape {
+        ObstacleShape::Disc { radius } => (Some(radius), None, None),
+        ObstacleShape::Box {
+            half_extents,
+            angle,
+        } => (None, Some(half_extents), (angle != 0.0).then_some(angle)),
+    };
+    ObstacleSpec {
+        id: o.id.clone(),
+        shape: o.shape_name().to_string(),
+        center: [o.center.x, o.center.y],
+        radius,
+        half_extents,
+        angle,
+    }
+}
+
+/// Checks the obstacles of an instance against the objects already checked in `scene`
+/// (docs/MODEL.md, *Static obstacles*): ids, shapes and sizes, inside the floor, overlapping no
+/// start, no goal and no other obstacle.
+fn check_obstacles(
+    inst: &Instance,
+    scene: &Scene,
+    object_ids: &std::collections::HashMap<&str, usize>,
+) -> Result<Vec<Obstacle>, SceneError> {
+    let mut out: Vec<Obstacle> = Vec::with_capacity(inst.obstacles.len());
+    let mut seen = std::collections::HashMap::new();
+    for (i, o) in inst.obstacles.iter().enumerate() {
+        let f = format!("obstacles[{i}]");
+        if o.id.is_empty() {
+            return Err(SceneError::new(format!("{f}.id"), "must not be empty"));
+        }
+        if let Some(j) = object_ids.get(o.id.as_str()) {
+            return Err(SceneError::new(
+                format!("{f}.id"),
+                format!("duplicate id {:?} (also objects[{j}])", o.id),
+            ));
+        }
+        if let Some(j) = seen.insert(o.id.as_str(), i) {
+            return Err(SceneError::new(
+                format!("{f}.id"),
+                format!("duplicate id {:?} (also obstacles[{j}])", o.id),
+            ));
+        }
+        let center = check_point(&format!("{f}.center"), o.center)?;
+        let not_of = |field: &str, shape: &str| {
+            SceneError::new(
+                format!("{f}.{field}"),
+                format!("unknown field for a {shape} obstacle"),
+            )
+        };
+        let shape = match o.shape.as_str() {
+            "disc" => {
+                if o.half_extents.is_some() {
+                    return Err(not_of("half_extents", "disc"));
+                }
+                if o.angle.is_some() {
+                    return Err(not_of("angle", "disc"));
+                }
+                let Some(radius) = o.radius else {
+                    return Err(SceneError::new(
+                        format!("{f}.radius"),
+                        "missing field (a disc obstacle needs a radius)",
+                    ));
+                };
+                check_size(&format!("{f}.radius"), radius)?;
+                ObstacleShape::Disc { radius }
+            }
+            "box" => {
+                if o.radius.is_some() {
+                    return Err(not_of("radius", "box"));
+                }
+                let Some(half_extents) = o.half_extents else {
+                    return Err(SceneError::new(
+                        format!("{f}.half_extents"),
+                        "missing field (a box obstacle needs half_extents)",
+                    ));
+                };
+                check_size(&format!("{f}.half_extents[0]"), half_extents[0])?;
+                check_size(&format!("{f}.half_extents[1]"), half_extents[1])?;
+                let angle = o.angle.unwrap_or(0.0);
+                check_number(&format!("{f}.angle"), angle)?;
+                ObstacleShape::Box {
+                    half_extents,
+                    angle,
+                }
+            }
+            other => {
+                return Err(SceneError::new(
+                    format!("{f}.shape"),
+                    format!("unknown shape {other:?} (expected \"disc\" or \"box\")"),
+                ));
+            }
+        };
+        let ob = Obstacle {
+            id: o.id.clone(),
+            center,
+            shape,
+        };
+        if !ob.inside_floor(scene.width, scene.depth, TOL) {
+            return Err(SceneError::new(
+                format!("{f}.center"),
+                format!(
+                    "the {} at ({}, {}) is not inside the floor [0, {}] x [0, {}]",
+                    ob.shape_name(),
+                    center.x,
+                    center.y,
+                    scene.width,
+                    scene.depth
+                ),
+            ));
+        }
+        for (name, pts) in [("start", &scene.starts), ("goal", &scene.goals)] {
+            if let Some(j) =
+                (0..scene.len()).find(|&j| obstacle_overlaps_disc(&ob, pts[j], scene.radii[j], TOL))
+            {
+                return Err(SceneError::new(
+                    format!("{f}.center"),
+                    format!(
+                        "the {} overlaps the {name} of objects[{j}] ({:?})",
+                        ob.shape_name(),
+                        scene.ids[j]
+                    ),
+                ));
+            }
+        }
+        if let Some(j) = out.iter().position(|p| obstacles_overlap(&ob, p, TOL)) {
+            return Err(SceneError::new(
+                format!("{f}.center"),
+                format!("overlaps obstacles[{j}] ({:?})", out[j].id),
+            ));
+        }
+        out.push(ob);
+    }
+    Ok(out)
+}
+
+impl Scene {
+    /// The static obstacles (docs/MODEL.md, *Static obstacles*).
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
+    }
+
+    /// Whether no obstacle blocks the tunnel `t` (tolerance `tol`); `true` at once when the
+    /// scene has none.
+    #[inline]
+    pub fn tunnel_clear_of_obstacles(&self, t: &Tunnel, tol: f64) -> bool {
+        self.obstacles.is_empty() || self.obstacle_blocking(t, tol).is_none()
+    }
+
+    /// Whether a disc of radius `r` at `p` overlaps no obstacle (tolerance `tol`); `true` at
+    /// once when the scene has none.
+    #[inline]
+    pub fn disc_clear_of_obstacles(&self, p: Point, r: f64, tol: f64) -> bool {
+        self.obstacles.is_empty() || self.obstacle_overlapping(p, r, tol).is_none()
+    }
+
+    /// The first obstacle (by index) that blocks tunnel `t`.
+    pub fn obstacle_blocking(&self, t: &Tunnel, tol: f64) -> Option<usize> {
+        self.obstacles
+            .iter()
+            .position(|o| obstacle_blocks_tunnel(o, t, tol))
+    }
+
+    /// The first obstacle (by index) that a disc of radius `r` at `p` overlaps.
+    pub fn obstacle_overlapping(&self, p: Point, r: f64, tol: f64) -> Option<usize> {
+        self.obstacles
+            .iter()
+            .position(|o| obstacle_overlaps_disc(o, p, r, tol))
+    }
+
+    /// The objects that can never move (docs/MODEL.md, *Static obstacles*): an object at its
+    /// goal whose tunnel an obstacle, or an object that can never move, blocks; found by
+    /// applying the rule until nothing changes. For each, what blocks it first: an obstacle
+    /// (`Err(k)`) or an object (`Ok(j)`). Empty when the scene has no obstacles.
+    pub fn immovable_objects(&self) -> Vec<Option<Result<usize, usize>>> {
+        let n = self.len();
+        let mut stuck: Vec<Option<Result<usize, usize>>> = vec![None; n];
+        if self.obstacles.is_empty() {
+            return stuck;
+        }
+        let at_goal: Vec<bool> = (0..n)
+            .map(|i| crate::geometry::same_position(self.starts[i], self.goals[i], TOL))
+            .collect();
+        let mut changed = true;
+        while changed {
+            changed = false;
+            for i in 0..n {
+                if !at_goal[i] || stuck[i].is_some() {
+                    continue;
+                }
+                let t = self.tunnel(self.starts[i], i);
+                let by = match self.obstacle_blocking(&t, TOL) {
+                    Some(k) => Some(Err(k)),
+                    None => (0..n)
+                        .find(|&j| {
+                            j != i && stuck[j].is_some() && self.blocks(&t, j, self.starts[j], TOL)
+                        })
+                        .map(Ok),
+                };
+                if by.is_some() {
+                    stuck[i] = by;
+                    changed = true;
+                }
+            }
+        }
+        stuck
+    }
+
+    /// Why no plan can exist because of the obstacles, or `None` (docs/MODEL.md, *Static
+    /// obstacles*): an object away from its goal whose picking tunnel at its start or placing
+    /// tunnel at its goal an obstacle blocks, or an object that can never move (see
+    /// [`Scene::immovable_objects`]) blocks. The reason names the object and what blocks it.
+    /// Cheap, and `None` at once without obstacles: every planner calls it before planning.
+    pub fn obstacle_infeasibility(&self) -> Option<String> {
+        if self.obstacles.is_empty() {
+            return None;
+        }
+        let stuck = self.immovable_objects();
+        // "object "b", which stands at its goal and can never move: its tunnel is blocked by
+        // object "c", whose tunnel is blocked by obstacle "post"".
+        let describe = |j: usize| -> String {
+            let mut s = format!(
+                "object {:?}, which stands at its goal and can never move: its tunnel is blocked by",
+                self.ids[j]
+            );
+            let mut j = j;
+            for _ in 0..self.len() {
+                match stuck[j] {
+                    Some(Ok(next)) => {
+                        s.push_str(&format!(" object {:?}, whose tunnel is blocked by", self.ids[next]));
+                        j = next;
+                    }
+                    Some(Err(k)) => {
+                        s.push_str(&format!(" obstacle {:?}", self.obstacles[k].id));
+                        break;
+                    }
+                    None => break,
+                }
+            }
+            s
+        };
+        for i in 0..self.len() {
+            if stuck[i].is_some() || crate::geometry::same_position(self.starts[i], self.goals[i], TOL)
+            {
+                continue;
+            }
+            for (what, p) in [
+                ("can never be picked: its picking tunnel at its start", self.starts[i]),
+                ("can never reach its goal: its placing tunnel at its goal", self.goals[i]),
+            ] {
+                let t = self.tunnel(p, i);
+                if let Some(k) = self.obstacle_blocking(&t, TOL) {
+                    return Some(format!(
+                        "object {:?} {what} ({}, {}) is blocked by obstacle {:?}",
+                        self.ids[i], p.x, p.y, self.obstacles[k].id
+                    ));
+                }
+                if let Some(j) = (0..self.len())
+                    .find(|&j| j != i && stuck[j].is_some() && self.blocks(&t, j, self.starts[j], TOL))
+                {
+                    return Some(format!(
+                        "object {:?} {what} ({}, {}) is blocked by {}",
+                        self.ids[i],
+                        p.x,
+                        p.y,
+                        describe(j)
+                    ));
+                }
+            }
+        }
+        None
     }
 }

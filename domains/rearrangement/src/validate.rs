@@ -17,11 +17,13 @@ use crate::scene::Scene;
 pub enum Rule {
     /// Rule 1: `from` is not where the object stands.
     From,
-    /// Rule 2: `to` is outside the floor or overlaps another object.
+    /// Rule 2: `to` is outside the floor or overlaps another object or an obstacle.
     To,
-    /// Rule 3: the picking tunnel `T(from)` is blocked (or crosses a wall when walls are checked).
+    /// Rule 3: the picking tunnel `T(from)` is blocked by an object or an obstacle (or crosses a
+    /// wall when walls are checked).
     PickTunnel,
-    /// Rule 4: the placing tunnel `T(to)` is blocked (or crosses a wall when walls are checked).
+    /// Rule 4: the placing tunnel `T(to)` is blocked by an object or an obstacle (or crosses a
+    /// wall when walls are checked).
     PlaceTunnel,
     /// The final arrangement leaves some object away from its goal.
     Goal,
@@ -180,7 +182,19 @@ pub fn check_action(
             ),
         });
     }
-    // Rules 3 and 4: neither tunnel is blocked by an object other than o_k.
+    if let Some(o) = scene.obstacle_overlapping(action.to, scene.radii[k], TOL) {
+        return Err(Violation {
+            step,
+            rule: Rule::To,
+            objects: vec![k],
+            message: format!(
+                "step {step}: placing {id:?} at {} overlaps obstacle {:?}",
+                pt(action.to),
+                scene.obstacles[o].id
+            ),
+        });
+    }
+    // Rules 3 and 4: neither tunnel is blocked by an object other than o_k, or by an obstacle.
     for (rule, verb, p) in [
         (Rule::PickTunnel, "picking tunnel of", action.from),
         (Rule::PlaceTunnel, "placing tunnel of", action.to),
@@ -214,6 +228,18 @@ pub fn check_action(
                     "step {step}: {verb} {id:?} {dir} {} is blocked by {}",
                     pt(p),
                     list_at(scene, &blockers, arrangement)
+                ),
+            });
+        }
+        if let Some(o) = scene.obstacle_blocking(&t, TOL) {
+            return Err(Violation {
+                step,
+                rule,
+                objects: vec![k],
+                message: format!(
+                    "step {step}: {verb} {id:?} {dir} {} is blocked by obstacle {:?}",
+                    pt(p),
+                    scene.obstacles[o].id
                 ),
             });
         }

@@ -605,6 +605,8 @@ impl Window {
         let r = scene.radii[i];
         if !scene.inside(i, b, BUFFER_TOL)
             || !scene.tunnel_clear_of_walls(tb, BUFFER_TOL)
+            || !scene.disc_clear_of_obstacles(b, r, BUFFER_TOL)
+            || !scene.tunnel_clear_of_obstacles(tb, BUFFER_TOL)
             || self.now.iter().any(|&(q, rq)| {
                 tb.blocked_by(q, rq, BUFFER_TOL) || discs_overlap(b, r, q, rq, BUFFER_TOL)
             })

@@ -395,8 +395,8 @@ const REJECTED: u8 = 2;
 
 /// Whether object `i` may be placed at `p` in arrangement `positions` under `constraints`
 /// (Algorithm 1, lines 6-9): inside the floor, overlapping no other object, blocking none of
-/// the tunnels to keep free, with a placing tunnel free of every other object and of the
-/// shadow discs.
+/// the tunnels to keep free, clear of the obstacles (disc and placing tunnel, with the buffer
+/// margin), with a placing tunnel free of every other object and of the shadow discs.
 pub fn admissible(
     scene: &Scene,
     positions: &[Point],
@@ -427,7 +427,10 @@ fn admissible_with(
     {
         return false;
     }
-    if !scene.tunnel_clear_of_walls(place, BUFFER_TOL) {
+    if !scene.tunnel_clear_of_walls(place, BUFFER_TOL)
+        || !scene.disc_clear_of_obstacles(p, r, BUFFER_TOL)
+        || !scene.tunnel_clear_of_obstacles(place, BUFFER_TOL)
+    {
         return false;
     }
     // One pass over the other objects: none may overlap the disc at `p` or block `T(p)`.

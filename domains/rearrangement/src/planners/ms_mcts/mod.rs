@@ -319,6 +319,9 @@ impl Planner for MsMcts {
                 scene.len()
             )));
         }
+        if let Some(reason) = scene.obstacle_infeasibility() {
+            return Err(PlanFailure::Unsolvable(reason));
+        }
         let started = Instant::now();
         let mut allowance = Allowance {
             deadline: options.time_limit.map(|t| started + t),

@@ -138,9 +138,11 @@ impl<'a> StageDomain<'a> {
         }
     }
 
-    /// Whether the tunnel to `target` for object `mover` is blocked by any object but `mover`.
+    /// Whether the tunnel to `target` for object `mover` is blocked by any object but `mover`
+    /// (or by an obstacle, or crosses a checked wall).
     fn tunnel_blocked(&self, s: &Arrangement, t: &Tunnel, fixed: bool, mover: usize) -> bool {
         !self.scene.tunnel_clear_of_walls(t, TOL)
+            || !self.scene.tunnel_clear_of_obstacles(t, TOL)
             || (0..s.pos.len()).any(|j| {
                 j != mover && t.blocked_by(s.pos[j], self.scene.radii[j], self.tol(s, fixed, j))
             })
@@ -380,7 +382,10 @@ impl<'a> StageDomain<'a> {
                     })
                     .collect();
                 if pick_blockers.is_empty() {
-                    if proposed >> i & 1 == 0 && sc.tunnel_clear_of_walls(&t, TOL) {
+                    if proposed >> i & 1 == 0
+                        && sc.tunnel_clear_of_walls(&t, TOL)
+                        && sc.tunnel_clear_of_obstacles(&t, TOL)
+                    {
                         proposed |= 1 << i;
                         self.propose_for(s, i, None, rng, out);
                     }
