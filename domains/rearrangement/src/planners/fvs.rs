@@ -452,6 +452,14 @@ fn pick_buffer<R: Rng + ?Sized>(
         // Drawn once per object and start for all sets and schedules (a shift draws afresh).
         let mut points = Vec::new();
         jittered_grid(scene, i, buffers, rng, &mut points);
+        // Obstacles never move: candidates on one or with a tunnel through one go at once.
+        if !scene.obstacles().is_empty() {
+            let r = scene.radii[i];
+            points.retain(|&p| {
+                scene.disc_clear_of_obstacles(p, r, BUFFER_TOL)
+                    && scene.tunnel_clear_of_obstacles(&scene.tunnel(p, i), BUFFER_TOL)
+            });
+        }
         let goal = scene.goals[i];
         // Shortest detour first; a stable sort on the distance's bits (non-negative floats
         // order like their bits) keeps the drawing order among equal detours.
@@ -605,8 +613,6 @@ impl Window {
         let r = scene.radii[i];
         if !scene.inside(i, b, BUFFER_TOL)
             || !scene.tunnel_clear_of_walls(tb, BUFFER_TOL)
-            || !scene.disc_clear_of_obstacles(b, r, BUFFER_TOL)
-            || !scene.tunnel_clear_of_obstacles(tb, BUFFER_TOL)
             || self.now.iter().any(|&(q, rq)| {
                 tb.blocked_by(q, rq, BUFFER_TOL) || discs_overlap(b, r, q, rq, BUFFER_TOL)
             })
