@@ -8,6 +8,8 @@
 //! Data flows down this list, one module per idea:
 //! - [`geometry`]: tunnels and the tolerance predicates (hand-written fast path, tested
 //!   against parry2d);
+//! - [`obstacles`]: static obstacles (discs, oriented boxes) and their collision tests
+//!   (fast paths tested against parry2d);
 //! - [`scene`]: instance files and the checked [`scene::Scene`];
 //! - [`plan`]: actions, metrics and plan files;
 //! - [`validate`]: the judge: rules, metrics, lower bounds (with the tight step bound);

@@ -152,6 +152,17 @@ proptest! {
                 Ok(planned) => {
                     let verdict = validate(&scene, &planned.actions);
                     prop_assert!(verdict.is_ok(), "{}: {:?}", name, verdict.err());
+                    // Buffers (every place that is not the object's goal) keep the planner
+                    // margin from the obstacles, for the disc and for its tunnel.
+                    for a in &planned.actions {
+                        let (k, r) = (a.object, scene.radii[a.object]);
+                        if a.to != scene.goals[k] {
+                            prop_assert!(scene.disc_clear_of_obstacles(a.to, r, BUFFER_TOL));
+                            prop_assert!(
+                                scene.tunnel_clear_of_obstacles(&scene.tunnel(a.to, k), BUFFER_TOL)
+                            );
+                        }
+                    }
                 }
                 Err(PlanFailure::Budget(_)) => {
                     prop_assert!(*name != "ms-mcts" && *name != "ms-mcts-fvs", "{} missed", name);
