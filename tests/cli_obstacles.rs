@@ -304,13 +304,12 @@ fn generate_with_obstacles_writes_named_files_with_the_same_objects() {
     assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
     for i in 0..3 {
         let path = dir.join(format!("paper-n5-s3-k2-{i}.json"));
-        let with: Value = serde_json::from_str(&std::fs::read_to_string(&path).expect("written"))
-            .expect("JSON");
+        let with: Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).expect("written")).expect("JSON");
         assert_eq!(with["obstacles"].as_array().map(Vec::len), Some(2));
-        let plain: Value = serde_json::from_slice(
-            &msmcts(["generate", "--objects", "5", "--seed", "3"]).stdout,
-        )
-        .expect("JSON");
+        let plain: Value =
+            serde_json::from_slice(&msmcts(["generate", "--objects", "5", "--seed", "3"]).stdout)
+                .expect("JSON");
         if i == 0 {
             assert_eq!(with["objects"], plain["objects"]);
         }
@@ -324,8 +323,24 @@ fn generate_with_obstacles_writes_named_files_with_the_same_objects() {
         assert!(code(&out) <= 1, "stderr: {}", stderr(&out));
     }
     // Deterministic on stdout too.
-    let a = msmcts(["generate", "--objects", "6", "--seed", "9", "--obstacles", "4"]);
-    let b = msmcts(["generate", "--objects", "6", "--seed", "9", "--obstacles", "4"]);
+    let a = msmcts([
+        "generate",
+        "--objects",
+        "6",
+        "--seed",
+        "9",
+        "--obstacles",
+        "4",
+    ]);
+    let b = msmcts([
+        "generate",
+        "--objects",
+        "6",
+        "--seed",
+        "9",
+        "--obstacles",
+        "4",
+    ]);
     assert_eq!(code(&a), 0);
     assert_eq!(a.stdout, b.stdout);
 }

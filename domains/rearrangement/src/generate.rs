@@ -299,10 +299,7 @@ fn draw_obstacle(params: &SuiteParams, id: String, rng: &mut ChaCha8Rng) -> Obst
 /// [`Scene::obstacle_infeasibility`].
 fn obstacle_fits(scene: &Scene, o: &Obstacle) -> bool {
     if !o.inside_floor(scene.width, scene.depth, TOL)
-        || scene
-            .obstacles
-            .iter()
-            .any(|p| obstacles_overlap(o, p, TOL))
+        || scene.obstacles.iter().any(|p| obstacles_overlap(o, p, TOL))
         || (0..scene.len()).any(|j| {
             obstacle_overlaps_disc(o, scene.starts[j], scene.radii[j], TOL)
                 || obstacle_overlaps_disc(o, scene.goals[j], scene.radii[j], TOL)

@@ -217,7 +217,9 @@ pub fn obstacle_overlaps_disc(o: &Obstacle, center: Point, r: f64, tol: f64) -> 
     match o.shape {
         ObstacleShape::Disc { radius } => discs_overlap(center, r, o.center, radius, tol),
         ObstacleShape::Box { .. } => {
-            r - tol > 0.0 && o.rect().is_some_and(|b| b.distance_to_point(center) < r - tol)
+            r - tol > 0.0
+                && o.rect()
+                    .is_some_and(|b| b.distance_to_point(center) < r - tol)
         }
     }
 }
@@ -318,7 +320,12 @@ mod tests {
         assert!(b.inside_floor(20.0, 20.0, TOL));
         let tilted = Obstacle::boxed("t", Point::new(1.5, 10.0), [2.0, 0.5], 0.0);
         assert!(!tilted.inside_floor(20.0, 20.0, TOL));
-        let upright = Obstacle::boxed("t", Point::new(1.5, 10.0), [2.0, 0.5], 1.5707963);
+        let upright = Obstacle::boxed(
+            "t",
+            Point::new(1.5, 10.0),
+            [2.0, 0.5],
+            std::f64::consts::FRAC_PI_2,
+        );
         assert!(upright.inside_floor(20.0, 20.0, TOL));
         let post = Obstacle::disc("p", Point::new(9.0, 5.0), 1.0);
         assert!(!obstacles_overlap(&b, &post, TOL));

@@ -594,7 +594,10 @@ impl Scene {
             for _ in 0..self.len() {
                 match stuck[j] {
                     Some(Ok(next)) => {
-                        s.push_str(&format!(" object {:?}, whose tunnel is blocked by", self.ids[next]));
+                        s.push_str(&format!(
+                            " object {:?}, whose tunnel is blocked by",
+                            self.ids[next]
+                        ));
                         j = next;
                     }
                     Some(Err(k)) => {
@@ -607,13 +610,20 @@ impl Scene {
             s
         };
         for i in 0..self.len() {
-            if stuck[i].is_some() || crate::geometry::same_position(self.starts[i], self.goals[i], TOL)
+            if stuck[i].is_some()
+                || crate::geometry::same_position(self.starts[i], self.goals[i], TOL)
             {
                 continue;
             }
             for (what, p) in [
-                ("can never be picked: its picking tunnel at its start", self.starts[i]),
-                ("can never reach its goal: its placing tunnel at its goal", self.goals[i]),
+                (
+                    "can never be picked: its picking tunnel at its start",
+                    self.starts[i],
+                ),
+                (
+                    "can never reach its goal: its placing tunnel at its goal",
+                    self.goals[i],
+                ),
             ] {
                 let t = self.tunnel(p, i);
                 if let Some(k) = self.obstacle_blocking(&t, TOL) {
@@ -622,9 +632,9 @@ impl Scene {
                         self.ids[i], p.x, p.y, self.obstacles[k].id
                     ));
                 }
-                if let Some(j) = (0..self.len())
-                    .find(|&j| j != i && stuck[j].is_some() && self.blocks(&t, j, self.starts[j], TOL))
-                {
+                if let Some(j) = (0..self.len()).find(|&j| {
+                    j != i && stuck[j].is_some() && self.blocks(&t, j, self.starts[j], TOL)
+                }) {
                     return Some(format!(
                         "object {:?} {what} ({}, {}) is blocked by {}",
                         self.ids[i],

@@ -216,7 +216,10 @@ fn the_unsolvable_rule_follows_a_chain_of_two() {
         };
         let t0 = std::time::Instant::now();
         let r = planner.plan(&scene, &PlanOptions::default(), 0);
-        assert!(matches!(r, Err(PlanFailure::Unsolvable(_))), "{name}: {r:?}");
+        assert!(
+            matches!(r, Err(PlanFailure::Unsolvable(_))),
+            "{name}: {r:?}"
+        );
         assert!(t0.elapsed() < Duration::from_secs(1));
     }
     // Without the post the same objects are solvable by the rule.
