@@ -32,7 +32,9 @@ pub enum ObstacleShape {
     },
 }
 
-/// A fixed obstacle of a scene.
+/// A fixed obstacle of a scene, made by [`Obstacle::disc`], [`Obstacle::boxed`] or
+/// [`Obstacle::new`] (which cache the box's axis and the radius of its bounding circle for the
+/// predicates).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Obstacle {
     /// Unique label (unique among objects too).
@@ -40,7 +42,11 @@ pub struct Obstacle {
     /// Centre of the disc or of the box.
     pub center: Point,
     /// Its shape.
-    pub shape: ObstacleShape,
+    shape: ObstacleShape,
+    /// `(cos angle, sin angle)` of a box.
+    axis: Point,
+    /// Radius of the smallest circle about the centre that holds the shape.
+    bound: f64,
 }
 
 /// An oriented rectangle: centre, unit axes and half extents along them.
@@ -133,6 +139,8 @@ impl Obstacle {
             id: id.into(),
             center,
             shape: ObstacleShape::Disc { radius },
+            axis: Point::new(1.0, 0.0),
+            bound: radius,
         }
     }
 
@@ -145,17 +153,42 @@ impl Obstacle {
                 half_extents,
                 angle,
             },
+            axis: Point::new(angle.cos(), angle.sin()),
+            bound: half_extents[0].hypot(half_extents[1]),
         }
     }
 
-    /// The box as a rectangle (`None` for a disc).
-    pub fn rect(&self) -> Option<Rect> {
-        match self.shape {
-            ObstacleShape::Disc { .. } => None,
+    /// An obstacle of the given shape.
+    pub fn new(id: impl Into<String>, center: Point, shape: ObstacleShape) -> Obstacle {
+        match shape {
+            ObstacleShape::Disc { radius } => Obstacle::disc(id, center, radius),
             ObstacleShape::Box {
                 half_extents,
                 angle,
-            } => Some(Rect::new(self.center, half_extents, angle)),
+            } => Obstacle::boxed(id, center, half_extents, angle),
+        }
+    }
+
+    /// Its shape.
+    pub fn shape(&self) -> ObstacleShape {
+        self.shape
+    }
+
+    /// The radius of the smallest circle about the centre that holds the shape.
+    pub fn bounding_radius(&self) -> f64 {
+        self.bound
+    }
+
+    /// The box as a rectangle (`None` for a disc).
+    #[inline]
+    pub fn rect(&self) -> Option<Rect> {
+        match self.shape {
+            ObstacleShape::Disc { .. } => None,
+            ObstacleShape::Box { half_extents, .. } => Some(Rect {
+                center: self.center,
+                axis: self.axis,
+                half: half_extents,
+            }),
         }
     }
 
@@ -205,9 +238,12 @@ impl Obstacle {
 pub fn obstacle_blocks_tunnel(o: &Obstacle, t: &Tunnel, tol: f64) -> bool {
     match o.shape {
         ObstacleShape::Disc { radius } => t.blocked_by(o.center, radius, tol),
-        ObstacleShape::Box { .. } => o
-            .rect()
-            .is_some_and(|r| r.penetration(&Rect::of_tunnel(t)) > tol),
+        // The bounding circle first: a box penetrates no deeper than it does.
+        ObstacleShape::Box { .. } => {
+            t.blocked_by(o.center, o.bound, tol)
+                && o.rect()
+                    .is_some_and(|r| r.penetration(&Rect::of_tunnel(t)) > tol)
+        }
     }
 }
 
@@ -217,7 +253,9 @@ pub fn obstacle_overlaps_disc(o: &Obstacle, center: Point, r: f64, tol: f64) -> 
     match o.shape {
         ObstacleShape::Disc { radius } => discs_overlap(center, r, o.center, radius, tol),
         ObstacleShape::Box { .. } => {
+            // The bounding circle first: the box is no closer than it is.
             r - tol > 0.0
+                && discs_overlap(center, r, o.center, o.bound, tol)
                 && o.rect()
                     .is_some_and(|b| b.distance_to_point(center) < r - tol)
         }

@@ -136,7 +136,7 @@ fn draw_shelf(out: &mut String, scene: &Scene, v: &View) {
 fn draw_obstacles(out: &mut String, scene: &Scene, v: &View) {
     for o in scene.obstacles() {
         let (cx, cy) = v.p(o.center);
-        match o.shape {
+        match o.shape() {
             ObstacleShape::Disc { radius } => {
                 let _ = writeln!(
                     out,

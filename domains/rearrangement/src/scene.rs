@@ -364,7 +364,7 @@ impl Scene {
 
 /// The file form of an obstacle.
 fn obstacle_spec(o: &Obstacle) -> ObstacleSpec {
-    let (radius, half_extents, angle) = match o.shape {
+    let (radius, half_extents, angle) = match o.shape() {
         ObstacleShape::Disc { radius } => (Some(radius), None, None),
         ObstacleShape::Box {
             half_extents,
@@ -458,11 +458,7 @@ fn check_obstacles(
                 ));
             }
         };
-        let ob = Obstacle {
-            id: o.id.clone(),
-            center,
-            shape,
-        };
+        let ob = Obstacle::new(o.id.clone(), center, shape);
         if !ob.inside_floor(scene.width, scene.depth, TOL) {
             return Err(SceneError::new(
                 format!("{f}.center"),
