@@ -111,7 +111,7 @@ fn obstacle_overlapping_a_start() {
 fn obstacle_overlapping_a_goal() {
     bad(
         "over_goal",
-        |v| v["obstacles"][1]["center"] = json!([15.0, 17.0]),
+        |v| v["obstacles"][1]["center"] = json!([15.0, 16.5]),
         &["obstacles[1].center", "goal of objects[0]"],
     );
 }
