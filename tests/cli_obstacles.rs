@@ -362,3 +362,41 @@ fn render_draws_the_obstacles_hatched() {
     assert_eq!(text.matches(r#"class="obstacle""#).count(), 2);
     assert!(text.contains(">post</text>") && text.contains(">crate</text>"));
 }
+
+#[test]
+fn bench_with_obstacles_names_the_instances_and_validates_every_plan() {
+    let dir = scratch("bench");
+    let out = msmcts([
+        "bench".as_ref(),
+        "--obstacles".as_ref(),
+        "3".as_ref(),
+        "--objects".as_ref(),
+        "4,5".as_ref(),
+        "--per-count".as_ref(),
+        "2".as_ref(),
+        "--planners".as_ref(),
+        "ms-mcts,ms-mcts-fvs".as_ref(),
+        "--iterations".as_ref(),
+        "20000".as_ref(),
+        "--out".as_ref(),
+        dir.as_os_str(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let csv = std::fs::read_to_string(dir.join("instances.csv")).expect("instances.csv");
+    for name in ["paper-n4-s0-k3-0", "paper-n4-s0-k3-1", "paper-n5-s0-k3-1"] {
+        assert!(csv.contains(name), "{csv}");
+    }
+    // Every row solved with a valid plan.
+    for row in csv.lines().skip(1) {
+        assert!(row.contains(",true,true,"), "{row}");
+    }
+    // With instance files the obstacles come from the files: the flag is bad usage.
+    let out = msmcts([
+        "bench".as_ref(),
+        "--obstacles".as_ref(),
+        "3".as_ref(),
+        "--instances".as_ref(),
+        dir.as_os_str(),
+    ]);
+    assert_eq!(code(&out), 2, "stderr: {}", stderr(&out));
+}
