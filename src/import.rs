@@ -231,6 +231,7 @@ pub fn convert(text: &str) -> Result<Converted, RawError> {
         },
         object_radius: OBJECT_RADIUS,
         objects,
+        obstacles: Vec::new(),
     };
     let json = format!("{}\n", instance.to_json());
     if let Err(e) = Scene::from_json(&json) {
