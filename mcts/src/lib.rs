@@ -37,7 +37,7 @@
 //! }
 //!
 //! let config = SearchConfig {
-//!     budget: Budget { iterations: Some(2000), time: None, nodes: None },
+//!     budget: Budget::iterations(2000),
 //!     stop: StopMode::Anytime,
 //!     max_rollout_depth: 10,
 //!     ..SearchConfig::default()

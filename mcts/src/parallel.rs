@@ -56,13 +56,14 @@ impl<'d, D: Domain> ParallelSearch<'d, D> {
         seed: u64,
         trees: usize,
     ) -> Self {
+        let exploration = config.exploration;
         ParallelSearch {
             domain,
             root,
             config,
             seed,
             trees: trees.max(1),
-            selection: Ucb1Tuned::new(config.exploration),
+            selection: Ucb1Tuned::new(exploration),
             rollout: UniformRollout,
             backup: MeanBackup,
         }
@@ -127,7 +128,7 @@ where
                 Search::new(
                     self.domain,
                     self.root.clone(),
-                    self.config,
+                    self.config.clone(),
                     tree_seed(self.seed, i),
                 )
                 .with_selection(self.selection.clone())

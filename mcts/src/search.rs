@@ -1,5 +1,7 @@
 //! The search driver: configuration, budgets, the iteration loop and results.
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use rand_chacha::rand_core::SeedableRng;
@@ -18,7 +20,7 @@ use crate::{Domain, SearchRng, StopMode};
 /// Limits of one [`Search::run`]. The run stops when any set limit is reached; unset limits
 /// (`None`) do not apply. With no limit at all a run ends only at a goal
 /// ([`StopMode::FirstGoal`]) or when the tree is exhausted.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Budget {
     /// Maximum number of iterations (playouts).
     pub iterations: Option<u64>,
@@ -26,7 +28,28 @@ pub struct Budget {
     pub time: Option<Duration>,
     /// Maximum number of tree nodes.
     pub nodes: Option<usize>,
+    /// A stop request from outside (another thread, a signal handler): the run reads it before
+    /// every iteration and stops with [`StopReason::Cancelled`] once it is `true`, so it returns
+    /// within one iteration of the request. Not serialised (a flag belongs to one process).
+    #[serde(skip)]
+    pub cancel: Option<Arc<AtomicBool>>,
 }
+
+impl PartialEq for Budget {
+    /// Equal limits, and the same cancel flag (the same `Arc`) or none on both sides.
+    fn eq(&self, other: &Self) -> bool {
+        self.iterations == other.iterations
+            && self.time == other.time
+            && self.nodes == other.nodes
+            && match (&self.cancel, &other.cancel) {
+                (None, None) => true,
+                (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+                _ => false,
+            }
+    }
+}
+
+impl Eq for Budget {}
 
 impl Default for Budget {
     /// 10,000 iterations, no time or node limit.
@@ -35,6 +58,7 @@ impl Default for Budget {
             iterations: Some(10_000),
             time: None,
             nodes: None,
+            cancel: None,
         }
     }
 }
@@ -46,12 +70,20 @@ impl Budget {
             iterations: Some(n),
             time: None,
             nodes: None,
+            cancel: None,
         }
+    }
+
+    /// Whether a stop was requested through [`Budget::cancel`].
+    pub fn cancelled(&self) -> bool {
+        self.cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed))
     }
 }
 
 /// Search settings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SearchConfig {
     /// When a run stops.
     pub budget: Budget,
@@ -120,6 +152,8 @@ pub enum StopReason {
     Time,
     /// The node budget was used.
     Nodes,
+    /// A stop was requested through [`Budget::cancel`].
+    Cancelled,
     /// Every branch of the tree is a dead end, or (with
     /// [`SearchConfig::prune_exhausted`]) the whole tree has been enumerated.
     Exhausted,
@@ -213,11 +247,12 @@ impl<'d, D: Domain> Search<'d, D> {
         let rollout_rng = SearchRng::seed_from_u64(seed);
         let mut tree_rng = SearchRng::seed_from_u64(seed);
         tree_rng.set_stream(1);
+        let exploration = config.exploration;
         Search {
             domain,
             config,
             tree: Tree::new(root, goal, terminal),
-            selection: Ucb1Tuned::new(config.exploration),
+            selection: Ucb1Tuned::new(exploration),
             rollout: UniformRollout,
             backup: MeanBackup,
             tree_rng,
@@ -347,7 +382,7 @@ where
     /// May be called again to continue the same tree with a fresh budget.
     pub fn run(&mut self) -> SearchResult<D::Action> {
         let start = Instant::now();
-        let budget = self.config.budget;
+        let budget = self.config.budget.clone();
         let mut iters = 0u64;
         let reason = loop {
             let root = &self.tree.nodes[0];
@@ -382,6 +417,9 @@ where
             }
             if budget.time.is_some_and(|t| start.elapsed() >= t) {
                 break StopReason::Time;
+            }
+            if budget.cancelled() {
+                break StopReason::Cancelled;
             }
             let goal = self.iterate();
             iters += 1;

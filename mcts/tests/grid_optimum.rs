@@ -113,6 +113,7 @@ fn config(iterations: u64) -> SearchConfig {
             iterations: Some(iterations),
             time: None,
             nodes: None,
+            cancel: None,
         },
         stop: StopMode::Anytime,
         max_rollout_depth: 40,

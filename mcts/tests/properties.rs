@@ -148,7 +148,7 @@ fn run_checked<B: Backup + Copy>(d: &Synthetic, cfg: SearchConfig, seed: u64, ba
         inner: d.clone(),
         calls: RefCell::new(Default::default()),
     };
-    let mut search = Search::new(&counting, d.start(), cfg, seed).with_backup(backup);
+    let mut search = Search::new(&counting, d.start(), cfg.clone(), seed).with_backup(backup);
     let r = search.run();
     check_tree(search.tree(), r.stats.iterations, &cfg);
     assert_eq!(r.stats.nodes, search.tree().len());
@@ -188,7 +188,7 @@ proptest! {
 
     #[test]
     fn advance_keeps_invariants(d in domain(), cfg in config(), seed in any::<u64>(), pick in 0usize..4) {
-        let mut search = Search::new(&d, d.start(), cfg, seed);
+        let mut search = Search::new(&d, d.start(), cfg.clone(), seed);
         search.run();
         let root = search.tree().root();
         let n = search.tree().node(root).num_actions();
@@ -206,7 +206,7 @@ proptest! {
             // Structure stays valid; the re-based root visits are the old child's.
             let mut cfg2 = cfg;
             cfg2.budget = Budget::iterations(50);
-            search.set_config(cfg2);
+            search.set_config(cfg2.clone());
             let r = search.run();
             check_tree(search.tree(), v + r.stats.iterations, &cfg2_with_root_rule(cfg2, v));
         }
@@ -214,7 +214,7 @@ proptest! {
 
     #[test]
     fn same_seed_same_result(d in domain(), cfg in config(), seed in any::<u64>()) {
-        let a = Search::new(&d, d.start(), cfg, seed).run();
+        let a = Search::new(&d, d.start(), cfg.clone(), seed).run();
         let b = Search::new(&d, d.start(), cfg, seed).run();
         prop_assert_eq!(&a.solution, &b.solution);
         prop_assert_eq!(a.stats.iterations, b.stats.iterations);
@@ -243,7 +243,7 @@ proptest! {
                 .num_threads(threads)
                 .build()
                 .unwrap()
-                .install(|| ParallelSearch::new(&d, d.start(), cfg, seed, trees).run())
+                .install(|| ParallelSearch::new(&d, d.start(), cfg.clone(), seed, trees).run())
         };
         let a = run(1);
         let b = run(2);

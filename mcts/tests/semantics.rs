@@ -39,6 +39,7 @@ fn cfg(iters: u64, stop: StopMode, expand: ExpandTiming) -> SearchConfig {
             iterations: Some(iters),
             time: None,
             nodes: None,
+            cancel: None,
         },
         stop,
         max_rollout_depth: 24,
@@ -312,8 +313,51 @@ fn same_seed_identical_result() {
     };
     let mut config = cfg(60, StopMode::Anytime, ExpandTiming::WhenVisited);
     config.prune_exhausted = false;
-    let a = Search::new(&d, 0, config, 1).run();
+    let a = Search::new(&d, 0, config.clone(), 1).run();
     let mut b = Search::new(&d, 0, config, 1).run();
     b.stats.elapsed = a.stats.elapsed;
     assert_eq!(a, b);
+}
+
+#[test]
+fn cancel_flag_stops_a_run_without_limits() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::time::{Duration, Instant};
+    let d = Line {
+        goal: 1_000_000_000,
+        trap: None,
+        penalty: None,
+    };
+    // Already set: the run stops before its first iteration.
+    let flag = Arc::new(AtomicBool::new(true));
+    let mut config = cfg(0, StopMode::Anytime, ExpandTiming::WhenVisited);
+    config.budget = Budget {
+        iterations: None,
+        time: None,
+        nodes: None,
+        cancel: Some(Arc::clone(&flag)),
+    };
+    let r = Search::new(&d, 0, config.clone(), 1).run();
+    assert_eq!(r.stats.stop_reason, StopReason::Cancelled);
+    assert_eq!(r.stats.iterations, 0);
+    // Set from another thread while a run without any limit is going: it returns.
+    flag.store(false, Ordering::Relaxed);
+    let setter = {
+        let flag = Arc::clone(&flag);
+        std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(50));
+            flag.store(true, Ordering::Relaxed);
+            Instant::now()
+        })
+    };
+    let r = Search::new(&d, 0, config, 1).run();
+    let returned = Instant::now();
+    let set = setter.join().unwrap();
+    assert_eq!(r.stats.stop_reason, StopReason::Cancelled);
+    assert!(r.stats.iterations > 0);
+    eprintln!(
+        "returned {:?} after the request",
+        returned.saturating_duration_since(set)
+    );
 }
