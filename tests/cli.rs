@@ -927,3 +927,48 @@ fn bench_scaling_writes_csv_and_svg() {
             .contains("<svg")
     );
 }
+
+/// A stage order that breaks the goal dependency graph (`ms-mcts-random-permutation` placing
+/// the nearer of two goals in a column first) fails with a reason that says the plan is stuck
+/// and names both objects.
+#[test]
+fn a_stuck_stage_order_is_the_reason() {
+    let dir = scratch("stuck");
+    let instance = json!({
+        "workspace": {"width": 20.0, "depth": 20.0},
+        "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+        "object_radius": 1.0,
+        "objects": [
+            {"id": "near", "start": [3.0, 3.0], "goal": [10.0, 6.0]},
+            {"id": "far", "start": [17.0, 3.0], "goal": [10.0, 16.0]}
+        ]
+    });
+    let path = write_json(&dir, "column.json", &instance);
+    let mut stuck = false;
+    for seed in 0..16 {
+        let seed = seed.to_string();
+        let out = msmcts([
+            "plan".as_ref(),
+            path.as_os_str(),
+            "--planner".as_ref(),
+            "ms-mcts-random-permutation".as_ref(),
+            "--seed".as_ref(),
+            seed.as_ref(),
+            "--iterations".as_ref(),
+            "3000".as_ref(),
+        ]);
+        if code(&out) == 1 {
+            let plan = stdout_json(&out);
+            let reason = plan["reason"].as_str().expect("a reason");
+            assert!(
+                reason.contains("stuck") && reason.contains("\"far\"") && reason.contains("\"near\""),
+                "{reason}"
+            );
+            assert!(stderr(&out).contains(reason));
+            stuck = true;
+            break;
+        }
+        assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    }
+    assert!(stuck, "no seed drew the order that breaks the graph");
+}

@@ -3,6 +3,8 @@
 //! and the corner cases (empty scene, everything at its goal, a cyclic goal dependency graph)
 //! give the answers SPEC section 5 prescribes.
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
@@ -117,8 +119,11 @@ proptest! {
                     );
                     prop_assert_eq!(a.stats.iterations, b.stats.iterations);
                 }
-                (Err(PlanFailure::Budget(a)), Err(PlanFailure::Budget(b))) => {
+                (Err(a @ (PlanFailure::Budget(_) | PlanFailure::Stuck { .. })), Err(b)) => {
                     prop_assert_eq!(a, b);
+                    if let PlanFailure::Stuck { .. } = a {
+                        prop_assert_eq!(name, "ms-mcts-random-permutation");
+                    }
                 }
                 _ => prop_assert!(
                     false,
@@ -185,7 +190,7 @@ fn swap_instance_solved() {
     let scene = swap_instance();
     assert_eq!(lower_bounds(&scene).steps_tight, 3);
     for &name in PLANNER_NAMES {
-        if name == "ms-mcts-random-order" {
+        if name == "ms-mcts-random-permutation" {
             continue;
         }
         let p = plan(name, &scene, &iterations(20_000), 1)
@@ -309,28 +314,41 @@ fn anytime_never_worse_in_steps() {
     }
 }
 
-/// Anytime without any budget must still end (it stops improving instead of looping), and so
-/// must anytime on a scene that needs no search at all.
+/// Options with no time limit, no iteration budget and no cancel flag could retry a stage for
+/// ever: every planner refuses them, with or without anytime, even on a scene with nothing to do.
 #[test]
-fn anytime_without_budget_ends() {
-    let unbounded = PlanOptions {
-        time_limit: None,
-        iterations: None,
-        anytime: true,
-        cancel: None,
-    };
+fn options_without_any_bound_are_refused() {
     let empty = Scene::from_json(
         r#"{"workspace": {"width": 20.0, "depth": 20.0},
             "robot": {"home": [10.0, -2.0], "path_width": 4.0},
             "object_radius": 1.0, "objects": []}"#,
     )
     .unwrap();
-    for name in PLANNER_NAMES {
-        let p = plan(name, &empty, &unbounded, 0).unwrap();
-        assert!(p.actions.is_empty(), "{name}");
+    for anytime in [false, true] {
+        let unbounded = PlanOptions {
+            time_limit: None,
+            iterations: None,
+            anytime,
+            cancel: None,
+        };
+        for name in PLANNER_NAMES {
+            for scene in [&empty, &paper_instance(6, 0, 1)] {
+                match plan(name, scene, &unbounded, 0) {
+                    Err(PlanFailure::Unbounded) => {}
+                    other => panic!("{name}: expected Unbounded, got {other:?}"),
+                }
+            }
+        }
     }
+    // A cancel flag alone bounds the call: the caller can stop it.
+    let flag_only = PlanOptions {
+        time_limit: None,
+        iterations: None,
+        anytime: false,
+        cancel: Some(Arc::new(AtomicBool::new(false))),
+    };
     let scene = paper_instance(6, 0, 1);
-    let p = plan("ms-mcts-fvs", &scene, &unbounded, 3).unwrap();
+    let p = plan("ms-mcts-fvs", &scene, &flag_only, 3).unwrap();
     assert_valid(
         "ms-mcts-fvs",
         "paper_instance(6, 0, 1)",
@@ -338,6 +356,86 @@ fn anytime_without_budget_ends() {
         3,
         &p.actions,
     );
+}
+
+/// Every registered planner, asked to stop from another thread while it keeps improving a hard
+/// plan (anytime, a 60 s limit, and once with no limit but the flag), returns soon after: with
+/// its best plan so far, valid, or a budget failure. The latency is printed, not asserted
+/// tightly (CI shares cores).
+#[test]
+fn every_planner_stops_when_cancelled() {
+    let scene = paper_instance(8, 0, 0);
+    for &name in PLANNER_NAMES {
+        for time_limit in [Some(Duration::from_secs(60)), None] {
+            let flag = Arc::new(AtomicBool::new(false));
+            let options = PlanOptions {
+                time_limit,
+                iterations: None,
+                anytime: true,
+                cancel: Some(Arc::clone(&flag)),
+            };
+            let setter = {
+                let flag = Arc::clone(&flag);
+                std::thread::spawn(move || {
+                    std::thread::sleep(Duration::from_millis(200));
+                    flag.store(true, Ordering::Relaxed);
+                    Instant::now()
+                })
+            };
+            let started = Instant::now();
+            let result = plan(name, &scene, &options, 1);
+            let returned = Instant::now();
+            let set = setter.join().expect("the setter thread");
+            let latency = returned.saturating_duration_since(set);
+            eprintln!(
+                "{name} (time limit {time_limit:?}): returned {latency:?} after the stop request \
+                 ({:?} in all)",
+                returned - started
+            );
+            assert!(
+                latency < Duration::from_secs(2),
+                "{name}: {latency:?} after the stop request"
+            );
+            match result {
+                Ok(p) => {
+                    assert_valid(name, "paper_instance(8, 0, 0)", &scene, 1, &p.actions);
+                }
+                Err(PlanFailure::Budget(_) | PlanFailure::Stuck { .. }) => {}
+                Err(e) => panic!("{name} cancelled: {e}"),
+            }
+        }
+    }
+}
+
+/// A stage order that breaks the goal dependency graph (the random permutation placing the
+/// nearer of two goals in a column first) is reported as stuck, with both ids, not as a budget
+/// failure.
+#[test]
+fn a_goal_behind_a_placed_object_is_reported_stuck() {
+    let scene = paper_floor(serde_json::json!([
+        {"id": "near", "start": [3.0, 3.0], "goal": [10.0, 6.0]},
+        {"id": "far", "start": [17.0, 3.0], "goal": [10.0, 16.0]},
+    ]));
+    let mut stuck = 0;
+    for seed in 0..16 {
+        match plan("ms-mcts-random-permutation", &scene, &iterations(3000), seed) {
+            Ok(p) => {
+                assert_valid("ms-mcts-random-permutation", "the column", &scene, seed, &p.actions);
+            }
+            Err(PlanFailure::Stuck { object, blocked_by }) => {
+                assert_eq!((object.as_str(), blocked_by.as_str()), ("far", "near"));
+                stuck += 1;
+            }
+            Err(e) => panic!("seed {seed}: {e}"),
+        }
+    }
+    assert!(stuck > 0, "no seed drew the order that breaks the graph");
+    // The graph-respecting random order never gets stuck.
+    for seed in 0..16 {
+        let p = plan("ms-mcts-random-order", &scene, &iterations(3000), seed)
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert_valid("ms-mcts-random-order", "the column", &scene, seed, &p.actions);
+    }
 }
 
 /// A scene beyond the planner's object limit is refused with a reason, not a panic.
@@ -382,11 +480,11 @@ proptest! {
         let raw = plan("ms-mcts-no-postopt", &scene, &iterations(20_000), seed)
             .unwrap_or_else(|e| panic!("{what}: {e}"));
         let before = validate(&scene, &raw.actions).expect("the raw plan is valid");
-        let optimised = post_optimise(&scene, &raw.actions);
+        let optimised = post_optimise(&scene, &raw.actions, &|| false);
         let steps = assert_valid("post_optimise", &what, &scene, seed, &optimised);
         let after = validate(&scene, &optimised).expect("valid");
         prop_assert!(steps <= before.steps);
         prop_assert!(after.relocation_distance <= before.relocation_distance + 1e-9);
-        prop_assert_eq!(post_optimise(&scene, &optimised), optimised);
+        prop_assert_eq!(post_optimise(&scene, &optimised, &|| false), optimised);
     }
 }

@@ -20,7 +20,10 @@ pub struct PlanOptions {
     pub anytime: bool,
     /// A stop request from outside (another thread, a signal handler, the Python binding's
     /// Ctrl-C): once it reads `true`, the planner returns within about 10 ms, with the best plan
-    /// found so far (anytime) or a [`PlanFailure::Budget`].
+    /// found so far (anytime) or a [`PlanFailure::Budget`]. Every planner loop reads it, the
+    /// engine's search before every iteration. With neither `time_limit` nor `iterations` a
+    /// planner runs until it has a plan or this flag is set; with none of the three it refuses
+    /// the call with [`PlanFailure::Unbounded`].
     pub cancel: Option<Arc<AtomicBool>>,
 }
 
@@ -77,6 +80,28 @@ pub enum PlanFailure {
     /// The planner cannot handle this scene.
     #[error("unsupported scene: {0}")]
     Unsupported(String),
+    /// The stage order placed `blocked_by` before `object`, and `blocked_by` at its goal stands
+    /// in the placing tunnel of `object`'s goal: with placed objects static, no stage search can
+    /// finish (only stage orders that break the goal dependency graph get here, e.g.
+    /// `ms-mcts-random-permutation`). Both are object ids.
+    #[error(
+        "stuck: the goal of {object:?} is behind {blocked_by:?}, which is already placed (the \
+         stage order breaks the goal dependency graph)"
+    )]
+    Stuck {
+        /// The object whose stage cannot finish.
+        object: String,
+        /// The placed object in its goal's placing tunnel.
+        blocked_by: String,
+    },
+    /// The options set no time limit, no iteration budget and no cancel flag: a stage that no
+    /// search can finish would be retried for ever, so the call is refused. Give at least one
+    /// of [`PlanOptions::time_limit`], [`PlanOptions::iterations`], [`PlanOptions::cancel`].
+    #[error(
+        "unbounded options: set a time limit, an iteration budget or a cancel flag (without any, \
+         a stage no search can finish would be retried for ever)"
+    )]
+    Unbounded,
 }
 
 /// A rearrangement planner: scene, budget and seed in, plan or a reason out. Implementations

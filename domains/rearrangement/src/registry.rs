@@ -16,10 +16,28 @@ pub const PLANNER_NAMES: &[&str] = &[
     "ms-mcts-no-postopt",
     "ms-mcts-restarts",
     "ms-mcts-fvs",
+    "ms-mcts-random-permutation",
 ];
 
-/// What `msmcts bench` runs without `--planners`: `ms-mcts`, its ablations and its variants.
-pub const BENCH_DEFAULT_PLANNERS: &[&str] = PLANNER_NAMES;
+/// What `msmcts bench` runs without `--planners`: `ms-mcts`, its ablations and its variants
+/// (not `ms-mcts-random-permutation`, which only shows what a stage order that ignores the goal
+/// dependency graph does).
+pub const BENCH_DEFAULT_PLANNERS: &[&str] = &[
+    "ms-mcts",
+    "ms-mcts-discrete",
+    "ms-mcts-random-order",
+    "ms-mcts-no-postopt",
+    "ms-mcts-restarts",
+    "ms-mcts-fvs",
+];
+
+/// The ablations of the paper's Table II, with `ms-mcts` first.
+pub const TABLE_II_PLANNERS: &[&str] = &[
+    "ms-mcts",
+    "ms-mcts-discrete",
+    "ms-mcts-random-order",
+    "ms-mcts-no-postopt",
+];
 
 /// The configuration behind an MS-MCTS planner name.
 pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
@@ -35,6 +53,10 @@ pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
         },
         "ms-mcts-random-order" => MsMctsConfig {
             order: StageOrder::Random,
+            ..paper
+        },
+        "ms-mcts-random-permutation" => MsMctsConfig {
+            order: StageOrder::RandomPermutation,
             ..paper
         },
         "ms-mcts-no-postopt" => MsMctsConfig {
@@ -58,4 +80,21 @@ pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
 /// The planner called `name`, or `None` for an unknown name.
 pub fn planner_by_name(name: &str) -> Option<Box<dyn Planner>> {
     ms_mcts_config(name).map(|c| Box::new(MsMcts::new(name, c)) as Box<dyn Planner>)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_listed_name_is_registered_and_the_lists_nest() {
+        for &name in PLANNER_NAMES {
+            assert!(planner_by_name(name).is_some(), "{name}");
+        }
+        for &name in BENCH_DEFAULT_PLANNERS.iter().chain(TABLE_II_PLANNERS) {
+            assert!(PLANNER_NAMES.contains(&name), "{name}");
+        }
+        assert!(!BENCH_DEFAULT_PLANNERS.contains(&"ms-mcts-random-permutation"));
+        assert!(!TABLE_II_PLANNERS.contains(&"ms-mcts-random-permutation"));
+    }
 }

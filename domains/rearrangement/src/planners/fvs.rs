@@ -12,6 +12,7 @@
 //! graph is acyclic *and* whose schedule finds buffers gives a plan of `n_off + |F|` steps, which
 //! meets the tight bound whenever `|F|` equals the minimum feedback vertex set.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use rand::Rng;
@@ -20,12 +21,13 @@ use smallvec::SmallVec;
 
 use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap};
 use crate::plan::Action;
+use crate::planners::check::action_ok;
 use crate::planners::ms_mcts::buffers::{BufferParams, jittered_grid};
 use crate::planners::ms_mcts::topology::find_cycle;
 use crate::scene::Scene;
 use crate::validate::{
-    TIGHT_BOUND_SEARCH_NODES, check_action, feedback_vertex_bounds, min_feedback_vertex_set,
-    off_goal, precedence_graph,
+    TIGHT_BOUND_SEARCH_NODES, feedback_vertex_bounds, min_feedback_vertex_set, off_goal,
+    precedence_graph,
 };
 
 /// What an event does.
@@ -358,7 +360,8 @@ fn realise<R: Rng + ?Sized>(
                 from: pos[i],
                 to: b,
             };
-            if check_action(scene, pos, progress.actions.len(), &action).is_err() {
+            // The planner's own check with its margins (a shift goes to a buffer).
+            if !action_ok(scene, pos, &progress.buffered, &action, true) {
                 break 'events;
             }
             progress.positions[i] = b;
@@ -404,7 +407,7 @@ fn realise<R: Rng + ?Sized>(
             from: pos[i],
             to,
         };
-        if check_action(scene, pos, progress.actions.len(), &action).is_err() {
+        if !action_ok(scene, pos, &progress.buffered, &action, e.kind == Kind::Leave) {
             break;
         }
         progress.positions[i] = to;
@@ -722,7 +725,8 @@ fn greedy_set(c: &Conflicts, seed: &[usize], pick: &mut dyn FnMut() -> u64) -> O
 /// of objects that move twice in order of size (from the minimum feedback vertex set of the
 /// precedence graph up), realising at most `max_sets` of them; beyond, a few sets built greedily
 /// (a feedback vertex set of the precedence graph, grown by the object in the way or a
-/// once-moving object on each remaining cycle of the event graph). Stops at `deadline`. Returns the complete plan with the fewest steps (then the
+/// once-moving object on each remaining cycle of the event graph). Stops at `deadline` or once
+/// `cancel` reads `true` (both checked after every schedule). Returns the complete plan with the fewest steps (then the
 /// least relocation), or else the schedule that placed the most objects (a good start for the
 /// search), or `None` when no set has a schedule.
 pub fn tight_plan<R: Rng + ?Sized>(
@@ -730,6 +734,7 @@ pub fn tight_plan<R: Rng + ?Sized>(
     buffers: &BufferParams,
     max_sets: usize,
     deadline: Option<Instant>,
+    cancel: Option<&AtomicBool>,
     rng: &mut R,
 ) -> Option<Progress> {
     let n = scene.len();
@@ -737,11 +742,17 @@ pub fn tight_plan<R: Rng + ?Sized>(
     let mut best: Option<Progress> = None;
     let mut grids: GridCache = vec![(Point::ZERO, Vec::new()); n];
     let n_off = conflicts.off.iter().filter(|&&o| o).count();
-    let past_deadline = || deadline.is_some_and(|d| Instant::now() >= d);
+    let past_deadline = || {
+        deadline.is_some_and(|d| Instant::now() >= d)
+            || cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+    };
     if n > ENUMERATE_SETS_UP_TO {
         let fvs = feedback_vertex_bounds(&precedence_graph(scene), TIGHT_BOUND_SEARCH_NODES).set;
         let mut seen = Vec::new();
         for _ in 0..GREEDY_SETS {
+            if past_deadline() {
+                break;
+            }
             let Some(twice) = greedy_set(&conflicts, &fvs, &mut || rng.next_u64()) else {
                 break;
             };
@@ -779,6 +790,9 @@ pub fn tight_plan<R: Rng + ?Sized>(
             return best;
         }
         for twice in sets_of_size(n, size) {
+            if past_deadline() {
+                return best;
+            }
             let Some((events, graph)) = event_graph(&conflicts, twice) else {
                 continue;
             };
@@ -875,7 +889,7 @@ impl Orders<'_> {
 mod tests {
     use super::*;
     use crate::test_scenes::{SWAP, paper_floor};
-    use crate::validate::{lower_bounds, validate};
+    use crate::validate::{check_action, lower_bounds, validate};
     use rand_chacha::ChaCha8Rng;
     use rand_chacha::rand_core::SeedableRng;
 
@@ -885,7 +899,7 @@ mod tests {
         // one object must wait in a buffer: 3 steps, the tight bound.
         let s = paper_floor(SWAP);
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let p = tight_plan(&s, &BufferParams::default(), 64, None, &mut rng).unwrap();
+        let p = tight_plan(&s, &BufferParams::default(), 64, None, None, &mut rng).unwrap();
         assert!(p.complete());
         let m = validate(&s, &p.actions).unwrap();
         assert_eq!(m.steps, 3);
@@ -917,7 +931,7 @@ mod tests {
                {"id": "near", "start": [10.0, 5.0], "goal": [3.0, 5.0]}"#,
         );
         let mut rng = ChaCha8Rng::seed_from_u64(2);
-        let p = tight_plan(&s, &BufferParams::default(), 64, None, &mut rng).unwrap();
+        let p = tight_plan(&s, &BufferParams::default(), 64, None, None, &mut rng).unwrap();
         assert!(p.complete());
         let m = validate(&s, &p.actions).unwrap();
         assert_eq!(m.steps, 2);
@@ -933,7 +947,7 @@ mod tests {
             let s = crate::generate::instance(&crate::generate::SuiteParams::scaled(20), 20, 0, i);
             assert!(s.len() > ENUMERATE_SETS_UP_TO);
             let mut rng = ChaCha8Rng::seed_from_u64(i as u64);
-            let p = tight_plan(&s, &BufferParams::default(), 4096, None, &mut rng).unwrap();
+            let p = tight_plan(&s, &BufferParams::default(), 4096, None, None, &mut rng).unwrap();
             assert!(p.complete(), "instance {i}: placed {:?}", p.placed);
             let m = validate(&s, &p.actions).unwrap();
             let lb = lower_bounds(&s);
@@ -948,7 +962,7 @@ mod tests {
             for i in 0..8 {
                 let s = crate::generate::paper_instance(n, 3, i);
                 let mut rng = ChaCha8Rng::seed_from_u64(i as u64);
-                let p = tight_plan(&s, &BufferParams::default(), 256, None, &mut rng).unwrap();
+                let p = tight_plan(&s, &BufferParams::default(), 256, None, None, &mut rng).unwrap();
                 if p.complete() {
                     let m = validate(&s, &p.actions).unwrap();
                     assert!(m.steps >= lower_bounds(&s).steps_tight);

@@ -2,5 +2,6 @@
 //! [`Planner`](crate::planner::Planner) interface; they share the model (scene, geometry, plan)
 //! and are judged by the same validator, which none of them calls to decide what to do.
 
+pub mod check;
 pub mod fvs;
 pub mod ms_mcts;

@@ -169,6 +169,15 @@ impl BufferProposer {
         &self.params
     }
 
+    /// The candidate sets drawn for object `i` by [`BufferProposer::prepare_pooled`] so far
+    /// (empty before its first pooled call).
+    pub fn pooled(&self, i: usize) -> Vec<&[Point]> {
+        self.pool
+            .get(i)
+            .map(|sets| sets.iter().map(|c| c.points.as_slice()).collect())
+            .unwrap_or_default()
+    }
+
     /// Pushes onto `out` at most `m` buffer positions for object `i` of `scene` in arrangement
     /// `positions`, nearest first (Algorithm 1): [`BufferProposer::prepare`] then
     /// [`BufferProposer::scan`].

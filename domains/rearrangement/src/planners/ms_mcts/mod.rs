@@ -8,6 +8,8 @@ pub mod postopt;
 pub mod stage;
 pub mod topology;
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use mcts::{Budget, Search, SearchConfig, StopMode};
@@ -20,9 +22,9 @@ use crate::planners::fvs::tight_plan;
 use crate::planners::ms_mcts::buffers::{BufferParams, BufferProposer};
 use crate::planners::ms_mcts::postopt::post_optimise;
 use crate::planners::ms_mcts::stage::{
-    Arrangement, StageDomain, StageParams, goal_blocked_by_static, shuffle,
+    Arrangement, Move, StageDomain, StageParams, goal_blocked_by_static, shuffle,
 };
-use crate::planners::ms_mcts::topology::stage_order;
+use crate::planners::ms_mcts::topology::{random_stage_order, stage_order};
 use crate::scene::Scene;
 
 /// The most objects a scene may have: arrangements keep per-object flags in 64-bit masks.
@@ -33,8 +35,14 @@ pub const MAX_OBJECTS: usize = 64;
 pub enum StageOrder {
     /// Topological sort of the goal dependency graph with the longitude heuristic (IV-B).
     Topology,
-    /// A seeded random permutation (the `ms-mcts-random-order` ablation).
+    /// Topological sort of the goal dependency graph with the next object drawn uniformly at
+    /// random among the ready ones, from the plan's seed (the `ms-mcts-random-order` ablation):
+    /// it respects the graph, only the heuristic is lost.
     Random,
+    /// A seeded uniform permutation that ignores the dependency graph
+    /// (`ms-mcts-random-permutation`, outside Table II): it fails with
+    /// [`PlanFailure::Stuck`] whenever it breaks the graph.
+    RandomPermutation,
 }
 
 /// Every knob of MS-MCTS; [`MsMctsConfig::paper`] holds the defaults of SPEC section 7.
@@ -59,6 +67,18 @@ pub struct MsMctsConfig {
     /// search ends without a goal *tree node* (the paper stops at the first goal tree node and
     /// would retry instead; taking the rollout saves the retry).
     pub rollout_solutions: bool,
+    /// Whether the blocker chase proposes buffers for an accessible object once per object it
+    /// blocks, with that object's picking tunnel kept free (Algorithm 2, lines 16-24: one
+    /// proposal per (blocking, blocked) pair), rather than once per expansion, for the first
+    /// object it blocks only.
+    pub pair_proposals: bool,
+    /// Whether a rollout that stops at the depth cap (`3 n` moves) without reaching the stage
+    /// goal scores its path minus `n * max(W, D)` (the dead-end penalty without the worst
+    /// return); otherwise it scores its path only.
+    pub cap_penalty: bool,
+    /// Whether rollouts visit the objects blocking a blocker's picking tunnel in random order
+    /// rather than in index order (the blockers themselves are always visited at random).
+    pub shuffle_pick_blockers: bool,
     /// Cost per move added to the stage reward (0: the paper's reward, minus the relocation
     /// distance).
     pub step_cost: f64,
@@ -92,6 +112,9 @@ impl MsMctsConfig {
             fallback_depth_per_object: 2,
             rollout_depth_per_object: 3,
             rollout_solutions: true,
+            pair_proposals: false,
+            cap_penalty: true,
+            shuffle_pick_blockers: false,
             step_cost: 0.0,
             goal_first: false,
             stage_anytime: false,
@@ -148,22 +171,32 @@ pub fn derive_seed(seed: u64, a: u64, b: u64) -> u64 {
     mix(mix(mix(seed) ^ a) ^ b.rotate_left(32))
 }
 
-/// What is left of the budget.
+/// What is left of the budget, and the caller's stop request.
 struct Allowance {
     deadline: Option<Instant>,
     iterations_left: Option<u64>,
+    cancel: Option<Arc<AtomicBool>>,
 }
 
 impl Allowance {
+    fn cancelled(&self) -> bool {
+        self.cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed))
+    }
     fn exhausted(&self) -> bool {
-        self.iterations_left == Some(0) || self.deadline.is_some_and(|d| Instant::now() >= d)
+        self.iterations_left == Some(0)
+            || self.deadline.is_some_and(|d| Instant::now() >= d)
+            || self.cancelled()
     }
     fn time_left(&self) -> Option<Duration> {
         self.deadline
             .map(|d| d.saturating_duration_since(Instant::now()))
     }
     fn describe(&self) -> String {
-        if self.iterations_left == Some(0) {
+        if self.cancelled() {
+            "cancelled".into()
+        } else if self.iterations_left == Some(0) {
             "iteration budget used up".into()
         } else {
             "time limit reached".into()
@@ -178,17 +211,103 @@ enum Attempt {
 }
 
 impl MsMcts {
+    /// The stage order of one plan (drawn once per plan from `seed`; stage retries keep it).
     fn order(&self, scene: &Scene, seed: u64) -> Result<Vec<usize>, PlanFailure> {
         let topo = stage_order(scene).map_err(|e| PlanFailure::Unsolvable(e.to_string()))?;
+        let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX, 0));
         Ok(match self.config.order {
             StageOrder::Topology => topo,
-            StageOrder::Random => {
+            StageOrder::Random => random_stage_order(scene, &mut rng)
+                .map_err(|e| PlanFailure::Unsolvable(e.to_string()))?,
+            StageOrder::RandomPermutation => {
                 let mut order: Vec<usize> = (0..scene.len()).collect();
-                let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX, 0));
                 shuffle(&mut order, &mut rng);
                 order
             }
         })
+    }
+
+    /// The search domain of stage `k` of `order`, with a fresh buffer proposer (so fresh
+    /// rollout candidate pools).
+    fn stage_domain<'a>(&self, scene: &'a Scene, order: &'a [usize], k: usize) -> StageDomain<'a> {
+        let cfg = &self.config;
+        StageDomain::new(
+            scene,
+            order,
+            k,
+            BufferProposer::new(cfg.buffers),
+            StageParams {
+                fallback_depth: cfg.fallback_depth_per_object * scene.len(),
+                step_cost: cfg.step_cost,
+                goal_first: cfg.goal_first,
+                pair_proposals: cfg.pair_proposals,
+                cap_penalty: cfg.cap_penalty,
+                shuffle_pick_blockers: cfg.shuffle_pick_blockers,
+            },
+        )
+    }
+
+    /// Runs the single-stage search of stage `k` of `order` from `state`, retrying with a fresh
+    /// seed until a search reaches the stage goal or the allowance ends, and returns the moves.
+    /// Every retry builds its own [`StageDomain`], so that its rollout candidate pools are drawn
+    /// from the retry's seed, not reused from the failed search. `inspect` is shown each
+    /// retry's domain after its search (tests use it; the planner passes a no-op).
+    #[allow(clippy::too_many_arguments)]
+    fn solve_stage(
+        &self,
+        scene: &Scene,
+        order: &[usize],
+        k: usize,
+        state: &Arrangement,
+        seed: u64,
+        allowance: &mut Allowance,
+        stats: &mut PlanStats,
+        inspect: &mut dyn FnMut(u64, &StageDomain),
+    ) -> Result<Vec<Move>, PlanFailure> {
+        let cfg = &self.config;
+        let n = scene.len();
+        let mut retry = 0u64;
+        loop {
+            if allowance.exhausted() {
+                return Err(PlanFailure::Budget(allowance.describe()));
+            }
+            let iterations = match allowance.iterations_left {
+                Some(left) => left.min(cfg.stage_iterations),
+                None => cfg.stage_iterations,
+            };
+            let config = SearchConfig {
+                budget: Budget {
+                    iterations: Some(iterations),
+                    time: allowance.time_left(),
+                    nodes: None,
+                    cancel: allowance.cancel.clone(),
+                },
+                stop: if cfg.stage_anytime {
+                    StopMode::Anytime
+                } else {
+                    StopMode::FirstGoal
+                },
+                max_rollout_depth: cfg.rollout_depth_per_object * n,
+                exploration: cfg.exploration,
+                record_rollout_goals: cfg.rollout_solutions,
+                ..SearchConfig::default()
+            };
+            let domain = self.stage_domain(scene, order, k);
+            let mut search =
+                Search::new(&domain, state.clone(), config, derive_seed(seed, k as u64, retry));
+            let result = search.run();
+            stats.iterations += result.stats.iterations;
+            stats.searches += 1;
+            if let Some(left) = allowance.iterations_left.as_mut() {
+                *left = left.saturating_sub(result.stats.iterations);
+            }
+            drop(search);
+            inspect(retry, &domain);
+            if let Some(solution) = result.solution {
+                return Ok(solution.actions);
+            }
+            retry += 1;
+        }
     }
 
     /// Runs every stage once, retrying a failed stage with fresh seeds within the allowance.
@@ -206,80 +325,37 @@ impl MsMcts {
         stats: &mut PlanStats,
     ) -> Attempt {
         let n = scene.len();
-        let cfg = &self.config;
         let mut actions = Vec::new();
         for k in first..n {
             if let Some(j) = goal_blocked_by_static(scene, order, k, &state) {
-                let ok = order[k];
-                return Attempt::Failed(PlanFailure::Budget(format!(
-                    "stage {k}: the goal of {:?} is behind {:?}, which is already placed \
-                     (the stage order breaks the goal dependency graph)",
-                    scene.ids[ok], scene.ids[j]
-                )));
+                return Attempt::Failed(PlanFailure::Stuck {
+                    object: scene.ids[order[k]].clone(),
+                    blocked_by: scene.ids[j].clone(),
+                });
             }
-            let domain = StageDomain::new(
+            if mcts::Domain::is_goal(&self.stage_domain(scene, order, k), &state) {
+                continue;
+            }
+            let moves = match self.solve_stage(
                 scene,
                 order,
                 k,
-                BufferProposer::new(cfg.buffers),
-                StageParams {
-                    fallback_depth: cfg.fallback_depth_per_object * n,
-                    step_cost: cfg.step_cost,
-                    goal_first: cfg.goal_first,
-                },
-            );
-            if mcts::Domain::is_goal(&domain, &state) {
-                continue;
-            }
-            let mut retry = 0u64;
-            loop {
-                if allowance.exhausted() {
-                    return Attempt::Failed(PlanFailure::Budget(allowance.describe()));
-                }
-                let iterations = match allowance.iterations_left {
-                    Some(left) => left.min(cfg.stage_iterations),
-                    None => cfg.stage_iterations,
-                };
-                let config = SearchConfig {
-                    budget: Budget {
-                        iterations: Some(iterations),
-                        time: allowance.time_left(),
-                        nodes: None,
-                    },
-                    stop: if cfg.stage_anytime {
-                        StopMode::Anytime
-                    } else {
-                        StopMode::FirstGoal
-                    },
-                    max_rollout_depth: cfg.rollout_depth_per_object * n,
-                    exploration: cfg.exploration,
-                    record_rollout_goals: cfg.rollout_solutions,
-                    ..SearchConfig::default()
-                };
-                let mut search = Search::new(
-                    &domain,
-                    state.clone(),
-                    config,
-                    derive_seed(seed, k as u64, retry),
-                );
-                let result = search.run();
-                stats.iterations += result.stats.iterations;
-                stats.searches += 1;
-                if let Some(left) = allowance.iterations_left.as_mut() {
-                    *left = left.saturating_sub(result.stats.iterations);
-                }
-                if let Some(solution) = result.solution {
-                    for m in &solution.actions {
-                        actions.push(Action {
-                            object: m.object,
-                            from: state.pos[m.object],
-                            to: m.to,
-                        });
-                        state.apply(m);
-                    }
-                    break;
-                }
-                retry += 1;
+                &state,
+                seed,
+                allowance,
+                stats,
+                &mut |_, _| {},
+            ) {
+                Ok(moves) => moves,
+                Err(f) => return Attempt::Failed(f),
+            };
+            for m in &moves {
+                actions.push(Action {
+                    object: m.object,
+                    from: state.pos[m.object],
+                    to: m.to,
+                });
+                state.apply(m);
             }
         }
         Attempt::Plan(actions)
@@ -288,9 +364,10 @@ impl MsMcts {
 
 impl MsMcts {
     /// A complete plan as returned: post-optimised when the configuration says so.
-    fn finish(&self, scene: &Scene, actions: Vec<Action>) -> Vec<Action> {
+    /// Post-optimisation stops early (keeping the merges made so far) once `stop` says so.
+    fn finish(&self, scene: &Scene, actions: Vec<Action>, stop: &dyn Fn() -> bool) -> Vec<Action> {
         if self.config.post_optimise {
-            post_optimise(scene, &actions)
+            post_optimise(scene, &actions, stop)
         } else {
             actions
         }
@@ -319,11 +396,17 @@ impl Planner for MsMcts {
                 scene.len()
             )));
         }
+        if options.time_limit.is_none() && options.iterations.is_none() && options.cancel.is_none()
+        {
+            return Err(PlanFailure::Unbounded);
+        }
         let started = Instant::now();
         let mut allowance = Allowance {
             deadline: options.time_limit.map(|t| started + t),
             iterations_left: options.iterations,
+            cancel: options.cancel.clone(),
         };
+        let stop = || options.cancelled();
         let mut stats = PlanStats::default();
         // The constructive head (variant `tight_first`): a complete plan is returned at once;
         // a partial one is completed by the stages.
@@ -340,11 +423,12 @@ impl Planner for MsMcts {
                 },
                 self.config.tight_sets,
                 allowance.deadline,
+                options.cancel.as_deref(),
                 &mut rng,
             ) {
                 if progress.complete() {
                     // A shift between two buffers sometimes merges away.
-                    let actions = self.finish(scene, progress.actions);
+                    let actions = self.finish(scene, progress.actions, &stop);
                     if !options.anytime {
                         stats.elapsed = started.elapsed();
                         return Ok(Planned { actions, stats });
@@ -401,7 +485,7 @@ impl Planner for MsMcts {
             };
             match attempt {
                 Attempt::Plan(actions) => {
-                    let actions = self.finish(scene, actions);
+                    let actions = self.finish(scene, actions, &stop);
                     let better = best.as_ref().is_none_or(|b| cost(&actions) < cost(b));
                     if better {
                         best = Some(actions);
@@ -417,10 +501,14 @@ impl Planner for MsMcts {
                 }
             }
             round += 1;
-            // Anytime needs a budget to end, and a round that ran no search cannot improve.
+            // Anytime needs a budget (or a stop request) to end, and a round that ran no search
+            // cannot improve.
             let searched = stats.iterations > iterations_before;
             let more = if options.anytime {
-                searched && (options.time_limit.is_some() || options.iterations.is_some())
+                searched
+                    && (options.time_limit.is_some()
+                        || options.iterations.is_some()
+                        || options.cancel.is_some())
             } else {
                 round < self.config.restarts as u64 && best.is_some()
             };
@@ -432,6 +520,153 @@ impl Planner for MsMcts {
         match best {
             Some(actions) => Ok(Planned { actions, stats }),
             None => Err(last_failure.unwrap_or_else(|| PlanFailure::Budget(allowance.describe()))),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generate::paper_instance;
+    use crate::geometry::{Point, TOL, discs_overlap};
+    use crate::planners::ms_mcts::topology::{goal_dependency_graph, respects_graph};
+    use crate::test_scenes::{SWAP, paper_floor};
+    use crate::validate::validate;
+    use proptest::prelude::*;
+
+    fn random_order_planner() -> MsMcts {
+        MsMcts::new(
+            "ms-mcts-random-order",
+            MsMctsConfig {
+                order: StageOrder::Random,
+                ..MsMctsConfig::paper()
+            },
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+        /// The random stage order is a topological order of the goal dependency graph, on any
+        /// scene of the paper's suite and for any seed.
+        #[test]
+        fn random_order_respects_the_goal_dependency_graph(
+            objects in 2usize..=8,
+            suite_seed in 0u64..1000,
+            index in 0usize..80,
+            seed in any::<u64>(),
+        ) {
+            let scene = paper_instance(objects, suite_seed, index);
+            let order = random_order_planner().order(&scene, seed).unwrap();
+            let mut sorted = order.clone();
+            sorted.sort_unstable();
+            prop_assert_eq!(sorted, (0..objects).collect::<Vec<_>>());
+            prop_assert!(respects_graph(&scene, &order), "{:?}", order);
+        }
+    }
+
+    #[test]
+    fn random_order_differs_between_seeds_when_many_orders_are_valid() {
+        // Five goals along the back, 4 apart: none is in another's goal tunnel, so all 120
+        // orders are valid.
+        let objects: Vec<String> = (0..5)
+            .map(|i| {
+                let x = 2.0 + 4.0 * i as f64;
+                format!(r#"{{"id": "o{i}", "start": [{x}, 3.0], "goal": [{x}, 18.0]}}"#)
+            })
+            .collect();
+        let scene = paper_floor(&objects.join(","));
+        assert!(goal_dependency_graph(&scene).iter().all(Vec::is_empty));
+        let planner = random_order_planner();
+        let orders: std::collections::BTreeSet<Vec<usize>> =
+            (0..20).map(|seed| planner.order(&scene, seed).unwrap()).collect();
+        assert!(orders.len() >= 10, "{} distinct orders in 20 seeds", orders.len());
+        // The heuristic order, by contrast, is one order (the longitude ties by index).
+        assert_eq!(MsMcts::paper().order(&scene, 7).unwrap(), vec![0, 1, 2, 3, 4]);
+    }
+
+    #[test]
+    fn a_stage_retry_redraws_the_rollout_candidates() {
+        // One iteration per search and no rollout plans: the swap's first stage needs two
+        // moves, so every search fails and is retried until the 4 iterations are spent.
+        let scene = paper_floor(SWAP);
+        let planner = MsMcts::new(
+            "test",
+            MsMctsConfig {
+                stage_iterations: 1,
+                rollout_solutions: false,
+                ..MsMctsConfig::paper()
+            },
+        );
+        let order = planner.order(&scene, 0).unwrap();
+        let mut allowance = Allowance {
+            deadline: None,
+            iterations_left: Some(4),
+            cancel: None,
+        };
+        let mut stats = PlanStats::default();
+        let mut pools: Vec<Vec<Vec<Vec<Point>>>> = Vec::new();
+        let result = planner.solve_stage(
+            &scene,
+            &order,
+            0,
+            &Arrangement::start(&scene),
+            9,
+            &mut allowance,
+            &mut stats,
+            &mut |retry, domain| {
+                assert_eq!(retry as usize, pools.len());
+                pools.push((0..scene.len()).map(|i| domain.pooled_candidates(i)).collect());
+            },
+        );
+        assert!(matches!(result, Err(PlanFailure::Budget(_))));
+        assert_eq!(pools.len(), 4);
+        for retry in 1..pools.len() {
+            let (a, b) = (&pools[retry - 1], &pools[retry]);
+            let drawn_in_both = (0..scene.len())
+                .filter(|&i| !a[i].is_empty() && !b[i].is_empty())
+                .count();
+            assert!(drawn_in_both > 0, "retry {retry}: rollouts drew no pools");
+            for i in 0..scene.len() {
+                if !a[i].is_empty() && !b[i].is_empty() {
+                    assert_ne!(a[i], b[i], "retry {retry} reused object {i}'s rollout pool");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_object_of_interest_does_not_land_on_a_start_beside_its_goal_tunnel() {
+        // Width at the scene's lower limit, 2 r - TOL: `a`'s start overlaps `b`'s goal from the
+        // side by 1.2e-4 (the judge counts it), yet lies outside `b`'s placing tunnel and `b`'s
+        // goal is outside `a`'s picking tunnel. `b`'s stage comes first (its goal is farther).
+        let r = 0.05;
+        let w = 2.0 * r - TOL;
+        let a_start = Point::new(10.0 + 2.0 * r - 1.2e-4, 10.0);
+        let scene = Scene::from_json(&format!(
+            r#"{{"workspace": {{"width": 20.0, "depth": 20.0}},
+                "robot": {{"home": [10.0, -2.0], "path_width": {w}}},
+                "object_radius": {r}, "objects": [
+                {{"id": "a", "start": [{}, {}], "goal": [15.0, 5.0]}},
+                {{"id": "b", "start": [5.0, 5.0], "goal": [10.0, 10.0]}}]}}"#,
+            a_start.x, a_start.y
+        ))
+        .unwrap();
+        assert!(discs_overlap(a_start, r, scene.goals[1], r, TOL));
+        assert!(!scene.blocks(&scene.tunnel(scene.goals[1], 1), 0, a_start, TOL));
+        assert!(!scene.blocks(&scene.tunnel(a_start, 0), 1, scene.goals[1], TOL));
+        assert_eq!(stage_order(&scene).unwrap(), vec![1, 0]);
+        for seed in 0..8 {
+            let planned = MsMcts::paper()
+                .plan(&scene, &PlanOptions {
+                    time_limit: None,
+                    iterations: Some(20_000),
+                    anytime: false,
+                    cancel: None,
+                }, seed)
+                .unwrap();
+            validate(&scene, &planned.actions)
+                .unwrap_or_else(|v| panic!("seed {seed}: {v}: {:?}", planned.actions));
         }
     }
 }

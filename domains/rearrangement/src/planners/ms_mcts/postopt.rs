@@ -1,13 +1,14 @@
 //! Post-optimisation (paper section IV-D): merge consecutive actions on one object, then merge
 //! non-adjacent pairs on one object when every action in between stays valid.
 //!
-//! Every candidate plan is checked by the validator itself, so post-optimisation can never turn
-//! a valid plan into an invalid one.
+//! Every candidate plan is checked with the planners' own predicates and margins
+//! ([`crate::planners::check::plan_ok`]: the planner margin for every position it chose), not
+//! by the validator, which stays the independent judge of the result.
 
 use crate::geometry::same_position;
 use crate::plan::Action;
+use crate::planners::check::plan_ok;
 use crate::scene::Scene;
-use crate::validate::check_plan;
 
 /// Step 1: `(o, a, b), (o, b, c)` becomes `(o, a, c)`, or nothing when `a = c`. Always valid:
 /// the merged action picks through the first action's picking tunnel and places through the
@@ -32,11 +33,15 @@ pub fn merge_consecutive(actions: &[Action]) -> Vec<Action> {
 /// merge them into one move `(from_t, to_u)` when the whole plan stays valid: made at `t` (the
 /// object goes straight to where `u` took it) or, failing that, at `u` (it stays where it was
 /// until then); repeat until no pair merges. Consecutive merges (step 1) are applied after each
-/// change.
-pub fn merge_pairs(scene: &Scene, actions: &[Action]) -> Vec<Action> {
+/// change. A candidate is kept when [`plan_ok`] accepts it. Once `stop` says so (checked before
+/// every pair), the plan merged so far is returned.
+pub fn merge_pairs(scene: &Scene, actions: &[Action], stop: &dyn Fn() -> bool) -> Vec<Action> {
     let mut plan = merge_consecutive(actions);
     'again: loop {
         for t in 0..plan.len() {
+            if stop() {
+                return plan;
+            }
             let o = plan[t].object;
             let Some(u) = (t + 1..plan.len()).find(|&u| plan[u].object == o) else {
                 continue;
@@ -58,7 +63,7 @@ pub fn merge_pairs(scene: &Scene, actions: &[Action]) -> Vec<Action> {
             };
             for candidate in [early, late] {
                 let candidate = merge_consecutive(&candidate);
-                if check_plan(scene, &candidate).is_ok() {
+                if plan_ok(scene, &candidate) {
                     plan = candidate;
                     continue 'again;
                 }
@@ -68,10 +73,10 @@ pub fn merge_pairs(scene: &Scene, actions: &[Action]) -> Vec<Action> {
     }
 }
 
-/// Both steps, in the paper's order.
-pub fn post_optimise(scene: &Scene, actions: &[Action]) -> Vec<Action> {
+/// Both steps, in the paper's order; `stop` as for [`merge_pairs`].
+pub fn post_optimise(scene: &Scene, actions: &[Action], stop: &dyn Fn() -> bool) -> Vec<Action> {
     // `merge_pairs` starts with step 1.
-    merge_pairs(scene, actions)
+    merge_pairs(scene, actions, stop)
 }
 
 #[cfg(test)]
@@ -79,7 +84,7 @@ mod tests {
     use super::*;
     use crate::geometry::Point;
     use crate::test_scenes::paper_floor;
-    use crate::validate::validate;
+    use crate::validate::{check_plan, validate};
 
     fn act(object: usize, from: (f64, f64), to: (f64, f64)) -> Action {
         Action {
@@ -126,7 +131,7 @@ mod tests {
             act(0, (3.0, 8.0), (17.0, 5.0)),
         ];
         validate(&s, &plan).unwrap();
-        let merged = post_optimise(&s, &plan);
+        let merged = post_optimise(&s, &plan, &|| false);
         assert_eq!(
             merged,
             vec![
@@ -159,7 +164,7 @@ mod tests {
             check_plan(&s, &early).is_err(),
             "the early merge is invalid"
         );
-        let merged = post_optimise(&s, &plan);
+        let merged = post_optimise(&s, &plan, &|| false);
         assert_eq!(
             merged,
             vec![
@@ -183,6 +188,55 @@ mod tests {
             act(0, (3.0, 4.0), (9.0, 6.0)),
         ];
         validate(&s, &plan).unwrap();
-        assert_eq!(post_optimise(&s, &plan), plan.to_vec());
+        assert_eq!(post_optimise(&s, &plan, &|| false), plan.to_vec());
+    }
+
+    #[test]
+    fn a_merge_the_judge_accepts_but_the_margin_refuses_is_not_made() {
+        // `a` waits in a buffer (3, 4) while `c` leaves, shifts to a second buffer B2 and later
+        // goes to its goal. Merging its first two moves (start straight to B2) would leave `a`
+        // at B2 while `c` leaves: B2 is 1.0004 from `c`'s picking tunnel (x in [8, 12]), which
+        // the judge (1e-4) accepts but the planner margin (1e-3) refuses.
+        let s = paper_floor(
+            r#"{"id": "a", "start": [10.0, 4.0], "goal": [17.0, 12.0]},
+               {"id": "c", "start": [10.0, 10.0], "goal": [4.0, 14.0]},
+               {"id": "d", "start": [2.0, 8.0], "goal": [2.0, 4.0]}"#,
+        );
+        let b2 = (13.0 + 4e-4, 5.0);
+        let plan = [
+            act(0, (10.0, 4.0), (3.0, 4.0)),
+            act(1, (10.0, 10.0), (4.0, 14.0)),
+            act(0, (3.0, 4.0), b2),
+            act(2, (2.0, 8.0), (2.0, 4.0)),
+            act(0, b2, (17.0, 12.0)),
+        ];
+        validate(&s, &plan).unwrap();
+        assert!(plan_ok(&s, &plan));
+        let early = [
+            act(0, (10.0, 4.0), b2),
+            act(1, (10.0, 10.0), (4.0, 14.0)),
+            act(2, (2.0, 8.0), (2.0, 4.0)),
+            act(0, b2, (17.0, 12.0)),
+        ];
+        check_plan(&s, &early).expect("the judge accepts the merge");
+        assert!(!plan_ok(&s, &early), "the planner margin refuses it");
+        let merged = post_optimise(&s, &plan, &|| false);
+        assert_ne!(merged[0], early[0], "the merge refused by the margin was made");
+        assert!(plan_ok(&s, &merged));
+        validate(&s, &merged).unwrap();
+    }
+
+    #[test]
+    fn a_stop_request_returns_the_plan_merged_so_far() {
+        let s = paper_floor(
+            r#"{"id": "a", "start": [3.0, 3.0], "goal": [17.0, 5.0]},
+               {"id": "c", "start": [10.0, 10.0], "goal": [10.0, 15.0]}"#,
+        );
+        let plan = [
+            act(0, (3.0, 3.0), (3.0, 8.0)),
+            act(1, (10.0, 10.0), (10.0, 15.0)),
+            act(0, (3.0, 8.0), (17.0, 5.0)),
+        ];
+        assert_eq!(post_optimise(&s, &plan, &|| true), plan.to_vec());
     }
 }

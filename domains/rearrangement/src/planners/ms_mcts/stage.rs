@@ -8,7 +8,7 @@ use std::cell::RefCell;
 use mcts::{Domain, SearchRng};
 use smallvec::SmallVec;
 
-use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, same_position};
+use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap, same_position};
 use crate::planners::ms_mcts::buffers::{BufferProposer, Constraints, admissible};
 use crate::scene::Scene;
 use rand::Rng;
@@ -69,6 +69,16 @@ pub struct StageParams {
     /// Whether a blocker's own goal is offered before its buffers when it is admissible
     /// (a variant: the paper offers buffers only).
     pub goal_first: bool,
+    /// Propose buffers for an accessible object once per blocked object it stands in the way
+    /// of, keeping that one's picking tunnel free (Algorithm 2's (blocking, blocked) pairs),
+    /// instead of once per expansion.
+    pub pair_proposals: bool,
+    /// Score a rollout that ends at the depth cap away from the stage goal as its path minus
+    /// `n * max(W, D)` (otherwise: its path only).
+    pub cap_penalty: bool,
+    /// Rollouts visit the objects blocking a blocker's picking tunnel in random order (else in
+    /// index order).
+    pub shuffle_pick_blockers: bool,
 }
 
 /// The search for one stage: bring `o_k = order[k]` to its goal, moving only objects not yet
@@ -125,6 +135,17 @@ impl<'a> StageDomain<'a> {
         self.ok
     }
 
+    /// The rollout candidate sets drawn for object `i` so far (see
+    /// [`BufferProposer::pooled`]), copied.
+    pub fn pooled_candidates(&self, i: usize) -> Vec<Vec<Point>> {
+        self.proposer
+            .borrow()
+            .pooled(i)
+            .into_iter()
+            .map(<[Point]>::to_vec)
+            .collect()
+    }
+
     fn is_static(&self, i: usize) -> bool {
         self.rank[i] < self.k
     }
@@ -151,7 +172,10 @@ impl<'a> StageDomain<'a> {
     }
 
     /// Objects not yet placed (other than `o_k`) that stand in `o_k`'s picking or placing
-    /// tunnel, or whose picking tunnel `o_k` would block once at its goal (Algorithm 2, line 1).
+    /// tunnel or on its goal, or whose picking tunnel `o_k` would block once at its goal
+    /// (Algorithm 2, line 1). An object on the goal is in the placing tunnel too when the path
+    /// width is at least `2 r`, but the scene accepts widths down to `2 r - TOL`, where a disc
+    /// can overlap the goal beside a tunnel that it does not block: so the overlap is checked.
     fn blocking_objects(&self, s: &Arrangement) -> SmallVec<[usize; 8]> {
         let sc = self.scene;
         let ok = self.ok;
@@ -164,12 +188,26 @@ impl<'a> StageDomain<'a> {
             let r = sc.radii[j];
             let in_pick = pick.blocked_by(q, r, self.tol(s, pick_fixed, j));
             let in_place = place.blocked_by(q, r, self.tol(s, true, j));
+            let on_goal = self.on_goal(s, j);
             let cut_off = self.cut_off(s, j);
-            if in_pick || in_place || cut_off {
+            if in_pick || in_place || on_goal || cut_off {
                 out.push(j);
             }
         }
         out
+    }
+
+    /// Whether object `j` where it stands overlaps `o_k`'s goal disc (rule 2 of the move of
+    /// `o_k` to its goal).
+    fn on_goal(&self, s: &Arrangement, j: usize) -> bool {
+        let (sc, ok) = (self.scene, self.ok);
+        discs_overlap(
+            sc.goals[ok],
+            sc.radii[ok],
+            s.pos[j],
+            sc.radii[j],
+            self.tol(s, true, j),
+        )
     }
 
     /// Whether `o_k` at its goal would block the picking tunnel of object `j` where it stands.
@@ -296,8 +334,10 @@ impl<'a> StageDomain<'a> {
             // Line 29: the subgoal is reachable in one move.
             let pick = self.pick_tunnel(s, ok);
             let place = sc.tunnel(sc.goals[ok], ok);
+            // Rule 2 as well as rules 3 and 4: no object (static ones included) on the goal.
             if !self.tunnel_blocked(s, &pick, !s.is_buffered(ok), ok)
                 && !self.tunnel_blocked(s, &place, true, ok)
+                && !(0..s.pos.len()).any(|j| j != ok && self.on_goal(s, j))
             {
                 out.push(Move {
                     object: ok,
@@ -360,7 +400,10 @@ impl<'a> StageDomain<'a> {
         // the first that has buffers (a random object, then a random buffer of its proposals;
         // the paper: "the relocation region for the object is randomly selected").
         let rollout = self.scratch.borrow().rollout;
+        // Objects proposed for in this expansion without an extra tunnel kept free, and the
+        // (object, blocked object) pairs proposed for with one.
         let mut proposed: u64 = 0;
+        let mut proposed_pairs: SmallVec<[(usize, usize); 8]> = SmallVec::new();
         let mut current = blockers;
         let mut seen: u64 = current.iter().fold(0, |m, &i| m | 1 << i);
         loop {
@@ -374,11 +417,14 @@ impl<'a> StageDomain<'a> {
                 }
                 let t = self.pick_tunnel(s, i);
                 let fixed = !s.is_buffered(i);
-                let pick_blockers: SmallVec<[usize; 8]> = (0..s.pos.len())
+                let mut pick_blockers: SmallVec<[usize; 8]> = (0..s.pos.len())
                     .filter(|&j| {
                         j != i && t.blocked_by(s.pos[j], sc.radii[j], self.tol(s, fixed, j))
                     })
                     .collect();
+                if rollout && self.params.shuffle_pick_blockers {
+                    shuffle(&mut pick_blockers, rng);
+                }
                 if pick_blockers.is_empty() {
                     if proposed >> i & 1 == 0 && sc.tunnel_clear_of_walls(&t, TOL) {
                         proposed |= 1 << i;
@@ -392,7 +438,12 @@ impl<'a> StageDomain<'a> {
                     }
                     let tj = self.pick_tunnel(s, j);
                     if !self.tunnel_blocked(s, &tj, !s.is_buffered(j), j) {
-                        if proposed >> j & 1 == 0 {
+                        if self.params.pair_proposals {
+                            if !proposed_pairs.contains(&(j, i)) {
+                                proposed_pairs.push((j, i));
+                                self.propose_for(s, j, Some(i), rng, out);
+                            }
+                        } else if proposed >> j & 1 == 0 {
                             proposed |= 1 << j;
                             self.propose_for(s, j, Some(i), rng, out);
                         }
@@ -449,8 +500,11 @@ impl Domain for StageDomain<'_> {
         -(action.to - state.pos[action.object]).length() - self.params.step_cost
     }
 
+    /// 0 at the stage goal; elsewhere (a rollout stopped at the depth cap, or a dead end, which
+    /// the engine scores below the worst return anyway) minus `n * max(W, D)` with
+    /// [`StageParams::cap_penalty`], else 0.
     fn terminal_reward(&self, state: &Arrangement) -> f64 {
-        if self.stage_done(state) {
+        if !self.params.cap_penalty || self.stage_done(state) {
             0.0
         } else {
             -self.penalty

@@ -1,5 +1,8 @@
 //! Object stage topology (paper section IV-B, SPEC section 7): the goal dependency graph and
-//! its topological sort with the longitude heuristic.
+//! its topological sort with the longitude heuristic (or, for the `ms-mcts-random-order`
+//! ablation, with the next object drawn at random among the ready ones).
+
+use rand::Rng;
 
 use crate::geometry::TOL;
 use crate::scene::Scene;
@@ -79,6 +82,34 @@ pub struct CyclicGoals {
 /// free to go next, the one whose goal lies farthest from the robot (largest `goal.y - p_m.y`,
 /// the longitude heuristic) goes first; ties by index.
 pub fn stage_order(scene: &Scene) -> Result<Vec<usize>, CyclicGoals> {
+    let longitude = |i: usize| scene.goals[i].y - scene.home.y;
+    kahn(scene, |ready| {
+        // The largest longitude, the smallest index among equal ones.
+        let mut best = ready[0];
+        for &i in &ready[1..] {
+            if longitude(i).total_cmp(&longitude(best)).is_gt() {
+                best = i;
+            }
+        }
+        best
+    })
+}
+
+/// The stage order of the `ms-mcts-random-order` ablation: Kahn's algorithm on the goal
+/// dependency graph like [`stage_order`], but the next object is drawn uniformly at random from
+/// `rng` among those whose predecessors are all placed, instead of by the longitude heuristic.
+/// The order always respects the graph; only the heuristic is lost.
+pub fn random_stage_order(scene: &Scene, rng: &mut (impl Rng + ?Sized)) -> Result<Vec<usize>, CyclicGoals> {
+    kahn(scene, |ready| ready[(rng.next_u64() % ready.len() as u64) as usize])
+}
+
+/// Kahn's algorithm on the goal dependency graph: `pick` chooses the next object among the
+/// ready ones (those whose predecessors are all in the order), given in increasing index order
+/// and never empty.
+fn kahn(
+    scene: &Scene,
+    mut pick: impl FnMut(&[usize]) -> usize,
+) -> Result<Vec<usize>, CyclicGoals> {
     let graph = goal_dependency_graph(scene);
     let n = graph.len();
     let mut indegree = vec![0usize; n];
@@ -87,19 +118,19 @@ pub fn stage_order(scene: &Scene) -> Result<Vec<usize>, CyclicGoals> {
             indegree[i] += 1;
         }
     }
-    let longitude = |i: usize| scene.goals[i].y - scene.home.y;
     let mut order = Vec::with_capacity(n);
     let mut done = vec![false; n];
+    let mut ready = Vec::with_capacity(n);
     for _ in 0..n {
-        let next = (0..n)
-            .filter(|&i| !done[i] && indegree[i] == 0)
-            .max_by(|&a, &b| longitude(a).total_cmp(&longitude(b)).then(b.cmp(&a)));
-        let Some(v) = next else {
+        ready.clear();
+        ready.extend((0..n).filter(|&i| !done[i] && indegree[i] == 0));
+        if ready.is_empty() {
             let cycle = find_cycle(&graph).expect("a graph without a source has a cycle");
             let mut ids: Vec<String> = cycle.iter().map(|&i| scene.ids[i].clone()).collect();
             ids.push(scene.ids[cycle[0]].clone());
             return Err(CyclicGoals { cycle, ids });
-        };
+        }
+        let v = pick(&ready);
         done[v] = true;
         order.push(v);
         for &i in &graph[v] {
@@ -107,6 +138,22 @@ pub fn stage_order(scene: &Scene) -> Result<Vec<usize>, CyclicGoals> {
         }
     }
     Ok(order)
+}
+
+/// Whether `order` respects the goal dependency graph: every object comes after all the objects
+/// that must be placed before it.
+pub fn respects_graph(scene: &Scene, order: &[usize]) -> bool {
+    let graph = goal_dependency_graph(scene);
+    let mut rank = vec![usize::MAX; graph.len()];
+    for (r, &o) in order.iter().enumerate() {
+        if o < rank.len() {
+            rank[o] = r;
+        }
+    }
+    graph
+        .iter()
+        .enumerate()
+        .all(|(j, after)| after.iter().all(|&i| rank[j] < rank[i]))
 }
 
 #[cfg(test)]

@@ -1,0 +1,131 @@
+//! The planners' own check of an action and of a plan: the four rules of an action
+//! (docs/MODEL.md, *Actions and plans*) written with the shared geometric predicates, judged
+//! with the planner's margins (docs/MODEL.md, *Tunnels and tolerances*): a predicate between
+//! positions the instance fixes (starts and goals) uses [`TOL`], one that involves a position
+//! the planner chose (a buffer) uses the stricter [`BUFFER_TOL`].
+//!
+//! Post-optimisation and the constructive schedule decide with this check, never with the
+//! validator's verdict: the validator stays the independent judge, and a plan the planners
+//! accept here keeps the margin everywhere the planner chose a position, so the judge accepts
+//! it with room to spare.
+
+use crate::geometry::{BUFFER_TOL, Point, TOL, discs_overlap, same_position};
+use crate::plan::Action;
+use crate::scene::Scene;
+
+/// Whether object `i` at `p` stands at a position the planner chose: neither its start nor its
+/// goal.
+pub fn chosen_position(scene: &Scene, i: usize, p: Point) -> bool {
+    !same_position(p, scene.starts[i], TOL) && !same_position(p, scene.goals[i], TOL)
+}
+
+/// The tolerance of a predicate between two positions: [`BUFFER_TOL`] when either was chosen by
+/// the planner, [`TOL`] when the instance fixes both.
+fn tol(chosen_a: bool, chosen_b: bool) -> f64 {
+    if chosen_a || chosen_b { BUFFER_TOL } else { TOL }
+}
+
+/// Whether `action` can be made in the arrangement `pos`, where `chosen[j]` says that object
+/// `j` stands at a position the planner chose and `to_chosen` that `action.to` is one: the
+/// object is where the action says (rule 1); its disc at `to` lies inside the floor and
+/// overlaps no other object (rule 2); its picking tunnel `T(from)` and its placing tunnel
+/// `T(to)` cross no wall and no other object (rules 3 and 4).
+pub fn action_ok(
+    scene: &Scene,
+    pos: &[Point],
+    chosen: &[bool],
+    action: &Action,
+    to_chosen: bool,
+) -> bool {
+    let k = action.object;
+    if k >= scene.len() || k >= pos.len() || !same_position(pos[k], action.from, TOL) {
+        return false;
+    }
+    let rk = scene.radii[k];
+    let to_tol = tol(to_chosen, false);
+    if !scene.inside(k, action.to, to_tol) {
+        return false;
+    }
+    let from_chosen = chosen[k];
+    let pick = scene.tunnel(action.from, k);
+    let place = scene.tunnel(action.to, k);
+    if !scene.tunnel_clear_of_walls(&pick, tol(from_chosen, false))
+        || !scene.tunnel_clear_of_walls(&place, to_tol)
+    {
+        return false;
+    }
+    (0..scene.len()).filter(|&j| j != k).all(|j| {
+        let (q, rj) = (pos[j], scene.radii[j]);
+        !discs_overlap(action.to, rk, q, rj, tol(to_chosen, chosen[j]))
+            && !pick.blocked_by(q, rj, tol(from_chosen, chosen[j]))
+            && !place.blocked_by(q, rj, tol(to_chosen, chosen[j]))
+    })
+}
+
+/// Whether `actions`, made from the start arrangement, each pass [`action_ok`] and leave every
+/// object at its goal; a position counts as chosen by the planner when [`chosen_position`]
+/// says so.
+pub fn plan_ok(scene: &Scene, actions: &[Action]) -> bool {
+    let n = scene.len();
+    let mut pos = scene.starts.clone();
+    let mut chosen = vec![false; n];
+    for a in actions {
+        if a.object >= n {
+            return false;
+        }
+        let to_chosen = chosen_position(scene, a.object, a.to);
+        if !action_ok(scene, &pos, &chosen, a, to_chosen) {
+            return false;
+        }
+        pos[a.object] = a.to;
+        chosen[a.object] = to_chosen;
+    }
+    (0..n).all(|i| same_position(pos[i], scene.goals[i], TOL))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_scenes::paper_floor;
+    use crate::validate::check_action;
+
+    #[test]
+    fn a_buffer_within_the_judges_tolerance_but_not_the_margin_is_refused() {
+        // `c`'s picking tunnel from (10, 10) covers x in [8, 12]; a unit disc at x = 13 + 4e-4
+        // is 1.0004 from it: the judge (1e-4) lets `c` pass, the planner margin (1e-3) does not.
+        let s = paper_floor(
+            r#"{"id": "a", "start": [3.0, 3.0], "goal": [17.0, 12.0]},
+               {"id": "c", "start": [10.0, 10.0], "goal": [4.0, 14.0]}"#,
+        );
+        let buffer = Point::new(13.0 + 4e-4, 5.0);
+        let pos = vec![buffer, s.starts[1]];
+        let c_moves = Action {
+            object: 1,
+            from: s.starts[1],
+            to: s.goals[1],
+        };
+        assert!(check_action(&s, &pos, 0, &c_moves).is_ok(), "the judge accepts");
+        assert!(!action_ok(&s, &pos, &[true, false], &c_moves, false));
+        // The same disc at a fixed position is judged with the judge's tolerance.
+        assert!(action_ok(&s, &pos, &[false, false], &c_moves, false));
+        // Placing into a buffer that near another object's tunnel is refused too.
+        let a_moves = Action {
+            object: 0,
+            from: s.starts[0],
+            to: buffer,
+        };
+        let start = s.starts.clone();
+        assert!(check_action(&s, &start, 0, &a_moves).is_ok());
+        assert!(action_ok(&s, &start, &[false, false], &a_moves, true));
+        assert!(
+            !action_ok(
+                &s,
+                &[s.starts[0], Point::new(buffer.x + 2.0 + 4e-4, 5.0)],
+                &[false, false],
+                &a_moves,
+                true
+            ),
+            "a buffer overlapping another disc by less than the judge's tolerance"
+        );
+    }
+}
