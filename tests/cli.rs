@@ -961,7 +961,9 @@ fn a_stuck_stage_order_is_the_reason() {
             let plan = stdout_json(&out);
             let reason = plan["reason"].as_str().expect("a reason");
             assert!(
-                reason.contains("stuck") && reason.contains("\"far\"") && reason.contains("\"near\""),
+                reason.contains("stuck")
+                    && reason.contains("\"far\"")
+                    && reason.contains("\"near\""),
                 "{reason}"
             );
             assert!(stderr(&out).contains(reason));

@@ -418,9 +418,20 @@ fn a_goal_behind_a_placed_object_is_reported_stuck() {
     ]));
     let mut stuck = 0;
     for seed in 0..16 {
-        match plan("ms-mcts-random-permutation", &scene, &iterations(3000), seed) {
+        match plan(
+            "ms-mcts-random-permutation",
+            &scene,
+            &iterations(3000),
+            seed,
+        ) {
             Ok(p) => {
-                assert_valid("ms-mcts-random-permutation", "the column", &scene, seed, &p.actions);
+                assert_valid(
+                    "ms-mcts-random-permutation",
+                    "the column",
+                    &scene,
+                    seed,
+                    &p.actions,
+                );
             }
             Err(PlanFailure::Stuck { object, blocked_by }) => {
                 assert_eq!((object.as_str(), blocked_by.as_str()), ("far", "near"));
@@ -434,7 +445,13 @@ fn a_goal_behind_a_placed_object_is_reported_stuck() {
     for seed in 0..16 {
         let p = plan("ms-mcts-random-order", &scene, &iterations(3000), seed)
             .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
-        assert_valid("ms-mcts-random-order", "the column", &scene, seed, &p.actions);
+        assert_valid(
+            "ms-mcts-random-order",
+            "the column",
+            &scene,
+            seed,
+            &p.actions,
+        );
     }
 }
 

@@ -22,7 +22,11 @@ pub fn chosen_position(scene: &Scene, i: usize, p: Point) -> bool {
 /// The tolerance of a predicate between two positions: [`BUFFER_TOL`] when either was chosen by
 /// the planner, [`TOL`] when the instance fixes both.
 fn tol(chosen_a: bool, chosen_b: bool) -> f64 {
-    if chosen_a || chosen_b { BUFFER_TOL } else { TOL }
+    if chosen_a || chosen_b {
+        BUFFER_TOL
+    } else {
+        TOL
+    }
 }
 
 /// Whether `action` can be made in the arrangement `pos`, where `chosen[j]` says that object
@@ -104,7 +108,10 @@ mod tests {
             from: s.starts[1],
             to: s.goals[1],
         };
-        assert!(check_action(&s, &pos, 0, &c_moves).is_ok(), "the judge accepts");
+        assert!(
+            check_action(&s, &pos, 0, &c_moves).is_ok(),
+            "the judge accepts"
+        );
         assert!(!action_ok(&s, &pos, &[true, false], &c_moves, false));
         // The same disc at a fixed position is judged with the judge's tolerance.
         assert!(action_ok(&s, &pos, &[false, false], &c_moves, false));

@@ -407,7 +407,13 @@ fn realise<R: Rng + ?Sized>(
             from: pos[i],
             to,
         };
-        if !action_ok(scene, pos, &progress.buffered, &action, e.kind == Kind::Leave) {
+        if !action_ok(
+            scene,
+            pos,
+            &progress.buffered,
+            &action,
+            e.kind == Kind::Leave,
+        ) {
             break;
         }
         progress.positions[i] = to;
@@ -962,7 +968,8 @@ mod tests {
             for i in 0..8 {
                 let s = crate::generate::paper_instance(n, 3, i);
                 let mut rng = ChaCha8Rng::seed_from_u64(i as u64);
-                let p = tight_plan(&s, &BufferParams::default(), 256, None, None, &mut rng).unwrap();
+                let p =
+                    tight_plan(&s, &BufferParams::default(), 256, None, None, &mut rng).unwrap();
                 if p.complete() {
                     let m = validate(&s, &p.actions).unwrap();
                     assert!(m.steps >= lower_bounds(&s).steps_tight);

@@ -293,8 +293,12 @@ impl MsMcts {
                 ..SearchConfig::default()
             };
             let domain = self.stage_domain(scene, order, k);
-            let mut search =
-                Search::new(&domain, state.clone(), config, derive_seed(seed, k as u64, retry));
+            let mut search = Search::new(
+                &domain,
+                state.clone(),
+                config,
+                derive_seed(seed, k as u64, retry),
+            );
             let result = search.run();
             stats.iterations += result.stats.iterations;
             stats.searches += 1;
@@ -578,11 +582,19 @@ mod tests {
         let scene = paper_floor(&objects.join(","));
         assert!(goal_dependency_graph(&scene).iter().all(Vec::is_empty));
         let planner = random_order_planner();
-        let orders: std::collections::BTreeSet<Vec<usize>> =
-            (0..20).map(|seed| planner.order(&scene, seed).unwrap()).collect();
-        assert!(orders.len() >= 10, "{} distinct orders in 20 seeds", orders.len());
+        let orders: std::collections::BTreeSet<Vec<usize>> = (0..20)
+            .map(|seed| planner.order(&scene, seed).unwrap())
+            .collect();
+        assert!(
+            orders.len() >= 10,
+            "{} distinct orders in 20 seeds",
+            orders.len()
+        );
         // The heuristic order, by contrast, is one order (the longitude ties by index).
-        assert_eq!(MsMcts::paper().order(&scene, 7).unwrap(), vec![0, 1, 2, 3, 4]);
+        assert_eq!(
+            MsMcts::paper().order(&scene, 7).unwrap(),
+            vec![0, 1, 2, 3, 4]
+        );
     }
 
     #[test]
@@ -616,7 +628,11 @@ mod tests {
             &mut stats,
             &mut |retry, domain| {
                 assert_eq!(retry as usize, pools.len());
-                pools.push((0..scene.len()).map(|i| domain.pooled_candidates(i)).collect());
+                pools.push(
+                    (0..scene.len())
+                        .map(|i| domain.pooled_candidates(i))
+                        .collect(),
+                );
             },
         );
         assert!(matches!(result, Err(PlanFailure::Budget(_))));
@@ -658,12 +674,16 @@ mod tests {
         assert_eq!(stage_order(&scene).unwrap(), vec![1, 0]);
         for seed in 0..8 {
             let planned = MsMcts::paper()
-                .plan(&scene, &PlanOptions {
-                    time_limit: None,
-                    iterations: Some(20_000),
-                    anytime: false,
-                    cancel: None,
-                }, seed)
+                .plan(
+                    &scene,
+                    &PlanOptions {
+                        time_limit: None,
+                        iterations: Some(20_000),
+                        anytime: false,
+                        cancel: None,
+                    },
+                    seed,
+                )
                 .unwrap();
             validate(&scene, &planned.actions)
                 .unwrap_or_else(|v| panic!("seed {seed}: {v}: {:?}", planned.actions));

@@ -221,7 +221,10 @@ mod tests {
         check_plan(&s, &early).expect("the judge accepts the merge");
         assert!(!plan_ok(&s, &early), "the planner margin refuses it");
         let merged = post_optimise(&s, &plan, &|| false);
-        assert_ne!(merged[0], early[0], "the merge refused by the margin was made");
+        assert_ne!(
+            merged[0], early[0],
+            "the merge refused by the margin was made"
+        );
         assert!(plan_ok(&s, &merged));
         validate(&s, &merged).unwrap();
     }

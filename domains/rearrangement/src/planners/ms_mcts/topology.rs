@@ -99,17 +99,19 @@ pub fn stage_order(scene: &Scene) -> Result<Vec<usize>, CyclicGoals> {
 /// dependency graph like [`stage_order`], but the next object is drawn uniformly at random from
 /// `rng` among those whose predecessors are all placed, instead of by the longitude heuristic.
 /// The order always respects the graph; only the heuristic is lost.
-pub fn random_stage_order(scene: &Scene, rng: &mut (impl Rng + ?Sized)) -> Result<Vec<usize>, CyclicGoals> {
-    kahn(scene, |ready| ready[(rng.next_u64() % ready.len() as u64) as usize])
+pub fn random_stage_order(
+    scene: &Scene,
+    rng: &mut (impl Rng + ?Sized),
+) -> Result<Vec<usize>, CyclicGoals> {
+    kahn(scene, |ready| {
+        ready[(rng.next_u64() % ready.len() as u64) as usize]
+    })
 }
 
 /// Kahn's algorithm on the goal dependency graph: `pick` chooses the next object among the
 /// ready ones (those whose predecessors are all in the order), given in increasing index order
 /// and never empty.
-fn kahn(
-    scene: &Scene,
-    mut pick: impl FnMut(&[usize]) -> usize,
-) -> Result<Vec<usize>, CyclicGoals> {
+fn kahn(scene: &Scene, mut pick: impl FnMut(&[usize]) -> usize) -> Result<Vec<usize>, CyclicGoals> {
     let graph = goal_dependency_graph(scene);
     let n = graph.len();
     let mut indegree = vec![0usize; n];
