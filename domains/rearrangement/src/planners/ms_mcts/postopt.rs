@@ -193,37 +193,43 @@ mod tests {
 
     #[test]
     fn a_merge_the_judge_accepts_but_the_margin_refuses_is_not_made() {
-        // `a` waits in a buffer (3, 4) while `c` leaves, shifts to a second buffer B2 and later
-        // goes to its goal. Merging its first two moves (start straight to B2) would leave `a`
-        // at B2 while `c` leaves: B2 is 1.0004 from `c`'s picking tunnel (x in [8, 12]), which
-        // the judge (1e-4) accepts but the planner margin (1e-3) refuses.
+        // `a` waits in a buffer B1 = (3, 4) while `c` leaves, shifts to a second buffer B2,
+        // and goes to its goal once `d` (in its goal tunnel) has left. Merging its first two
+        // moves (start straight to B2) would leave `a` at B2 while `c` leaves: B2 is 1.0004
+        // from `c`'s picking tunnel (x in [8, 12]), which the judge (1e-4) accepts but the
+        // planner margin (1e-3) refuses. `a` then waits at B1 instead.
         let s = paper_floor(
-            r#"{"id": "a", "start": [10.0, 4.0], "goal": [17.0, 12.0]},
-               {"id": "c", "start": [10.0, 10.0], "goal": [4.0, 14.0]},
-               {"id": "d", "start": [2.0, 8.0], "goal": [2.0, 4.0]}"#,
+            r#"{"id": "a", "start": [10.0, 4.0], "goal": [18.0, 3.0]},
+               {"id": "c", "start": [10.0, 10.0], "goal": [3.0, 16.0]},
+               {"id": "d", "start": [16.0, 1.75], "goal": [6.0, 8.0]}"#,
         );
         let b2 = (13.0 + 4e-4, 5.0);
         let plan = [
             act(0, (10.0, 4.0), (3.0, 4.0)),
-            act(1, (10.0, 10.0), (4.0, 14.0)),
+            act(1, (10.0, 10.0), (3.0, 16.0)),
             act(0, (3.0, 4.0), b2),
-            act(2, (2.0, 8.0), (2.0, 4.0)),
-            act(0, b2, (17.0, 12.0)),
+            act(2, (16.0, 1.75), (6.0, 8.0)),
+            act(0, b2, (18.0, 3.0)),
         ];
         validate(&s, &plan).unwrap();
         assert!(plan_ok(&s, &plan));
         let early = [
             act(0, (10.0, 4.0), b2),
-            act(1, (10.0, 10.0), (4.0, 14.0)),
-            act(2, (2.0, 8.0), (2.0, 4.0)),
-            act(0, b2, (17.0, 12.0)),
+            act(1, (10.0, 10.0), (3.0, 16.0)),
+            act(2, (16.0, 1.75), (6.0, 8.0)),
+            act(0, b2, (18.0, 3.0)),
         ];
         check_plan(&s, &early).expect("the judge accepts the merge");
         assert!(!plan_ok(&s, &early), "the planner margin refuses it");
         let merged = post_optimise(&s, &plan, &|| false);
-        assert_ne!(
-            merged[0], early[0],
-            "the merge refused by the margin was made"
+        assert_eq!(
+            merged,
+            vec![
+                act(0, (10.0, 4.0), (3.0, 4.0)),
+                act(1, (10.0, 10.0), (3.0, 16.0)),
+                act(2, (16.0, 1.75), (6.0, 8.0)),
+                act(0, (3.0, 4.0), (18.0, 3.0)),
+            ]
         );
         assert!(plan_ok(&s, &merged));
         validate(&s, &merged).unwrap();
