@@ -54,7 +54,8 @@ pub struct MsMctsConfig {
     pub order: StageOrder,
     /// Whether the two post-optimisation steps run.
     pub post_optimise: bool,
-    /// Iterations of one single-stage search before it is retried with a fresh seed (2000).
+    /// Iterations of one single-stage search before it is retried with a fresh seed (2000: this
+    /// project's cap; the paper halts a stage only when a tree node reaches its goal).
     pub stage_iterations: u64,
     /// UCB1-Tuned exploration constant `c` (1).
     pub exploration: f64,
@@ -65,19 +66,30 @@ pub struct MsMctsConfig {
     pub rollout_depth_per_object: usize,
     /// Whether a rollout that reached the stage goal is taken as the stage's plan when the
     /// search ends without a goal *tree node* (the paper stops at the first goal tree node and
-    /// would retry instead; taking the rollout saves the retry).
+    /// would retry instead; taking the rollout saves the retry). On (a choice of this project):
+    /// on the hard level with `--iterations 200000`, retrying instead gave the same steps and
+    /// relocation (14.54 / 106.53 against 14.54 / 106.34 on the generated suite, identical on
+    /// the authors' instances) for 1.5 to 2 times the time, and together with the other three
+    /// choices of issue 10 it solved 155 of 160 generated instances instead of 160
+    /// (docs/BENCHMARKS.md, *Table II*).
     pub rollout_solutions: bool,
     /// Whether the blocker chase proposes buffers for an accessible object once per object it
     /// blocks, with that object's picking tunnel kept free (Algorithm 2, lines 16-24: one
     /// proposal per (blocking, blocked) pair), rather than once per expansion, for the first
-    /// object it blocks only.
+    /// object it blocks only. On (the paper): hard level, `--iterations 200000`, steps /
+    /// relocation 14.54 / 106.34 -> 14.43 / 104.30 (generated suite) and 13.53 / 102.62 ->
+    /// 13.47 / 101.71 (authors' instances).
     pub pair_proposals: bool,
     /// Whether a rollout that stops at the depth cap (`3 n` moves) without reaching the stage
     /// goal scores its path minus `n * max(W, D)` (the dead-end penalty without the worst
-    /// return); otherwise it scores its path only.
+    /// return); otherwise it scores its path only. Off (only dead ends get a penalty): with
+    /// `pair_proposals`, hard level, `--iterations 200000`, 14.43 -> 14.41 steps (generated)
+    /// and 13.47 -> 13.46 (authors'), no worse.
     pub cap_penalty: bool,
     /// Whether rollouts visit the objects blocking a blocker's picking tunnel in random order
-    /// rather than in index order (the blockers themselves are always visited at random).
+    /// rather than in index order (the blockers themselves are always visited at random). Off
+    /// (a choice of this project): with `pair_proposals`, hard level, `--iterations 200000`,
+    /// shuffling gave 14.43 -> 14.46 steps (generated) and 13.47 -> 13.61 (authors').
     pub shuffle_pick_blockers: bool,
     /// Cost per move added to the stage reward (0: the paper's reward, minus the relocation
     /// distance).
