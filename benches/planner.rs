@@ -113,6 +113,9 @@ fn stage(c: &mut Criterion) {
             fallback_depth: 2 * n,
             step_cost: 0.0,
             goal_first: false,
+            pair_proposals: true,
+            cap_penalty: false,
+            shuffle_pick_blockers: false,
         },
     );
     let config = SearchConfig {
@@ -129,7 +132,7 @@ fn stage(c: &mut Criterion) {
     g.bench_function("stage0_hard_8", |b| {
         b.iter(|| {
             seed += 1;
-            let mut search = Search::new(&domain, Arrangement::start(&scene), config, seed);
+            let mut search = Search::new(&domain, Arrangement::start(&scene), config.clone(), seed);
             search.run().stats.iterations
         })
     });
