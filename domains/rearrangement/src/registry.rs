@@ -67,6 +67,12 @@ pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
             goal_first: true,
             step_cost: 20.0,
             restarts: 8,
+            // The blocker chase and rollout scoring this variant was tuned with (before
+            // `ms-mcts` followed Algorithm 2's per-pair proposals and left capped rollouts
+            // unpenalised): with those two, its generated hard plans took 13.36 steps instead
+            // of 13.19 (docs/BENCHMARKS.md, *Table II*).
+            pair_proposals: false,
+            cap_penalty: true,
             ..paper
         },
         "ms-mcts-fvs" => MsMctsConfig {
