@@ -69,7 +69,7 @@ pub struct MsMctsConfig {
     /// would retry instead; taking the rollout saves the retry). On (a choice of this project):
     /// on the hard level with `--iterations 200000`, retrying instead gave the same steps and
     /// relocation (14.54 / 106.53 against 14.54 / 106.34 on the generated suite, identical on
-    /// the authors' instances) for 1.5 to 2 times the time, and together with the other three
+    /// the authors' instances) for 2.2 times the time (generated suite, under load), and together with the other three
     /// choices of issue 10 it solved 155 of 160 generated instances instead of 160
     /// (docs/BENCHMARKS.md, *Table II*).
     pub rollout_solutions: bool,
