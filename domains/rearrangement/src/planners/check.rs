@@ -32,8 +32,8 @@ fn tol(chosen_a: bool, chosen_b: bool) -> f64 {
 /// Whether `action` can be made in the arrangement `pos`, where `chosen[j]` says that object
 /// `j` stands at a position the planner chose and `to_chosen` that `action.to` is one: the
 /// object is where the action says (rule 1); its disc at `to` lies inside the floor and
-/// overlaps no other object (rule 2); its picking tunnel `T(from)` and its placing tunnel
-/// `T(to)` cross no wall and no other object (rules 3 and 4).
+/// overlaps no other object and no obstacle (rule 2); its picking tunnel `T(from)` and its
+/// placing tunnel `T(to)` cross no wall, no obstacle and no other object (rules 3 and 4).
 pub fn action_ok(
     scene: &Scene,
     pos: &[Point],
@@ -55,6 +55,14 @@ pub fn action_ok(
     let place = scene.tunnel(action.to, k);
     if !scene.tunnel_clear_of_walls(&pick, tol(from_chosen, false))
         || !scene.tunnel_clear_of_walls(&place, to_tol)
+    {
+        return false;
+    }
+    // Static obstacles (docs/MODEL.md, *Static obstacles*): neither tunnel may be blocked by
+    // one, and the disc at `to` may overlap none.
+    if !scene.disc_clear_of_obstacles(action.to, rk, to_tol)
+        || !scene.tunnel_clear_of_obstacles(&pick, tol(from_chosen, false))
+        || !scene.tunnel_clear_of_obstacles(&place, to_tol)
     {
         return false;
     }
@@ -134,5 +142,39 @@ mod tests {
             ),
             "a buffer overlapping another disc by less than the judge's tolerance"
         );
+    }
+
+    #[test]
+    fn an_obstacle_in_a_tunnel_or_on_the_target_refuses_the_action() {
+        // A post at (10, 10) stands in the placing tunnel of `a` from home (10, -2) to (10, 15),
+        // and far from the straight way to (3, 12).
+        let s = Scene::from_json(
+            r#"{"workspace": {"width": 20.0, "depth": 20.0},
+                "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+                "object_radius": 1.0,
+                "objects": [{"id": "a", "start": [16.0, 4.0], "goal": [10.0, 15.0]}],
+                "obstacles": [{"id": "post", "shape": "disc", "center": [10.0, 10.0], "radius": 0.5}]}"#,
+        )
+        .expect("valid scene");
+        let start = s.starts.clone();
+        let to_goal = Action {
+            object: 0,
+            from: s.starts[0],
+            to: s.goals[0],
+        };
+        assert!(!action_ok(&s, &start, &[false], &to_goal, false));
+        let aside = Action {
+            object: 0,
+            from: s.starts[0],
+            to: Point::new(3.0, 12.0),
+        };
+        assert!(action_ok(&s, &start, &[false], &aside, true));
+        // A buffer on the post itself overlaps it.
+        let onto = Action {
+            object: 0,
+            from: s.starts[0],
+            to: Point::new(10.0, 11.2),
+        };
+        assert!(!action_ok(&s, &start, &[false], &onto, true));
     }
 }
