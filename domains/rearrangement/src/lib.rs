@@ -20,6 +20,7 @@
 //!     [`planners::ms_mcts::stage`] (the single-stage search as an engine domain, Algorithm 2,
 //!     IV-C) and [`planners::ms_mcts::postopt`] (post-optimisation, IV-D);
 //!   - [`planners::fvs`]: the constructive plan behind the variant `ms-mcts-fvs`;
+//! - [`run`]: a planner in a worker thread under a deadline, its plan checked and written;
 //! - [`render`]: SVG scenes and storyboards.
 //!
 //! # Plan, check, report
@@ -65,6 +66,7 @@ pub mod planner;
 pub mod planners;
 pub mod registry;
 pub mod render;
+pub mod run;
 pub mod scene;
 pub mod validate;
 

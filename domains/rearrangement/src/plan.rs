@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::Point;
-use crate::scene::{Scene, SceneError, parse_json};
+use crate::scene::{Scene, SceneError, parse_json, parse_value};
 
 /// One relocation `(object, from, to)` (SPEC section 3); `object` is an index into the scene.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,6 +107,11 @@ impl PlanFile {
     /// Parses a plan file, naming the path of the first offending field.
     pub fn from_json(text: &str) -> Result<PlanFile, SceneError> {
         parse_json(text)
+    }
+
+    /// Reads a plan file from a JSON value, naming the path of the first offending field.
+    pub fn from_value(value: serde_json::Value) -> Result<PlanFile, SceneError> {
+        parse_value(value)
     }
 
     /// Serialises the plan as pretty JSON.

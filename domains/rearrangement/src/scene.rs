@@ -92,10 +92,28 @@ pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(text: &str) -> Result<T
     })
 }
 
+/// Reads `T` from a JSON value already in memory (a Python dict, say), naming the JSON path of
+/// the first offending field. The problems read as those of [`parse_json`], without the line and
+/// column that only text has.
+pub(crate) fn parse_value<T: serde::de::DeserializeOwned>(
+    value: serde_json::Value,
+) -> Result<T, SceneError> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = e.path().to_string();
+        let field = if path == "." { String::new() } else { path };
+        SceneError::new(field, e.into_inner().to_string())
+    })
+}
+
 impl Instance {
     /// Parses an instance from JSON text, naming the path of the first offending field.
     pub fn from_json(text: &str) -> Result<Instance, SceneError> {
         parse_json(text)
+    }
+
+    /// Reads an instance from a JSON value, naming the path of the first offending field.
+    pub fn from_value(value: serde_json::Value) -> Result<Instance, SceneError> {
+        parse_value(value)
     }
 
     /// Serialises the instance as pretty JSON.
