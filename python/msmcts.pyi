@@ -1,0 +1,79 @@
+"""Multi-Stage MCTS rearrangement planning for discs in a shelf open at the front.
+
+Instances and plans are dicts in the JSON formats of the command line (docs/MODEL.md,
+*File formats*), or paths (``str`` or ``os.PathLike``) to such files; a ``str`` is always a path.
+Bad input raises ``ValueError`` naming the field (or the file and the field) and the problem.
+See docs/MODEL.md, *Python*.
+"""
+
+import os
+from typing import Any, Dict, List, Optional, Union
+
+__version__: str
+__all__: List[str]
+
+#: The planner ``plan`` uses when none is named.
+DEFAULT_PLANNER: str
+
+#: An instance or plan: a dict in the JSON format, or a path to a JSON file.
+Source = Union[Dict[str, Any], str, os.PathLike[str]]
+
+class InvalidPlan(ValueError):
+    """A plan that breaks a rule of the model (docs/MODEL.md, *Actions and plans*)."""
+
+    #: Index of the offending action (the number of actions for the ``goal`` rule).
+    step: int
+    #: ``"from"``, ``"to"``, ``"pick-tunnel"``, ``"place-tunnel"``, ``"goal"`` or
+    #: ``"unknown-object"``.
+    rule: str
+    #: The validator's sentence (also ``str(error)``).
+    message: str
+
+def plan(
+    instance: Source,
+    planner: str = "ms-mcts-fvs",
+    seed: int = 0,
+    time_limit: Optional[float] = 60.0,
+    iterations: Optional[int] = None,
+    anytime: bool = False,
+    threads: int = 1,
+) -> Dict[str, Any]:
+    """Plans ``instance`` and returns the plan dict ``msmcts plan`` writes.
+
+    ``{"solved": True, "actions": [{"object", "from", "to"}, ...], "metrics": {...},
+    "planner": ...}``, checked by the validator; when no plan is found, ``{"solved": False,
+    "actions": [], "reason": ..., "planner": ...}`` (never an exception).
+
+    ``time_limit`` is wall-clock seconds (at most 1e6); ``None`` is allowed only with
+    ``iterations``. With ``iterations`` and the same ``seed`` the plan is the same on every
+    machine. ``anytime`` keeps improving until the budget ends. ``threads`` must be 1 for now
+    (planning runs on one thread).
+
+    The GIL is released while planning; Ctrl-C raises ``KeyboardInterrupt`` within about 0.1 s.
+    Raises ``ValueError`` for bad input and ``TypeError`` for an argument of the wrong type.
+    """
+
+def validate(instance: Source, plan: Source) -> Dict[str, Any]:
+    """The metrics of a valid plan (those ``msmcts validate`` prints).
+
+    Keys: ``steps``, ``relocation_distance``, ``gripper_distance``, ``lower_bound_steps``,
+    ``lower_bound_relocation``, ``lower_bound_steps_tight`` (and
+    ``lower_bound_steps_tight_exact: False`` when that bound is not the exact one).
+    Raises ``InvalidPlan`` for a plan that breaks a rule, ``ValueError`` for bad input.
+    """
+
+def lower_bounds(instance: Source) -> Dict[str, Any]:
+    """Lower bounds on any valid plan: ``steps``, ``relocation``, ``steps_tight`` and
+    ``steps_tight_exact`` (docs/MODEL.md, *Metrics and lower bounds*)."""
+
+def generate(objects: int, seed: int, count: int = 1, obstacles: int = 0) -> List[Dict[str, Any]]:
+    """Instances ``0 .. count-1`` of the paper's suite for ``objects`` objects and ``seed``, as
+    instance dicts (those ``msmcts generate`` writes). ``obstacles`` must be 0 for now: the model
+    has no static obstacles yet."""
+
+def render_svg(instance: Source, plan: Optional[Source] = None) -> str:
+    """SVG text of the scene, or of ``plan`` step by step (validated first: an invalid plan
+    raises ``InvalidPlan``)."""
+
+def planners() -> List[str]:
+    """The planner names ``plan`` accepts, in the order the benchmark reports them."""
