@@ -16,7 +16,7 @@ __all__: List[str]
 DEFAULT_PLANNER: str
 
 #: An instance or plan: a dict in the JSON format, or a path to a JSON file.
-Source = Union[Dict[str, Any], str, os.PathLike[str]]
+_Source = Union[Dict[str, Any], str, os.PathLike[str]]
 
 class InvalidPlan(ValueError):
     """A plan that breaks a rule of the model (docs/MODEL.md, *Actions and plans*)."""
@@ -30,7 +30,7 @@ class InvalidPlan(ValueError):
     message: str
 
 def plan(
-    instance: Source,
+    instance: _Source,
     planner: str = "ms-mcts-fvs",
     seed: int = 0,
     time_limit: Optional[float] = 60.0,
@@ -53,7 +53,7 @@ def plan(
     Raises ``ValueError`` for bad input and ``TypeError`` for an argument of the wrong type.
     """
 
-def validate(instance: Source, plan: Source) -> Dict[str, Any]:
+def validate(instance: _Source, plan: _Source) -> Dict[str, Any]:
     """The metrics of a valid plan (those ``msmcts validate`` prints).
 
     Keys: ``steps``, ``relocation_distance``, ``gripper_distance``, ``lower_bound_steps``,
@@ -62,7 +62,7 @@ def validate(instance: Source, plan: Source) -> Dict[str, Any]:
     Raises ``InvalidPlan`` for a plan that breaks a rule, ``ValueError`` for bad input.
     """
 
-def lower_bounds(instance: Source) -> Dict[str, Any]:
+def lower_bounds(instance: _Source) -> Dict[str, Any]:
     """Lower bounds on any valid plan: ``steps``, ``relocation``, ``steps_tight`` and
     ``steps_tight_exact`` (docs/MODEL.md, *Metrics and lower bounds*)."""
 
@@ -71,7 +71,7 @@ def generate(objects: int, seed: int, count: int = 1, obstacles: int = 0) -> Lis
     instance dicts (those ``msmcts generate`` writes). ``obstacles`` must be 0 for now: the model
     has no static obstacles yet."""
 
-def render_svg(instance: Source, plan: Optional[Source] = None) -> str:
+def render_svg(instance: _Source, plan: Optional[_Source] = None) -> str:
     """SVG text of the scene, or of ``plan`` step by step (validated first: an invalid plan
     raises ``InvalidPlan``)."""
 

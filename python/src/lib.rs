@@ -490,6 +490,8 @@ fn generate<'py>(
     let n = n as usize;
     let out = PyList::empty(py);
     for i in 0..count {
+        // A long list can be stopped with Ctrl-C between instances.
+        py.check_signals()?;
         let index = usize::try_from(i)
             .map_err(|_| PyValueError::new_err(format!("count: {count} is too large")))?;
         let scene = py
