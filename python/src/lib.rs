@@ -93,7 +93,9 @@ fn json_value(arg: &str, obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> Py
             return Ok(Value::from(v));
         }
         // Beyond 64 bits: as a float (every such number is out of the model's range anyway).
-        let v: f64 = obj.extract()?;
+        let v: f64 = obj
+            .extract()
+            .map_err(|_| field_error(arg, path, "is out of range (an integer beyond 1e308)"))?;
         return serde_json::Number::from_f64(v)
             .map(Value::Number)
             .ok_or_else(|| field_error(arg, path, "must be a finite number"));

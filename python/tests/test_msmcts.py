@@ -256,6 +256,8 @@ def swap_with(change):
             "objects[0].goal[0]: must be a finite number",
         ),
         (lambda i: i["workspace"].update(width=1e7), "workspace.width: 10000000 is out of range"),
+        (lambda i: i["workspace"].update(width=10**20), "workspace.width: 100000000000000000000"),
+        (lambda i: i["workspace"].update(width=10**400), "workspace.width: is out of range"),
         (lambda i: i["workspace"].update(depth=-1.0), "workspace.depth: must be positive"),
         (lambda i: i["robot"].update(home=[10.0, 1.0]), "robot.home: the home must be in front"),
         (lambda i: i["robot"].update(path_width=1.0), "robot.path_width: 1 is below"),
