@@ -336,6 +336,33 @@ fn malformed() -> Vec<(&'static str, Value)> {
             edit(&|v| v["robot"]["home"] = json!([10.0, 0.0])),
         ),
         ("not an object", json!([1, 2])),
+        (
+            "unknown obstacle shape",
+            edit(&|v| {
+                v["obstacles"] =
+                    json!([{"id": "p", "shape": "cone", "center": [10.0, 10.0], "radius": 0.5}])
+            }),
+        ),
+        (
+            "a disc obstacle with a box's field",
+            edit(&|v| {
+                v["obstacles"] = json!([{"id": "p", "shape": "disc", "center": [10.0, 10.0],
+                                         "radius": 0.5, "half_extents": [1.0, 1.0]}])
+            }),
+        ),
+        (
+            "a box obstacle without half extents",
+            edit(&|v| {
+                v["obstacles"] = json!([{"id": "p", "shape": "box", "center": [10.0, 10.0]}])
+            }),
+        ),
+        (
+            "a zero obstacle radius",
+            edit(&|v| {
+                v["obstacles"] =
+                    json!([{"id": "p", "shape": "disc", "center": [10.0, 10.0], "radius": 0.0}])
+            }),
+        ),
     ]
 }
 
