@@ -1,6 +1,8 @@
 //! Planners by name: the names the command line and the benchmark accept.
 
 use crate::planner::Planner;
+use crate::planners::birrt_mrs::BirrtMrs;
+use crate::planners::perts_cirs::PertsCirs;
 use crate::planners::ms_mcts::buffers::BufferParams;
 use crate::planners::ms_mcts::{MsMcts, MsMctsConfig, StageOrder};
 
@@ -16,10 +18,24 @@ pub const PLANNER_NAMES: &[&str] = &[
     "ms-mcts-no-postopt",
     "ms-mcts-restarts",
     "ms-mcts-fvs",
+    "birrt-mrs",
+    "perts-cirs",
 ];
 
-/// What `msmcts bench` runs without `--planners`: `ms-mcts`, its ablations and its variants.
-pub const BENCH_DEFAULT_PLANNERS: &[&str] = PLANNER_NAMES;
+/// The baselines of the paper's Table I, as the paper's authors implemented them.
+pub const BASELINE_PLANNERS: &[&str] = &["birrt-mrs", "perts-cirs"];
+
+/// What `msmcts bench` runs without `--planners`: `ms-mcts`, its ablations and its variants
+/// (the MS-MCTS family). The baselines run only when named (or with `--planners all`): their
+/// failures take the whole budget.
+pub const BENCH_DEFAULT_PLANNERS: &[&str] = &[
+    "ms-mcts",
+    "ms-mcts-discrete",
+    "ms-mcts-random-order",
+    "ms-mcts-no-postopt",
+    "ms-mcts-restarts",
+    "ms-mcts-fvs",
+];
 
 /// The configuration behind an MS-MCTS planner name.
 pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
@@ -57,5 +73,10 @@ pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
 
 /// The planner called `name`, or `None` for an unknown name.
 pub fn planner_by_name(name: &str) -> Option<Box<dyn Planner>> {
+    match name {
+        "birrt-mrs" => return Some(Box::new(BirrtMrs)),
+        "perts-cirs" => return Some(Box::new(PertsCirs)),
+        _ => {}
+    }
     ms_mcts_config(name).map(|c| Box::new(MsMcts::new(name, c)) as Box<dyn Planner>)
 }

@@ -2,5 +2,8 @@
 //! [`Planner`](crate::planner::Planner) interface; they share the model (scene, geometry, plan)
 //! and are judged by the same validator, which none of them calls to decide what to do.
 
+pub mod baselines;
+pub mod birrt_mrs;
 pub mod fvs;
 pub mod ms_mcts;
+pub mod perts_cirs;
