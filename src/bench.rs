@@ -20,7 +20,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use rearrangement::generate::{SuiteParams, instance_name, level_of, try_instance};
 use rearrangement::planner::{PlanOptions, Planner};
-use rearrangement::registry::BENCH_DEFAULT_PLANNERS;
+use rearrangement::registry::{BENCH_DEFAULT_PLANNERS, PLANNER_NAMES};
 use rearrangement::scene::Scene;
 use rearrangement::validate::{lower_bounds, validate};
 
@@ -34,7 +34,9 @@ pub const BUDGET_SLACK: Duration = Duration::from_millis(50);
 /// Options of `msmcts bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Planners to compare, comma-separated (default: the benchmark's standard set).
+    /// Planners to compare, comma-separated, or `all` for every registered planner (default: the
+    /// MS-MCTS family; the baselines `birrt-mrs` and `perts-cirs` run when named, since their
+    /// failures take the whole budget).
     #[arg(long, value_delimiter = ',')]
     pub planners: Option<Vec<String>>,
     /// Instances per object count.
@@ -267,7 +269,15 @@ fn run_all(
 /// Runs `msmcts bench`. Exit 0, or 1 when some planner returned an invalid plan.
 pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
     let names: Vec<String> = match &args.planners {
-        Some(list) => list.iter().map(|s| s.trim().to_string()).collect(),
+        Some(list) => list
+            .iter()
+            .map(|s| s.trim())
+            .flat_map(|s| match s {
+                "all" => PLANNER_NAMES.to_vec(),
+                _ => vec![s],
+            })
+            .map(str::to_string)
+            .collect(),
         None => BENCH_DEFAULT_PLANNERS
             .iter()
             .map(|s| s.to_string())

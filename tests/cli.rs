@@ -785,6 +785,40 @@ fn render_scene_and_storyboard() {
 
 // ---- bench --------------------------------------------------------------------------------
 
+/// `--planners all` runs every registered planner, the baselines included.
+#[test]
+fn bench_all_runs_every_planner() {
+    let dir = scratch("bench-all");
+    let out = msmcts([
+        "bench".as_ref(),
+        "--planners".as_ref(),
+        "all".as_ref(),
+        "--per-count".as_ref(),
+        "1".as_ref(),
+        "--objects".as_ref(),
+        "4".as_ref(),
+        "--iterations".as_ref(),
+        "3000".as_ref(),
+        "--time-limit".as_ref(),
+        "5".as_ref(),
+        "--jobs".as_ref(),
+        "2".as_ref(),
+        "--out".as_ref(),
+        dir.as_os_str(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let csv = std::fs::read_to_string(dir.join("instances.csv")).expect("csv");
+    let planners: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').next())
+        .collect();
+    assert_eq!(planners, rearrangement::registry::PLANNER_NAMES);
+    let table = stdout(&out);
+    assert!(table.contains("| birrt-mrs | easy |"), "{table}");
+    assert!(table.contains("| perts-cirs | easy |"), "{table}");
+}
+
 #[test]
 fn bench_writes_csv_and_summary() {
     let dir = scratch("bench");

@@ -9,7 +9,9 @@ use proptest::prelude::*;
 use rearrangement::generate::{SuiteParams, instance, paper_instance};
 use rearrangement::plan::Action;
 use rearrangement::planner::{PlanFailure, PlanOptions, Planned};
-use rearrangement::registry::{DEFAULT_PLANNER, PLANNER_NAMES, planner_by_name};
+use rearrangement::registry::{
+    BASELINE_PLANNERS, BENCH_DEFAULT_PLANNERS, DEFAULT_PLANNER, PLANNER_NAMES, planner_by_name,
+};
 use rearrangement::scene::Scene;
 use rearrangement::validate::{lower_bounds, validate};
 
@@ -90,11 +92,51 @@ fn swap_instance() -> Scene {
     ]))
 }
 
+/// Plans `scene` twice with the same seed and budget: a returned plan is valid and both answers
+/// are the same plan or the same budget failure.
+fn valid_and_deterministic(
+    name: &str,
+    scene: &Scene,
+    what: &str,
+    options: &PlanOptions,
+    seed: u64,
+) -> Result<(), TestCaseError> {
+    let first = plan(name, scene, options, seed);
+    let second = plan(name, scene, options, seed);
+    match (&first, &second) {
+        (Ok(a), Ok(b)) => {
+            assert_valid(name, what, scene, seed, &a.actions);
+            prop_assert_eq!(
+                &a.actions,
+                &b.actions,
+                "{} is not deterministic on {} (seed {})",
+                name,
+                what,
+                seed
+            );
+            prop_assert_eq!(a.stats.iterations, b.stats.iterations);
+        }
+        (Err(PlanFailure::Budget(a)), Err(PlanFailure::Budget(b))) => {
+            prop_assert_eq!(a, b);
+        }
+        _ => prop_assert!(
+            false,
+            "{} on {} (seed {}): not deterministic or not a budget failure: {:?} then {:?}",
+            name,
+            what,
+            seed,
+            first.as_ref().map(|p| p.actions.len()),
+            second.as_ref().map(|p| p.actions.len())
+        ),
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 
-    /// Every planner, on the paper's suite: a returned plan is valid, and the same seed and
-    /// iteration budget give the same answer.
+    /// Every planner of the MS-MCTS family, on the paper's suite: a returned plan is valid, and
+    /// the same seed and iteration budget give the same answer.
     #[test]
     fn every_planner_valid_and_deterministic_on_paper_suite(
         objects in 4usize..=8,
@@ -106,29 +148,41 @@ proptest! {
         let what = format!("paper_instance({objects}, {suite_seed}, {index})");
         let options = iterations(3000);
         for &name in PLANNER_NAMES {
-            let first = plan(name, &scene, &options, seed);
-            let second = plan(name, &scene, &options, seed);
-            match (&first, &second) {
-                (Ok(a), Ok(b)) => {
-                    assert_valid(name, &what, &scene, seed, &a.actions);
-                    prop_assert_eq!(
-                        &a.actions, &b.actions,
-                        "{} is not deterministic on {} (seed {})", name, what, seed
-                    );
-                    prop_assert_eq!(a.stats.iterations, b.stats.iterations);
-                }
-                (Err(PlanFailure::Budget(a)), Err(PlanFailure::Budget(b))) => {
-                    prop_assert_eq!(a, b);
-                }
-                _ => prop_assert!(
-                    false,
-                    "{} on {} (seed {}): not deterministic or not a budget failure: {:?} then {:?}",
-                    name, what, seed, first.as_ref().map(|p| p.actions.len()),
-                    second.as_ref().map(|p| p.actions.len())
-                ),
+            if BASELINE_PLANNERS.contains(&name) {
+                continue;
             }
+            valid_and_deterministic(name, &scene, &what, &options, seed)?;
         }
     }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+
+    /// The baselines on the paper's suite, with fewer cases and a smaller budget (a failed
+    /// PERTS round can add thousands of tree nodes): plans valid, answers deterministic.
+    #[test]
+    fn baselines_valid_and_deterministic_on_paper_suite(
+        objects in 4usize..=8,
+        suite_seed in 0u64..1000,
+        index in 0usize..80,
+        seed in any::<u64>(),
+    ) {
+        let scene = paper_instance(objects, suite_seed, index);
+        let what = format!("paper_instance({objects}, {suite_seed}, {index})");
+        for &name in BASELINE_PLANNERS {
+            valid_and_deterministic(name, &scene, &what, &iterations(300), seed)?;
+        }
+    }
+}
+
+/// The benchmark's default list is the MS-MCTS family; with the baselines it is every planner.
+#[test]
+fn bench_default_is_the_ms_mcts_family() {
+    assert!(BENCH_DEFAULT_PLANNERS.iter().all(|n| n.starts_with("ms-mcts")));
+    let mut both: Vec<&str> = BENCH_DEFAULT_PLANNERS.to_vec();
+    both.extend_from_slice(BASELINE_PLANNERS);
+    assert_eq!(both, PLANNER_NAMES);
 }
 
 proptest! {
@@ -262,7 +316,13 @@ fn tiny_time_limit_is_honoured() {
     };
     for i in 0..3 {
         let scene = paper_instance(8, 0, i);
-        for name in ["ms-mcts", DEFAULT_PLANNER, "ms-mcts-restarts"] {
+        for name in [
+            "ms-mcts",
+            DEFAULT_PLANNER,
+            "ms-mcts-restarts",
+            "birrt-mrs",
+            "perts-cirs",
+        ] {
             let started = Instant::now();
             let result = plan(name, &scene, &options, 3);
             let elapsed = started.elapsed();

@@ -214,7 +214,8 @@ impl Tree {
 pub(crate) struct Found {
     /// The actions, in order.
     pub actions: Vec<Action>,
-    /// Moves per edge along the path, the goal connection last.
+    /// Moves per edge along the path, the goal connection last (read by the tests).
+    #[cfg_attr(not(test), allow(dead_code))]
     pub edges: Vec<usize>,
     /// Samples drawn.
     pub samples: u64,

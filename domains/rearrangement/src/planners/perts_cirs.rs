@@ -25,6 +25,8 @@
 //! every CIRS): the budget ends those. `iterations` counts perturbation rounds; the tree holds at
 //! most [`NODE_CAP`] nodes.
 
+use std::collections::HashMap;
+
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
@@ -49,14 +51,24 @@ pub const PERTURB_TRIES: u32 = 1_000_000;
 /// Marks the root (it moves no object) and nodes that are not leaves.
 const NONE: u32 = u32::MAX;
 
+/// Depth interval of the stored arrangements that bound the walk of [`Tree::arrangement`].
+const SNAPSHOT_EVERY: u32 = 64;
+
 /// The tree, one entry per node: parent, moved object and where it went; and the leaves.
+/// Every node at a depth divisible by [`SNAPSHOT_EVERY`] also stores its whole arrangement, so
+/// that rebuilding one walks at most that many nodes (the loops of the module documentation
+/// grow chains of tens of thousands of nodes).
 struct Tree {
     parent: Vec<u32>,
     object: Vec<u16>,
     pos: Vec<Point>,
+    depth: Vec<u32>,
     /// Index of the node in `leaves`, or [`NONE`].
     leaf_slot: Vec<u32>,
     leaves: Vec<u32>,
+    /// Node -> index of its stored arrangement in `snapshots` (`n` points each).
+    snapshot_of: HashMap<u32, u32>,
+    snapshots: Vec<Point>,
 }
 
 impl Tree {
@@ -65,8 +77,11 @@ impl Tree {
             parent: vec![NONE],
             object: vec![u16::MAX],
             pos: vec![Point::ZERO],
+            depth: vec![0],
             leaf_slot: vec![0],
             leaves: vec![0],
+            snapshot_of: HashMap::new(),
+            snapshots: Vec::new(),
         }
     }
 
@@ -75,7 +90,22 @@ impl Tree {
     }
 
     /// A new leaf under `parent`: object `o` moved to `p`.
-    fn push(&mut self, parent: usize, o: usize, p: Point) -> Result<usize, Stop> {
+    fn push(&mut self, scene: &Scene, parent: usize, o: usize, p: Point) -> Result<usize, Stop> {
+        let k = self.push_node(parent, o, p)?;
+        let depth = self.depth[parent] + 1;
+        self.depth.push(depth);
+        if depth % SNAPSHOT_EVERY == 0 {
+            let n = scene.len();
+            let mut z: SmallVec<[Point; 8]> = SmallVec::from_elem(Point::ZERO, n);
+            self.arrangement(scene, k, &mut z);
+            let index = self.snapshot_of.len() as u32;
+            self.snapshots.extend_from_slice(&z);
+            self.snapshot_of.insert(k as u32, index);
+        }
+        Ok(k)
+    }
+
+    fn push_node(&mut self, parent: usize, o: usize, p: Point) -> Result<usize, Stop> {
         if self.len() >= NODE_CAP {
             return Err(Stop::Nodes);
         }
@@ -99,19 +129,30 @@ impl Tree {
     }
 
     /// The arrangement at node `k`: the latest position of every object on the path from the
-    /// root, the start for objects that never moved.
+    /// root, the start for objects that never moved (read from the nearest stored arrangement
+    /// above `k` when there is one).
     fn arrangement(&self, scene: &Scene, mut k: usize, out: &mut [Point]) {
         let n = scene.len();
-        out.copy_from_slice(&scene.starts);
         let all = full_mask(n);
         let mut seen: Mask = 0;
+        let mut base: &[Point] = &scene.starts;
         while k != 0 && seen != all {
+            if let Some(&s) = self.snapshot_of.get(&(k as u32)) {
+                let s = s as usize * n;
+                base = &self.snapshots[s..s + n];
+                break;
+            }
             let o = self.object[k] as usize;
             if seen >> o & 1 == 0 {
                 out[o] = self.pos[k];
                 seen |= 1 << o;
             }
             k = self.parent[k] as usize;
+        }
+        for (i, p) in out.iter_mut().enumerate() {
+            if seen >> i & 1 == 0 {
+                *p = base[i];
+            }
         }
     }
 
@@ -164,7 +205,7 @@ fn dfs(
         if !c.can_move(i, c.all & !pending) {
             continue;
         }
-        let child = tree.push(node, i, scene.goals[i])?;
+        let child = tree.push(scene, node, i, scene.goals[i])?;
         let next = pending & !(1 << i);
         if next == 0 {
             return Ok(Some(child));
@@ -290,7 +331,7 @@ fn search(
         let Some((o, b)) = moved else {
             continue;
         };
-        let node = tree.push(leaf, o, b).map_err(|s| fail(s, work, &tree))?;
+        let node = tree.push(scene, leaf, o, b).map_err(|s| fail(s, work, &tree))?;
         z[o] = b;
         work.searches += 1;
         let found = cirs(scene, &mut tree, node, &z, clock).map_err(|s| fail(s, work, &tree))?;
@@ -431,12 +472,13 @@ mod tests {
 
     #[test]
     fn leaves_are_the_nodes_without_children() {
+        let scene = paper_floor(SWAP);
         let mut t = Tree::new();
         let p = Point::ZERO;
-        let a = t.push(0, 0, p).unwrap();
-        let b = t.push(0, 1, p).unwrap();
-        let c = t.push(a, 1, p).unwrap();
-        let d = t.push(c, 0, p).unwrap();
+        let a = t.push(&scene, 0, 0, p).unwrap();
+        let b = t.push(&scene, 0, 1, p).unwrap();
+        let c = t.push(&scene, a, 1, p).unwrap();
+        let d = t.push(&scene, c, 0, p).unwrap();
         let mut leaves = t.leaves.clone();
         leaves.sort();
         assert_eq!(leaves, [b as u32, d as u32]);
@@ -444,6 +486,33 @@ mod tests {
             assert_eq!(t.leaf_slot[k as usize], slot as u32);
         }
         assert_eq!(t.path(d), [a, c, d]);
+    }
+
+    /// Arrangements rebuilt through stored snapshots equal those rebuilt from the root.
+    #[test]
+    fn arrangements_through_snapshots() {
+        let scene = paper_floor(SWAP);
+        let mut t = Tree::new();
+        let mut k = 0;
+        let mut expect = scene.starts.clone();
+        for step in 0..300 {
+            let o = step % 2;
+            let p = Point::new(step as f64, 1.0);
+            k = t.push(&scene, k, o, p).unwrap();
+            expect[o] = p;
+            if step == 0 {
+                // Object 1 has not moved yet.
+                k = t.push(&scene, k, 0, p).unwrap();
+            }
+        }
+        assert!(!t.snapshot_of.is_empty());
+        let mut z = vec![Point::ZERO; 2];
+        t.arrangement(&scene, k, &mut z);
+        assert_eq!(z, expect);
+        // A node below a snapshot where only object 0 moves since.
+        let j = t.push(&scene, k, 0, Point::new(-1.0, -1.0)).unwrap();
+        t.arrangement(&scene, j, &mut z);
+        assert_eq!(z, [Point::new(-1.0, -1.0), expect[1]]);
     }
 
     #[test]
