@@ -179,7 +179,11 @@ proptest! {
 /// The benchmark's default list is the MS-MCTS family; with the baselines it is every planner.
 #[test]
 fn bench_default_is_the_ms_mcts_family() {
-    assert!(BENCH_DEFAULT_PLANNERS.iter().all(|n| n.starts_with("ms-mcts")));
+    assert!(
+        BENCH_DEFAULT_PLANNERS
+            .iter()
+            .all(|n| n.starts_with("ms-mcts"))
+    );
     let mut both: Vec<&str> = BENCH_DEFAULT_PLANNERS.to_vec();
     both.extend_from_slice(BASELINE_PLANNERS);
     assert_eq!(both, PLANNER_NAMES);

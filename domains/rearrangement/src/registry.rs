@@ -2,9 +2,9 @@
 
 use crate::planner::Planner;
 use crate::planners::birrt_mrs::BirrtMrs;
-use crate::planners::perts_cirs::PertsCirs;
 use crate::planners::ms_mcts::buffers::BufferParams;
 use crate::planners::ms_mcts::{MsMcts, MsMctsConfig, StageOrder};
+use crate::planners::perts_cirs::PertsCirs;
 
 /// The planner `msmcts plan` uses when none is named: the variant that wins the benchmark on
 /// every metric (docs/BENCHMARKS.md); the paper's algorithm stays available as `ms-mcts`.

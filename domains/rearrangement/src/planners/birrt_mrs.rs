@@ -37,9 +37,7 @@ use smallvec::SmallVec;
 use crate::geometry::{BUFFER_TOL, Point, discs_overlap};
 use crate::plan::Action;
 use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner};
-use crate::planners::baselines::{
-    Clock, Conflicts, MAX_OBJECTS, Mask, Stop, draw, drawable,
-};
+use crate::planners::baselines::{Clock, Conflicts, MAX_OBJECTS, Mask, Stop, draw, drawable};
 use crate::scene::Scene;
 
 /// Most nodes the tree may hold (each holds one arrangement: about 150 MB at 8 objects).
@@ -186,7 +184,8 @@ impl Tree {
     fn push(&mut self, q: &[Point], parent: usize, order: &[u8]) {
         self.pos.extend_from_slice(q);
         self.parent.push(parent as u32);
-        self.edge.push((self.orders.len() as u32, order.len() as u8));
+        self.edge
+            .push((self.orders.len() as u32, order.len() as u8));
         self.orders.extend_from_slice(order);
     }
 
@@ -244,9 +243,8 @@ pub(crate) fn search(
     let mut memo = Memo::new();
     let (mut samples, mut searches) = (0u64, 0u64);
     let mut q: SmallVec<[Point; 8]> = SmallVec::from_elem(Point::ZERO, n);
-    let work = |samples: u64, tree: &Tree| {
-        format!("{samples} samples drawn, {} tree nodes", tree.len())
-    };
+    let work =
+        |samples: u64, tree: &Tree| format!("{samples} samples drawn, {} tree nodes", tree.len());
     let fail = |s: Stop, samples: u64, tree: &Tree| s.failure(NODE_CAP, &work(samples, tree));
     loop {
         if options.iterations.is_some_and(|limit| samples >= limit) {
@@ -271,7 +269,9 @@ pub(crate) fn search(
             // MONO would reject it: the object placed second finds the first in its tunnel.
             continue;
         }
-        let near = tree.nearest(&q, clock).map_err(|s| fail(s, samples, &tree))?;
+        let near = tree
+            .nearest(&q, clock)
+            .map_err(|s| fail(s, samples, &tree))?;
         searches += 1;
         let c = Conflicts::new(scene, tree.node(near), &q);
         let Some(order) = mono(&c, &mut memo, clock).map_err(|s| fail(s, samples, &tree))? else {
@@ -420,9 +420,17 @@ mod tests {
         let mut memo = Memo::new();
         let c = Conflicts::new(&scene, &scene.starts, &scene.goals);
         let forward = mono(&c, &mut memo, &mut clock).unwrap();
-        assert_eq!(forward.as_deref(), Some(&[0u8, 1][..]), "MONO(start, goal) = [r, g]");
+        assert_eq!(
+            forward.as_deref(),
+            Some(&[0u8, 1][..]),
+            "MONO(start, goal) = [r, g]"
+        );
         let rsc = mrs_rsc(&scene, &scene.starts, &scene.goals, &mut memo, &mut clock).unwrap();
-        assert_eq!(rsc.as_deref(), Some(&[1u8, 0][..]), "mRS_RSC(start, goal) = [g, r]");
+        assert_eq!(
+            rsc.as_deref(),
+            Some(&[1u8, 0][..]),
+            "mRS_RSC(start, goal) = [g, r]"
+        );
     }
 
     #[test]
@@ -464,7 +472,11 @@ mod tests {
             let found = search(&scene, &options, seed, &mut Clock::new(&options)).unwrap();
             validate(&scene, &found.actions).unwrap();
             let snapped = found.edges == [2, 0];
-            assert!(snapped || found.actions.len() >= 4, "seed {seed}: {:?}", found.edges);
+            assert!(
+                snapped || found.actions.len() >= 4,
+                "seed {seed}: {:?}",
+                found.edges
+            );
         }
     }
 

@@ -331,7 +331,9 @@ fn search(
         let Some((o, b)) = moved else {
             continue;
         };
-        let node = tree.push(scene, leaf, o, b).map_err(|s| fail(s, work, &tree))?;
+        let node = tree
+            .push(scene, leaf, o, b)
+            .map_err(|s| fail(s, work, &tree))?;
         z[o] = b;
         work.searches += 1;
         let found = cirs(scene, &mut tree, node, &z, clock).map_err(|s| fail(s, work, &tree))?;
@@ -413,7 +415,10 @@ mod tests {
     fn swap_needs_one_perturbation_at_least() {
         let s = steps(&paper_floor(SWAP), 20);
         assert!(s.iter().all(|&k| k >= 3), "{s:?}");
-        assert!(s.contains(&3), "the optimum with a good first buffer: {s:?}");
+        assert!(
+            s.contains(&3),
+            "the optimum with a good first buffer: {s:?}"
+        );
     }
 
     #[test]
