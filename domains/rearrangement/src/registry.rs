@@ -1,8 +1,10 @@
 //! Planners by name: the names the command line and the benchmark accept.
 
 use crate::planner::Planner;
+use crate::planners::birrt_mrs::BirrtMrs;
 use crate::planners::ms_mcts::buffers::BufferParams;
 use crate::planners::ms_mcts::{MsMcts, MsMctsConfig, StageOrder};
+use crate::planners::perts_cirs::PertsCirs;
 
 /// The planner `msmcts plan` uses when none is named: the variant that wins the benchmark on
 /// every metric (docs/BENCHMARKS.md); the paper's algorithm stays available as `ms-mcts`.
@@ -18,11 +20,17 @@ pub const PLANNER_NAMES: &[&str] = &[
     "ms-mcts-fvs",
     "ms-mcts-fvs-exec",
     "ms-mcts-random-permutation",
+    "birrt-mrs",
+    "perts-cirs",
 ];
 
+/// The baselines of the paper's Table I, as the paper's authors implemented them.
+pub const BASELINE_PLANNERS: &[&str] = &["birrt-mrs", "perts-cirs"];
+
 /// What `msmcts bench` runs without `--planners`: `ms-mcts`, its ablations and its variants
-/// (not `ms-mcts-random-permutation`, which only shows what a stage order that ignores the goal
-/// dependency graph does).
+/// (the MS-MCTS family; not `ms-mcts-random-permutation`, which only shows what a stage order
+/// that ignores the goal dependency graph does). The baselines run only when named (or with
+/// `--planners all`): their failures take the whole budget.
 pub const BENCH_DEFAULT_PLANNERS: &[&str] = &[
     "ms-mcts",
     "ms-mcts-discrete",
@@ -92,6 +100,11 @@ pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
 
 /// The planner called `name`, or `None` for an unknown name.
 pub fn planner_by_name(name: &str) -> Option<Box<dyn Planner>> {
+    match name {
+        "birrt-mrs" => return Some(Box::new(BirrtMrs)),
+        "perts-cirs" => return Some(Box::new(PertsCirs)),
+        _ => {}
+    }
     ms_mcts_config(name).map(|c| Box::new(MsMcts::new(name, c)) as Box<dyn Planner>)
 }
 
