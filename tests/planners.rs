@@ -192,9 +192,12 @@ fn bench_default_is_the_ms_mcts_family() {
             .iter()
             .all(|n| n.starts_with("ms-mcts"))
     );
-    let mut both: Vec<&str> = BENCH_DEFAULT_PLANNERS.to_vec();
-    both.extend_from_slice(BASELINE_PLANNERS);
-    assert_eq!(both, PLANNER_NAMES);
+    // Every registered planner is in the default list, a baseline, or the literal random
+    // permutation (kept out of the default list on purpose).
+    let mut all: Vec<&str> = BENCH_DEFAULT_PLANNERS.to_vec();
+    all.push("ms-mcts-random-permutation");
+    all.extend_from_slice(BASELINE_PLANNERS);
+    assert_eq!(all, PLANNER_NAMES);
 }
 
 proptest! {

@@ -104,6 +104,20 @@ pub enum PlanFailure {
     Unbounded,
 }
 
+/// What every planner checks before it plans: options that bound the call
+/// ([`PlanFailure::Unbounded`] otherwise) and a scene its static obstacles leave solvable
+/// ([`PlanFailure::Unsolvable`] naming the object and what blocks it, docs/MODEL.md, *Static
+/// obstacles*).
+pub fn preflight(scene: &Scene, options: &PlanOptions) -> Result<(), PlanFailure> {
+    if options.time_limit.is_none() && options.iterations.is_none() && options.cancel.is_none() {
+        return Err(PlanFailure::Unbounded);
+    }
+    match scene.obstacle_infeasibility() {
+        Some(reason) => Err(PlanFailure::Unsolvable(reason)),
+        None => Ok(()),
+    }
+}
+
 /// A rearrangement planner: scene, budget and seed in, plan or a reason out. Implementations
 /// must be deterministic for a fixed seed and iteration budget, and must honour the time limit.
 pub trait Planner: Send + Sync {

@@ -65,7 +65,8 @@ pub struct Conflicts {
     pub from: SmallVec<[Mask; 8]>,
     /// Blockers at `Y`, per object.
     pub to: SmallVec<[Mask; 8]>,
-    /// Objects whose tunnels cross a wall (only when the scene checks walls): they never move.
+    /// Objects whose tunnels cross a wall (only when the scene checks walls) or are blocked by a
+    /// static obstacle (docs/MODEL.md, *Static obstacles*): they never move.
     pub stuck: Mask,
     /// Objects with `X_o == Y_o` (exactly).
     pub same: Mask,
@@ -94,6 +95,8 @@ impl Conflicts {
             let ty = scene.tunnel(y[o], o);
             if !scene.tunnel_clear_of_walls(&tx, tol(fx[o], fx[o]))
                 || !scene.tunnel_clear_of_walls(&ty, tol(fy[o], fy[o]))
+                || !scene.tunnel_clear_of_obstacles(&tx, tol(fx[o], true))
+                || !scene.tunnel_clear_of_obstacles(&ty, tol(fy[o], true))
             {
                 c.stuck |= 1 << o;
             }
@@ -220,7 +223,7 @@ fn coordinate<R: Rng + ?Sized>(rng: &mut R, r: f64, len: f64) -> f64 {
 }
 
 /// A drawn position of object `i`: x then y (integer, then normal), both redrawn until the disc
-/// lies inside the floor with the planner margin. The caller checks [`drawable`] first; every
+/// lies inside the floor and clear of every static obstacle with the planner margin. The caller checks [`drawable`] first; every
 /// redraw ticks the clock.
 pub fn draw<R: Rng + ?Sized>(
     scene: &Scene,
@@ -234,7 +237,7 @@ pub fn draw<R: Rng + ?Sized>(
         let x = coordinate(rng, r, scene.width);
         let y = coordinate(rng, r, scene.depth);
         let p = Point::new(x, y);
-        if scene.inside(i, p, BUFFER_TOL) {
+        if scene.inside(i, p, BUFFER_TOL) && scene.disc_clear_of_obstacles(p, r, BUFFER_TOL) {
             return Ok(p);
         }
     }

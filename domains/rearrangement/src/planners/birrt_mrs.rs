@@ -36,7 +36,7 @@ use smallvec::SmallVec;
 
 use crate::geometry::{BUFFER_TOL, Point, discs_overlap};
 use crate::plan::Action;
-use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner};
+use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner, preflight};
 use crate::planners::baselines::{Clock, Conflicts, MAX_OBJECTS, Mask, Stop, draw, drawable};
 use crate::scene::Scene;
 
@@ -355,6 +355,7 @@ impl Planner for BirrtMrs {
                 scene.len()
             )));
         }
+        preflight(scene, options)?;
         let mut clock = Clock::new(options);
         if scene.starts == scene.goals {
             return Ok(Planned {

@@ -34,7 +34,7 @@ use smallvec::SmallVec;
 
 use crate::geometry::{BUFFER_TOL, Point, TOL, discs_overlap};
 use crate::plan::Action;
-use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner};
+use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner, preflight};
 use crate::planners::baselines::{
     Clock, Conflicts, MAX_OBJECTS, Mask, Stop, draw, drawable, fixed, full_mask,
 };
@@ -217,8 +217,9 @@ fn dfs(
     Ok(None)
 }
 
-/// One perturbation of arrangement `z`: a random object whose picking tunnel is clear, to a
-/// drawn position whose placing tunnel is clear; `None` when no object can be picked at all or
+/// One perturbation of arrangement `z`: a random object whose picking tunnel is clear (of the
+/// other objects, the walls when checked, and the static obstacles), to a drawn position whose
+/// placing tunnel is clear; `None` when no object can be picked at all or
 /// [`PERTURB_TRIES`] draws found nothing.
 fn perturb(
     scene: &Scene,
@@ -233,6 +234,7 @@ fn perturb(
             let t = scene.tunnel(z[o], o);
             let tol_o = if fz[o] { TOL } else { BUFFER_TOL };
             scene.tunnel_clear_of_walls(&t, tol_o)
+                && scene.tunnel_clear_of_obstacles(&t, tol_o)
                 && (0..n).all(|j| {
                     let tol = if fz[o] && fz[j] { TOL } else { BUFFER_TOL };
                     j == o || !scene.blocks(&t, j, z[j], tol)
@@ -252,6 +254,7 @@ fn perturb(
         let t = scene.tunnel(b, o);
         let r = scene.radii[o];
         let clear = scene.tunnel_clear_of_walls(&t, BUFFER_TOL)
+            && scene.tunnel_clear_of_obstacles(&t, BUFFER_TOL)
             && (0..n).all(|j| {
                 j == o
                     || !(scene.blocks(&t, j, z[j], BUFFER_TOL)
@@ -360,6 +363,7 @@ impl Planner for PertsCirs {
                 scene.len()
             )));
         }
+        preflight(scene, options)?;
         let mut clock = Clock::new(options);
         let mut work = Work {
             rounds: 0,

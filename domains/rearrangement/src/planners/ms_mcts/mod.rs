@@ -17,7 +17,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
 use crate::plan::Action;
-use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner};
+use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner, preflight};
 use crate::planners::fvs::tight_plan;
 use crate::planners::ms_mcts::buffers::{BufferParams, BufferProposer};
 use crate::planners::ms_mcts::postopt::post_optimise;
@@ -442,13 +442,7 @@ impl Planner for MsMcts {
                 scene.len()
             )));
         }
-        if options.time_limit.is_none() && options.iterations.is_none() && options.cancel.is_none()
-        {
-            return Err(PlanFailure::Unbounded);
-        }
-        if let Some(reason) = scene.obstacle_infeasibility() {
-            return Err(PlanFailure::Unsolvable(reason));
-        }
+        preflight(scene, options)?;
         let started = Instant::now();
         let mut allowance = Allowance {
             deadline: options.time_limit.map(|t| started + t),
