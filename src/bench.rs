@@ -182,8 +182,10 @@ fn run_case(
         lb_steps: bounds.steps,
         lb_relocation: bounds.relocation,
         lb_steps_tight: bounds.steps_tight,
+        optimality: None,
     };
     if let Ok(planned) = result {
+        record.optimality = planned.stats.optimality.map(|c| c.level.as_str().to_string());
         match validate(&case.scene, &planned.actions) {
             Ok(m) => {
                 record.valid = Some(true);

@@ -61,7 +61,9 @@ pub fn run(args: &DemoArgs) -> Result<ExitCode, CliError> {
             eprintln!("{reason}");
             Ok(ExitCode::from(1))
         }
-        Outcome::Solved { actions, metrics } => {
+        Outcome::Solved {
+            actions, metrics, ..
+        } => {
             error::print(&report(&scene, &actions, &metrics));
             // The paper's planner first, then the project's default beside it.
             if DEFAULT_PLANNER != DEMO_PLANNER

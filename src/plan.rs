@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 use clap::Args;
 use rearrangement::plan::{Action, Metrics, PlanFile};
-use rearrangement::planner::{PlanOptions, Planner};
+use rearrangement::planner::{Certificate, PlanOptions, Planner};
 use rearrangement::registry::DEFAULT_PLANNER;
 use rearrangement::scene::Scene;
 use rearrangement::validate::validate;
@@ -62,6 +62,8 @@ pub enum Outcome {
         actions: Vec<Action>,
         /// Metrics of SPEC section 4.
         metrics: Metrics,
+        /// What a certifying planner proved about the plan's steps.
+        optimality: Option<Certificate>,
     },
     /// No plan: the planner's reason, the time limit, or an invalid plan (a planner bug).
     Failed {
@@ -124,7 +126,16 @@ pub fn plan_checked(
         Err(failure) => Outcome::Failed {
             reason: failure.to_string(),
         },
-        Ok(planned) => check(scene, &name, planned.actions, elapsed),
+        Ok(planned) => match check(scene, &name, planned.actions, elapsed) {
+            Outcome::Solved {
+                actions, metrics, ..
+            } => Outcome::Solved {
+                actions,
+                metrics,
+                optimality: planned.stats.optimality,
+            },
+            failed => failed,
+        },
     }
 }
 
@@ -134,7 +145,11 @@ pub fn check(scene: &Scene, planner: &str, actions: Vec<Action>, elapsed: Durati
     match validate(scene, &actions) {
         Ok(mut metrics) => {
             metrics.planning_time_s = Some(elapsed.as_secs_f64());
-            Outcome::Solved { actions, metrics }
+            Outcome::Solved {
+                actions,
+                metrics,
+                optimality: None,
+            }
         }
         Err(v) => {
             let reason = format!(
@@ -170,8 +185,12 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode, CliError> {
     let name = planner.name().to_string();
     let outcome = plan_checked(planner, &scene, &options, args.seed);
     let (file, svg, code) = match &outcome {
-        Outcome::Solved { actions, metrics } => (
-            PlanFile::solved(&scene, actions, *metrics, &name),
+        Outcome::Solved {
+            actions,
+            metrics,
+            optimality,
+        } => (
+            PlanFile::solved(&scene, actions, *metrics, &name).with_certificate(*optimality),
             args.svg
                 .as_ref()
                 .map(|_| rearrangement::render::storyboard_svg(&scene, actions)),

@@ -813,7 +813,7 @@ fn bench_writes_csv_and_summary() {
     assert_eq!(
         lines.next(),
         Some(
-            "planner,instance,objects,level,solved,valid,time_s,steps,relocation,gripper,lb_steps,lb_relocation"
+            "planner,instance,objects,level,solved,valid,time_s,steps,relocation,gripper,lb_steps,lb_relocation,optimality"
         )
     );
     let rows: Vec<&str> = lines.collect();

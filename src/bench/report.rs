@@ -5,8 +5,10 @@ use std::fmt::Write;
 
 use super::stats::{Record, Summary};
 
-/// The exact header of `instances.csv` (SPEC section 8).
-pub const CSV_HEADER: &str = "planner,instance,objects,level,solved,valid,time_s,steps,relocation,gripper,lb_steps,lb_relocation";
+/// The exact header of `instances.csv` (SPEC section 8), with one column added at the end:
+/// `optimality`, a certifying planner's verdict (`proven`, `proven-on-candidates`,
+/// `best-found`), empty for other planners.
+pub const CSV_HEADER: &str = "planner,instance,objects,level,solved,valid,time_s,steps,relocation,gripper,lb_steps,lb_relocation,optimality";
 
 /// `mean ± std` with `digits` decimals; `-` where there is no data.
 pub fn mean_std(mean: Option<f64>, std: Option<f64>, digits: usize) -> String {
@@ -53,6 +55,23 @@ pub fn markdown(summaries: &[Summary], header: &str) -> String {
             m.solved,
         );
     }
+    let certified: Vec<&Summary> = summaries.iter().filter(|m| m.optimality.is_some()).collect();
+    if !certified.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n| planner | level | solved | proven | proven-on-candidates | best-found |"
+        );
+        let _ = writeln!(s, "|---|---|---:|---:|---:|---:|");
+        for m in certified {
+            if let Some(c) = m.optimality {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {} | {} | {} | {} |",
+                    m.planner, m.level, m.solved, c.proven, c.proven_on_candidates, c.best_found
+                );
+            }
+        }
+    }
     s
 }
 
@@ -80,7 +99,7 @@ pub fn instances_csv(records: &[Record]) -> String {
         };
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
             cell(&r.planner),
             cell(&r.instance),
             r.objects,
@@ -93,6 +112,7 @@ pub fn instances_csv(records: &[Record]) -> String {
             gripper,
             r.lb_steps,
             r.lb_relocation,
+            r.optimality.as_deref().map_or_else(String::new, cell),
         );
     }
     s
@@ -122,6 +142,7 @@ mod tests {
             lb_steps: 4,
             lb_relocation: 30.25,
             lb_steps_tight: 5,
+            optimality: None,
         };
         let mut solved = r.clone();
         solved.solved = true;
@@ -131,16 +152,23 @@ mod tests {
             relocation: 40.5,
             gripper: 99.0,
         });
-        let csv = instances_csv(&[r, solved]);
+        let csv = instances_csv(&[r, solved.clone()]);
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines[0], CSV_HEADER);
         assert_eq!(
             lines[1],
-            "ms-mcts,paper-n4-s0-0,4,easy,false,,10.5,,,,4,30.25"
+            "ms-mcts,paper-n4-s0-0,4,easy,false,,10.5,,,,4,30.25,"
         );
         assert_eq!(
             lines[2],
-            "ms-mcts,paper-n4-s0-0,4,easy,true,true,10.5,5,40.5,99,4,30.25"
+            "ms-mcts,paper-n4-s0-0,4,easy,true,true,10.5,5,40.5,99,4,30.25,"
+        );
+        let mut certified = solved.clone();
+        certified.optimality = Some("proven-on-candidates".into());
+        let csv = instances_csv(&[certified]);
+        assert_eq!(
+            csv.lines().nth(1),
+            Some("ms-mcts,paper-n4-s0-0,4,easy,true,true,10.5,5,40.5,99,4,30.25,proven-on-candidates")
         );
     }
 

@@ -33,6 +33,9 @@ pub struct Record {
     pub lb_relocation: f64,
     /// The tight step bound of SPEC section 4.
     pub lb_steps_tight: usize,
+    /// A certifying planner's verdict on the plan's steps (`proven`, `proven-on-candidates`,
+    /// `best-found`); `None` for other planners.
+    pub optimality: Option<String>,
 }
 
 /// The figures of a valid plan.
@@ -85,6 +88,21 @@ pub struct Summary {
     pub steps_tight_lb_ratio: Option<f64>,
     /// Solved instances whose plan meets the tight step bound.
     pub optimal_steps: usize,
+    /// Solved instances certified `proven`, `proven-on-candidates` and `best-found` (only for a
+    /// certifying planner such as `optimal`; absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimality: Option<OptimalityCounts>,
+}
+
+/// How many solved instances a certifying planner ended at each level.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct OptimalityCounts {
+    /// `proven`: the plan meets a bound every plan obeys.
+    pub proven: usize,
+    /// `proven-on-candidates`: no shorter plan over the candidate set.
+    pub proven_on_candidates: usize,
+    /// `best-found`: the budget ended first.
+    pub best_found: usize,
 }
 
 /// Arithmetic mean; `None` for no values.
@@ -180,7 +198,28 @@ pub fn summarise<'a>(
             .iter()
             .filter(|(r, p)| p.steps == r.lb_steps_tight)
             .count(),
+        optimality: optimality_counts(solved.iter().map(|(r, _)| *r)),
     }
+}
+
+/// The certificate counts of solved records, `None` when none of them carries one.
+pub fn optimality_counts<'a>(
+    records: impl IntoIterator<Item = &'a Record>,
+) -> Option<OptimalityCounts> {
+    let mut counts = OptimalityCounts::default();
+    let mut any = false;
+    for r in records {
+        let Some(level) = &r.optimality else {
+            continue;
+        };
+        any = true;
+        match level.as_str() {
+            "proven" => counts.proven += 1,
+            "proven-on-candidates" => counts.proven_on_candidates += 1,
+            _ => counts.best_found += 1,
+        }
+    }
+    any.then_some(counts)
 }
 
 /// The paper's levels a record counts under: its own level, and `easy+medium` for easy and
@@ -244,6 +283,7 @@ mod tests {
             lb_steps: lb,
             lb_relocation: lb as f64,
             lb_steps_tight: tight,
+            optimality: None,
         }
     }
 

@@ -101,6 +101,18 @@ pub struct PlanFile {
     /// The planner that made it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub planner: Option<String>,
+    /// What a certifying planner (`optimal`) proved about the plan's steps: `"proven"`,
+    /// `"proven-on-candidates"` or `"best-found"`; absent for other planners.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimality: Option<String>,
+    /// The lower bound on steps the certificate reached (see
+    /// [`Certificate::bound`](crate::planner::Certificate::bound)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimality_bound: Option<usize>,
+    /// Whether the tie-break among plans of the fewest steps (least distance) was searched to
+    /// the end: `"proven-on-candidates"` or `"best-found"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimality_distance: Option<String>,
 }
 
 impl PlanFile {
@@ -149,7 +161,27 @@ impl PlanFile {
             metrics: Some(metrics),
             reason: None,
             planner: Some(planner.to_string()),
+            optimality: None,
+            optimality_bound: None,
+            optimality_distance: None,
         }
+    }
+
+    /// This plan file with a certifying planner's statement (nothing changes for `None`).
+    pub fn with_certificate(mut self, certificate: Option<crate::planner::Certificate>) -> Self {
+        if let Some(c) = certificate {
+            self.optimality = Some(c.level.as_str().to_string());
+            self.optimality_bound = Some(c.bound);
+            self.optimality_distance = Some(
+                if c.distance_settled {
+                    "proven-on-candidates"
+                } else {
+                    "best-found"
+                }
+                .to_string(),
+            );
+        }
+        self
     }
 
     /// The plan file of a failure.
@@ -160,6 +192,9 @@ impl PlanFile {
             metrics: None,
             reason: Some(reason.to_string()),
             planner: Some(planner.to_string()),
+            optimality: None,
+            optimality_bound: None,
+            optimality_distance: None,
         }
     }
 }

@@ -54,6 +54,44 @@ pub struct PlanStats {
     pub searches: u64,
     /// Wall-clock time of the call.
     pub elapsed: Duration,
+    /// What the planner proved about its plan's steps (only certifying planners, such as
+    /// `optimal`, say anything).
+    pub optimality: Option<Certificate>,
+}
+
+/// How far a plan's step count is proven minimal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Optimality {
+    /// The plan meets a lower bound that holds for every plan: no plan has fewer steps.
+    Proven,
+    /// No plan with fewer steps exists over the planner's finite candidate set of buffers.
+    ProvenOnCandidates,
+    /// The budget ended before the planner could prove either.
+    BestFound,
+}
+
+impl Optimality {
+    /// The name written in plan files and the benchmark's tables.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Optimality::Proven => "proven",
+            Optimality::ProvenOnCandidates => "proven-on-candidates",
+            Optimality::BestFound => "best-found",
+        }
+    }
+}
+
+/// A certifying planner's statement about its plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Certificate {
+    /// How far the step count is proven minimal.
+    pub level: Optimality,
+    /// The lower bound on steps reached: for every plan when `Proven`, over the candidate set
+    /// otherwise (for `BestFound`, every shorter length that was ruled out).
+    pub bound: usize,
+    /// Whether, among plans of the fewest steps over the candidate set, the plan's distance was
+    /// proven least too (the tie-break was searched to the end).
+    pub distance_settled: bool,
 }
 
 /// A plan found by a planner.

@@ -3,6 +3,7 @@
 use crate::planner::Planner;
 use crate::planners::ms_mcts::buffers::BufferParams;
 use crate::planners::ms_mcts::{MsMcts, MsMctsConfig, StageOrder};
+use crate::planners::optimal::{Optimal, OptimalParams};
 
 /// The planner `msmcts plan` uses when none is named: the variant that wins the benchmark on
 /// every metric (docs/BENCHMARKS.md); the paper's algorithm stays available as `ms-mcts`.
@@ -16,6 +17,7 @@ pub const PLANNER_NAMES: &[&str] = &[
     "ms-mcts-no-postopt",
     "ms-mcts-restarts",
     "ms-mcts-fvs",
+    "optimal",
 ];
 
 /// What `msmcts bench` runs without `--planners`: `ms-mcts`, its ablations and its variants.
@@ -57,5 +59,8 @@ pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
 
 /// The planner called `name`, or `None` for an unknown name.
 pub fn planner_by_name(name: &str) -> Option<Box<dyn Planner>> {
+    if name == "optimal" {
+        return Some(Box::new(Optimal::new(name, OptimalParams::default())));
+    }
     ms_mcts_config(name).map(|c| Box::new(MsMcts::new(name, c)) as Box<dyn Planner>)
 }

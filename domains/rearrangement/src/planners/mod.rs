@@ -4,3 +4,4 @@
 
 pub mod fvs;
 pub mod ms_mcts;
+pub mod optimal;
