@@ -205,6 +205,44 @@ fn plan_then_validate() {
     assert!(v.get("lower_bound_steps_tight").is_some());
 }
 
+/// The certified planner says what it proved (the swap meets the tight bound: `proven`), and the
+/// plan validates; other planners write no certificate.
+#[test]
+fn optimal_plan_carries_its_certificate() {
+    let dir = scratch("optimal_certificate");
+    let inst = write_json(&dir, "scene.json", &spec_instance());
+    let out = msmcts([
+        "plan".as_ref(),
+        inst.as_os_str(),
+        "--planner".as_ref(),
+        "optimal".as_ref(),
+        "--time-limit".as_ref(),
+        "20".as_ref(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let plan = stdout_json(&out);
+    assert_eq!(plan["planner"], json!("optimal"));
+    assert_eq!(plan["optimality"], json!("proven"), "{plan}");
+    assert_eq!(plan["optimality_bound"], json!(3), "{plan}");
+    assert_eq!(plan["metrics"]["steps"], json!(3));
+    let plan_path = write(&dir, "plan.json", &stdout(&out));
+    let out = msmcts(["validate".as_ref(), inst.as_os_str(), plan_path.as_os_str()]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+
+    let out = msmcts([
+        "plan".as_ref(),
+        inst.as_os_str(),
+        "--planner".as_ref(),
+        "ms-mcts".as_ref(),
+        "--iterations".as_ref(),
+        "20000".as_ref(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let plan = stdout_json(&out);
+    assert!(plan.get("optimality").is_none(), "{plan}");
+    assert!(plan.get("optimality_bound").is_none(), "{plan}");
+}
+
 #[test]
 fn plan_is_deterministic_with_an_iteration_budget() {
     let dir = scratch("plan_deterministic");
