@@ -698,9 +698,9 @@ impl Search<'_> {
             return false;
         }
         self.nodes += 1;
-        if self.options.iterations.is_some_and(|n| self.nodes > n) {
-            self.stopped = true;
-        } else if self.nodes % 32 == 0 && self.out_of_time() {
+        if self.options.iterations.is_some_and(|n| self.nodes > n)
+            || (self.nodes % 32 == 0 && self.out_of_time())
+        {
             self.stopped = true;
         }
         !self.stopped
