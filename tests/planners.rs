@@ -262,7 +262,7 @@ fn tiny_time_limit_is_honoured() {
     };
     for i in 0..3 {
         let scene = paper_instance(8, 0, i);
-        for name in ["ms-mcts", DEFAULT_PLANNER, "ms-mcts-restarts"] {
+        for name in ["ms-mcts", DEFAULT_PLANNER, "ms-mcts-restarts", "optimal"] {
             let started = Instant::now();
             let result = plan(name, &scene, &options, 3);
             let elapsed = started.elapsed();

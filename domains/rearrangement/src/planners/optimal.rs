@@ -128,7 +128,7 @@ impl Slot {
 /// Every object's slots: start (0), goal (1), then its candidate buffers.
 ///
 /// The candidate buffers of object `i`: the points of a grid over the floor of spacing at most
-/// `spacing * r_i` (from wall to wall, each end kept twice the buffer margin inside, so that
+/// `spacing * r_i` (coarsened to at most [`MAX_AXIS`] points a side; from wall to wall, each end kept twice the buffer margin inside, so that
 /// buffers against a wall are candidates too) whose disc lies inside the floor and whose tunnel
 /// may be used, grouped into classes of points with the same relations to every start and goal
 /// (the six masks of a slot: which starts and goals the disc overlaps, which of their tunnels
@@ -153,9 +153,10 @@ impl Candidates {
                 slot(scene, i, scene.goals[i], true),
             ];
             let r = scene.radii[i];
-            let step = (params.spacing * r).max(1e-3);
-            let xs = axis(r, scene.width, step);
-            let ys = axis(r, scene.depth, step);
+            // At most MAX_AXIS points along each side, whatever the floor and radius.
+            let step = |extent: f64| (params.spacing * r).max(extent / MAX_AXIS as f64);
+            let xs = axis(r, scene.width, step(scene.width));
+            let ys = axis(r, scene.depth, step(scene.depth));
             let mut grid: Vec<Slot> = Vec::new();
             for &y in &ys {
                 for &x in &xs {
@@ -180,7 +181,9 @@ impl Candidates {
                 for p in [scene.starts[j], scene.goals[j]] {
                     if scene.inside(i, p, BUFFER_TOL)
                         && scene.tunnel_clear_of_walls(&scene.tunnel(p, i), BUFFER_TOL)
-                        && !own.iter().any(|s| crate::geometry::same_position(s.point, p, TOL))
+                        && !own
+                            .iter()
+                            .any(|s| crate::geometry::same_position(s.point, p, TOL))
                     {
                         own.push(slot(scene, i, p, false));
                     }
@@ -235,6 +238,9 @@ impl Candidates {
     }
 }
 
+/// Grid points along each side of the floor at most (the grid is coarsened beyond).
+const MAX_AXIS: usize = 160;
+
 /// Grid coordinates along one side of the floor for a disc of radius `r`: from `r` to
 /// `extent - r`, each end moved inwards by twice the buffer margin (so that a disc against the
 /// wall keeps the margin), in equal steps of at most `step`.
@@ -244,7 +250,7 @@ fn axis(r: f64, extent: f64, step: f64) -> Vec<f64> {
     if hi < lo {
         return Vec::new();
     }
-    let k = ((hi - lo) / step).ceil().max(1.0) as usize;
+    let k = ((hi - lo) / step).ceil().clamp(1.0, MAX_AXIS as f64) as usize;
     let d = (hi - lo) / k as f64;
     (0..=k).map(|t| lo + t as f64 * d).collect()
 }
@@ -786,8 +792,7 @@ impl Search<'_> {
                     if to == from || !self.h.can_place(st, i, to) {
                         continue;
                     }
-                    let step =
-                        (self.h.slot(i, to).point - self.h.slot(i, from).point).length();
+                    let step = (self.h.slot(i, to).point - self.h.slot(i, from).point).length();
                     st.set(i, to);
                     self.path.push((i as u8, from, to));
                     let done = self.dfs(st, g + 1, dist + step, i as u8, bound);
@@ -1111,7 +1116,8 @@ mod tests {
                     for (next, (i, from, _)) in successors(&h, st) {
                         let back = successors(&h, &next);
                         assert!(
-                            back.iter().any(|(b, m)| b.slot == st.slot && m.0 == i && m.2 == from),
+                            back.iter()
+                                .any(|(b, m)| b.slot == st.slot && m.0 == i && m.2 == from),
                             "a move of object {i} cannot be undone"
                         );
                     }
@@ -1187,6 +1193,24 @@ mod tests {
         if c.level == Optimality::BestFound {
             assert!(c.bound < p.actions.len());
         }
+    }
+
+    /// A vast floor with tiny discs does not make the candidate grid vast.
+    #[test]
+    fn the_grid_is_bounded_on_any_floor() {
+        let s = Scene::from_json(
+            r#"{"workspace": {"width": 100000.0, "depth": 50000.0},
+                "robot": {"home": [50000.0, -1.0], "path_width": 0.02},
+                "object_radius": 0.01,
+                "objects": [{"id": "a", "start": [10.0, 10.0], "goal": [90000.0, 40000.0]}]}"#,
+        )
+        .unwrap();
+        let cand = Candidates::new(&s, &OptimalParams::default());
+        assert!(cand.len(0) <= (MAX_AXIS + 1) * (MAX_AXIS + 1) + 2);
+        let p = Optimal::new("optimal", OptimalParams::default())
+            .plan(&s, &PlanOptions::default(), 0)
+            .unwrap();
+        assert_eq!(validate(&s, &p.actions).unwrap().steps, 1);
     }
 
     #[test]
