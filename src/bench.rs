@@ -185,7 +185,10 @@ fn run_case(
         optimality: None,
     };
     if let Ok(planned) = result {
-        record.optimality = planned.stats.optimality.map(|c| c.level.as_str().to_string());
+        record.optimality = planned
+            .stats
+            .optimality
+            .map(|c| c.level.as_str().to_string());
         match validate(&case.scene, &planned.actions) {
             Ok(m) => {
                 record.valid = Some(true);

@@ -55,7 +55,10 @@ pub fn markdown(summaries: &[Summary], header: &str) -> String {
             m.solved,
         );
     }
-    let certified: Vec<&Summary> = summaries.iter().filter(|m| m.optimality.is_some()).collect();
+    let certified: Vec<&Summary> = summaries
+        .iter()
+        .filter(|m| m.optimality.is_some())
+        .collect();
     if !certified.is_empty() {
         let _ = writeln!(
             s,
@@ -168,7 +171,9 @@ mod tests {
         let csv = instances_csv(&[certified]);
         assert_eq!(
             csv.lines().nth(1),
-            Some("ms-mcts,paper-n4-s0-0,4,easy,true,true,10.5,5,40.5,99,4,30.25,proven-on-candidates")
+            Some(
+                "ms-mcts,paper-n4-s0-0,4,easy,true,true,10.5,5,40.5,99,4,30.25,proven-on-candidates"
+            )
         );
     }
 

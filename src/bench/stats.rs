@@ -288,6 +288,34 @@ mod tests {
     }
 
     #[test]
+    fn certificate_counts_over_solved_instances_only() {
+        let mut rs = vec![
+            record("hard", true, 1.0, 9, 7, 9),
+            record("hard", true, 1.0, 10, 7, 9),
+            record("hard", true, 1.0, 11, 7, 9),
+            record("hard", false, 1.0, 0, 7, 9),
+        ];
+        for (r, level) in
+            rs.iter_mut()
+                .zip(["proven", "proven-on-candidates", "best-found", "proven"])
+        {
+            r.optimality = Some(level.to_string());
+        }
+        let s = summarise("optimal", "hard", &rs);
+        assert_eq!(
+            s.optimality,
+            Some(OptimalityCounts {
+                proven: 1,
+                proven_on_candidates: 1,
+                best_found: 1
+            })
+        );
+        // Planners that certify nothing report nothing.
+        let plain = vec![record("hard", true, 1.0, 9, 7, 9)];
+        assert_eq!(summarise("p", "hard", &plain).optimality, None);
+    }
+
+    #[test]
     fn mean_std_median_by_hand() {
         // 2, 4, 4, 4, 5, 5, 7, 9: mean 5, sum of squares 32, sample variance 32/7.
         let xs = [2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0];
