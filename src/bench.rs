@@ -211,8 +211,13 @@ fn run_case(
         lb_steps: bounds.steps,
         lb_relocation: bounds.relocation,
         lb_steps_tight: bounds.steps_tight,
+        optimality: None,
     };
     if let Ok(planned) = result {
+        record.optimality = planned
+            .stats
+            .optimality
+            .map(|c| c.level.as_str().to_string());
         // The plan is judged with the execution every plan gets (minimal retrieval): its
         // reaches and waypoints must pass the judge too.
         let executions = execute(&case.scene, &planned.actions);

@@ -196,6 +196,7 @@ fn bench_default_is_the_ms_mcts_family() {
     // permutation (kept out of the default list on purpose).
     let mut all: Vec<&str> = BENCH_DEFAULT_PLANNERS.to_vec();
     all.push("ms-mcts-random-permutation");
+    all.push("optimal");
     all.extend_from_slice(BASELINE_PLANNERS);
     assert_eq!(all, PLANNER_NAMES);
 }
@@ -337,6 +338,7 @@ fn tiny_time_limit_is_honoured() {
             "ms-mcts-restarts",
             "birrt-mrs",
             "perts-cirs",
+            "optimal",
         ] {
             let started = Instant::now();
             let result = plan(name, &scene, &options, 3);

@@ -5,8 +5,10 @@ use std::fmt::Write;
 
 use super::stats::{Record, Summary};
 
-/// The exact header of `instances.csv` (docs/MODEL.md, *Command line*).
-pub const CSV_HEADER: &str = "planner,instance,objects,level,solved,valid,time_s,steps,relocation,gripper,lb_steps,lb_relocation,executed_gripper,full_retrieval_gripper,turns_inside";
+/// The exact header of `instances.csv` (docs/MODEL.md, *Command line*): the required columns,
+/// then the execution columns, then `optimality`, a certifying planner's verdict (`proven`,
+/// `proven-on-candidates`, `best-found`), empty for other planners.
+pub const CSV_HEADER: &str = "planner,instance,objects,level,solved,valid,time_s,steps,relocation,gripper,lb_steps,lb_relocation,executed_gripper,full_retrieval_gripper,turns_inside,optimality";
 
 /// `mean ± std` with `digits` decimals; `-` where there is no data.
 pub fn mean_std(mean: Option<f64>, std: Option<f64>, digits: usize) -> String {
@@ -56,6 +58,26 @@ pub fn markdown(summaries: &[Summary], header: &str) -> String {
             opt(m.turns_inside_pct, 1),
         );
     }
+    let certified: Vec<&Summary> = summaries
+        .iter()
+        .filter(|m| m.optimality.is_some())
+        .collect();
+    if !certified.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n| planner | level | solved | proven | proven-on-candidates | best-found |"
+        );
+        let _ = writeln!(s, "|---|---|---:|---:|---:|---:|");
+        for m in certified {
+            if let Some(c) = m.optimality {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {} | {} | {} | {} |",
+                    m.planner, m.level, m.solved, c.proven, c.proven_on_candidates, c.best_found
+                );
+            }
+        }
+    }
     s
 }
 
@@ -91,7 +113,7 @@ pub fn instances_csv(records: &[Record]) -> String {
         };
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             cell(&r.planner),
             cell(&r.instance),
             r.objects,
@@ -107,6 +129,7 @@ pub fn instances_csv(records: &[Record]) -> String {
             executed,
             full,
             inside,
+            r.optimality.as_deref().map_or_else(String::new, cell),
         );
     }
     s
@@ -136,6 +159,7 @@ mod tests {
             lb_steps: 4,
             lb_relocation: 30.25,
             lb_steps_tight: 5,
+            optimality: None,
         };
         let mut solved = r.clone();
         solved.solved = true;
@@ -148,16 +172,25 @@ mod tests {
             full_retrieval: 198.0,
             turns_inside: 3,
         });
-        let csv = instances_csv(&[r, solved]);
+        let csv = instances_csv(&[r, solved.clone()]);
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines[0], CSV_HEADER);
         assert_eq!(
             lines[1],
-            "ms-mcts,paper-n4-s0-0,4,easy,false,,10.5,,,,4,30.25,,,"
+            "ms-mcts,paper-n4-s0-0,4,easy,false,,10.5,,,,4,30.25,,,,"
         );
         assert_eq!(
             lines[2],
-            "ms-mcts,paper-n4-s0-0,4,easy,true,true,10.5,5,40.5,99,4,30.25,150.5,198,3"
+            "ms-mcts,paper-n4-s0-0,4,easy,true,true,10.5,5,40.5,99,4,30.25,150.5,198,3,"
+        );
+        let mut certified = solved.clone();
+        certified.optimality = Some("proven-on-candidates".into());
+        let csv = instances_csv(&[certified]);
+        assert_eq!(
+            csv.lines().nth(1),
+            Some(
+                "ms-mcts,paper-n4-s0-0,4,easy,true,true,10.5,5,40.5,99,4,30.25,150.5,198,3,proven-on-candidates"
+            )
         );
     }
 

@@ -33,6 +33,9 @@ pub struct Record {
     pub lb_relocation: f64,
     /// The tight step bound of docs/MODEL.md, *Metrics and lower bounds*.
     pub lb_steps_tight: usize,
+    /// A certifying planner's verdict on the plan's steps (`proven`, `proven-on-candidates`,
+    /// `best-found`); `None` for other planners.
+    pub optimality: Option<String>,
 }
 
 /// The figures of a valid plan.
@@ -101,6 +104,21 @@ pub struct Summary {
     pub execution_saving_pct: Option<f64>,
     /// Percentage of all actions of the solved plans that turn inside the shelf.
     pub turns_inside_pct: Option<f64>,
+    /// Solved instances certified `proven`, `proven-on-candidates` and `best-found` (only for a
+    /// certifying planner such as `optimal`; absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimality: Option<OptimalityCounts>,
+}
+
+/// How many solved instances a certifying planner ended at each level.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct OptimalityCounts {
+    /// `proven`: the plan meets a bound every plan obeys.
+    pub proven: usize,
+    /// `proven-on-candidates`: no shorter plan over the candidate set.
+    pub proven_on_candidates: usize,
+    /// `best-found`: the budget ended first.
+    pub best_found: usize,
 }
 
 /// Arithmetic mean; `None` for no values.
@@ -208,7 +226,28 @@ pub fn summarise<'a>(
             _ => None,
         },
         turns_inside_pct: (actions > 0).then(|| 100.0 * inside as f64 / actions as f64),
+        optimality: optimality_counts(solved.iter().map(|(r, _)| *r)),
     }
+}
+
+/// The certificate counts of solved records, `None` when none of them carries one.
+pub fn optimality_counts<'a>(
+    records: impl IntoIterator<Item = &'a Record>,
+) -> Option<OptimalityCounts> {
+    let mut counts = OptimalityCounts::default();
+    let mut any = false;
+    for r in records {
+        let Some(level) = &r.optimality else {
+            continue;
+        };
+        any = true;
+        match level.as_str() {
+            "proven" => counts.proven += 1,
+            "proven-on-candidates" => counts.proven_on_candidates += 1,
+            _ => counts.best_found += 1,
+        }
+    }
+    any.then_some(counts)
 }
 
 /// The paper's levels a record counts under: its own level, and `easy+medium` for easy and
@@ -275,7 +314,36 @@ mod tests {
             lb_steps: lb,
             lb_relocation: lb as f64,
             lb_steps_tight: tight,
+            optimality: None,
         }
+    }
+
+    #[test]
+    fn certificate_counts_over_solved_instances_only() {
+        let mut rs = vec![
+            record("hard", true, 1.0, 9, 7, 9),
+            record("hard", true, 1.0, 10, 7, 9),
+            record("hard", true, 1.0, 11, 7, 9),
+            record("hard", false, 1.0, 0, 7, 9),
+        ];
+        for (r, level) in
+            rs.iter_mut()
+                .zip(["proven", "proven-on-candidates", "best-found", "proven"])
+        {
+            r.optimality = Some(level.to_string());
+        }
+        let s = summarise("optimal", "hard", &rs);
+        assert_eq!(
+            s.optimality,
+            Some(OptimalityCounts {
+                proven: 1,
+                proven_on_candidates: 1,
+                best_found: 1
+            })
+        );
+        // Planners that certify nothing report nothing.
+        let plain = vec![record("hard", true, 1.0, 9, 7, 9)];
+        assert_eq!(summarise("p", "hard", &plain).optimality, None);
     }
 
     #[test]

@@ -4,6 +4,7 @@ use crate::planner::Planner;
 use crate::planners::birrt_mrs::BirrtMrs;
 use crate::planners::ms_mcts::buffers::BufferParams;
 use crate::planners::ms_mcts::{MsMcts, MsMctsConfig, StageOrder};
+use crate::planners::optimal::{Optimal, OptimalParams};
 use crate::planners::perts_cirs::PertsCirs;
 
 /// The planner `msmcts plan` uses when none is named: the variant that wins the benchmark on
@@ -20,6 +21,7 @@ pub const PLANNER_NAMES: &[&str] = &[
     "ms-mcts-fvs",
     "ms-mcts-fvs-exec",
     "ms-mcts-random-permutation",
+    "optimal",
     "birrt-mrs",
     "perts-cirs",
 ];
@@ -103,6 +105,7 @@ pub fn planner_by_name(name: &str) -> Option<Box<dyn Planner>> {
     match name {
         "birrt-mrs" => return Some(Box::new(BirrtMrs)),
         "perts-cirs" => return Some(Box::new(PertsCirs)),
+        "optimal" => return Some(Box::new(Optimal::new(name, OptimalParams::default()))),
         _ => {}
     }
     ms_mcts_config(name).map(|c| Box::new(MsMcts::new(name, c)) as Box<dyn Planner>)

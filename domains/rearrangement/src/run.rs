@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use crate::execution::{Execution, execute};
 use crate::plan::{Action, Metrics, PlanFile};
-use crate::planner::{PlanFailure, PlanOptions, Planner};
+use crate::planner::{Certificate, PlanFailure, PlanOptions, Planner};
 use crate::scene::Scene;
 use crate::validate::validate_with_motions;
 
@@ -33,6 +33,8 @@ pub enum Outcome {
         metrics: Metrics,
         /// How each action is executed (minimal retrieval), checked by the validator.
         executions: Vec<Execution>,
+        /// What a certifying planner (`optimal`) proved about the plan's steps.
+        optimality: Option<Certificate>,
     },
     /// No plan: the planner's reason, the time limit, or an invalid plan (a planner bug).
     Failed {
@@ -101,7 +103,20 @@ pub fn plan_checked(
         Err(failure) => Outcome::Failed {
             reason: failure.to_string(),
         },
-        Ok(planned) => check(scene, &name, planned.actions, elapsed),
+        Ok(planned) => match check(scene, &name, planned.actions, elapsed) {
+            Outcome::Solved {
+                actions,
+                metrics,
+                executions,
+                ..
+            } => Outcome::Solved {
+                actions,
+                metrics,
+                executions,
+                optimality: planned.stats.optimality,
+            },
+            failed => failed,
+        },
     }
 }
 
@@ -121,6 +136,7 @@ pub fn check(scene: &Scene, planner: &str, actions: Vec<Action>, elapsed: Durati
                 actions,
                 metrics,
                 executions,
+                optimality: None,
             }
         }
         Err(v) => {
@@ -144,7 +160,10 @@ impl Outcome {
                 actions,
                 metrics,
                 executions,
-            } => PlanFile::solved(scene, actions, *metrics, planner).with_executions(executions),
+                optimality,
+            } => PlanFile::solved(scene, actions, *metrics, planner)
+                .with_executions(executions)
+                .with_certificate(*optimality),
             Outcome::Failed { reason } => PlanFile::unsolved(reason, planner),
         }
     }

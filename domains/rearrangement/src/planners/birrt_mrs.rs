@@ -378,6 +378,7 @@ impl Planner for BirrtMrs {
                 iterations: found.samples,
                 searches: found.searches,
                 elapsed: clock.elapsed(),
+                optimality: None,
             },
         })
     }

@@ -7,4 +7,5 @@ pub mod birrt_mrs;
 pub mod check;
 pub mod fvs;
 pub mod ms_mcts;
+pub mod optimal;
 pub mod perts_cirs;

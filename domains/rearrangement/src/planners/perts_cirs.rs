@@ -381,6 +381,7 @@ impl Planner for PertsCirs {
                 iterations: work.rounds,
                 searches: work.searches,
                 elapsed: clock.elapsed(),
+                optimality: None,
             },
         })
     }
