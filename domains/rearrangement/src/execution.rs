@@ -50,10 +50,19 @@
 //! `sqrt(L^2 + h^2)` between the far-corner rays, with the two end rectangles and the bands
 //! their near edges sweep; the formula above never needs it spelled out.
 //!
-//! Obstacles are not part of the scene yet. When they are, [`Turn::free`] is the place to
-//! check them, per `theta` like a disc (docs/MODEL.md, *Static obstacles*).
+//! # Static obstacles
+//!
+//! [`TurnCase::turn_free`] checks the scene's obstacles too (docs/MODEL.md, *Static obstacles*).
+//! A disc obstacle is a disc: the exact distance above applies. A box blocks the turn when some
+//! `R(theta, L)` penetrates it deeper than `tol`; no closed form covers that, so it is sampled in
+//! `theta` with a certified step. Penetration depth is the smallest overlap of the two shapes'
+//! projections over all directions, and a rotation by `dtheta` about `p_m` moves every point of
+//! `R(theta, L)` by at most `sqrt(L^2 + h^2) dtheta`, which changes every projection, and so
+//! the depth, by at most that much. [`Turn::box_blocks_judge`] and [`Turn::box_blocks_planner`]
+//! take the two sides of that bound as the wall checks do.
 
 use crate::geometry::{Point, TOL, Tunnel};
+use crate::obstacles::{Obstacle, ObstacleShape, obstacle_blocks_tunnel};
 use crate::plan::{Action, Motion};
 use crate::scene::Scene;
 
@@ -73,6 +82,11 @@ const PLANNER_WALL_STEP: f64 = 1e-3;
 
 /// Most rectangles the judge's wall check samples for one turn.
 const JUDGE_WALL_SAMPLES: usize = 1 << 20;
+
+/// The planner's slack on a box obstacle's penetration depth: it samples the turn so finely
+/// that a rectangle moves at most this much between two samples, and checks each sample that
+/// much stricter.
+const PLANNER_BOX_SLACK: f64 = 1e-3;
 
 /// The swept volume of one turn about the home `p_m`: the union of the rectangles
 /// `R(theta, L)`, width `2 half_width`, over `theta` in `[theta_lo, theta_lo + span]`.
@@ -230,6 +244,88 @@ impl Turn {
         let e = radius * step / 2.0;
         self.walls_sampled(length, width, depth, tol - e, -e, samples)
     }
+
+    /// Whether some of `samples + 1` rectangles (ends included) that the box obstacle `o` can
+    /// reach (within `window` of the angle of its centre, see [`Turn::box_window`]) is
+    /// penetrated by it deeper than `threshold`.
+    fn box_sampled(&self, o: &Obstacle, length: f64, threshold: f64, samples: usize) -> bool {
+        let n = samples.max(1);
+        let step = self.span / n as f64;
+        let window = self.box_window(o).map(|w| w + step);
+        let phi = angle_from(self.home, o.center);
+        (0..=n).any(|i| {
+            let theta = self.theta_lo + step * i as f64;
+            if let Some(w) = window {
+                let mut d = wrap(theta - phi);
+                if d > std::f64::consts::PI {
+                    d -= std::f64::consts::TAU;
+                }
+                if d.abs() > w {
+                    return false;
+                }
+            }
+            obstacle_blocks_tunnel(o, &self.rectangle(theta, length), threshold)
+        })
+    }
+
+    /// The angles (about the angle of the obstacle's centre seen from the home) outside which no
+    /// rectangle of the turn meets the obstacle's bounding circle, whatever its length: with the
+    /// circle (radius `b`, centre at `d` from the home) farther than `h + b`, a rectangle point
+    /// at distance `rho > h` lies within `asin(h / rho)` of the rectangle's direction, and the
+    /// circle within `asin(b / d)` of its centre's. `None` (every angle) for a nearer circle.
+    fn box_window(&self, o: &Obstacle) -> Option<f64> {
+        let d = (o.center - self.home).length();
+        let b = o.bounding_radius();
+        let near = d - b;
+        if near <= self.half_width {
+            return None;
+        }
+        Some((self.half_width / near).asin() + (b / d).asin() + 1e-9)
+    }
+
+    /// The judge's box check: rectangles so dense that the depth between two samples is at most
+    /// `tol` above that of the nearer one, reporting a block only where a sampled rectangle is
+    /// itself penetrated deeper than `tol`. It never calls a turn blocked that is clear; it may
+    /// miss a penetration of up to `2 tol`. (A disc obstacle takes [`Turn::blocked_by`].)
+    pub fn box_blocks_judge(&self, o: &Obstacle, length: f64, tol: f64) -> bool {
+        let b = o.bounding_radius();
+        if !self.blocked_by(o.center, b, length, tol) {
+            return false;
+        }
+        let radius = (length * length + self.half_width * self.half_width).sqrt();
+        let step = 2.0 * tol / radius.max(1e-12);
+        let samples = ((self.span / step).ceil() as usize).clamp(1, JUDGE_WALL_SAMPLES);
+        self.box_sampled(o, length, tol, samples)
+    }
+
+    /// The planner's box check: rectangles at most `2 PLANNER_BOX_SLACK / sqrt(L^2 + h^2)`
+    /// radians apart (and at most [`PLANNER_WALL_STEP`]), each checked against the depth
+    /// `tol - e`, `e = sqrt(L^2 + h^2) step / 2`: a rectangle between two samples is penetrated
+    /// at most `e` deeper than the nearer one, so it never calls a turn clear that a box
+    /// penetrates deeper than `tol`.
+    pub fn box_blocks_planner(&self, o: &Obstacle, length: f64, tol: f64) -> bool {
+        let radius = (length * length + self.half_width * self.half_width).sqrt();
+        let max_step = (2.0 * PLANNER_BOX_SLACK / radius.max(1e-12)).min(PLANNER_WALL_STEP);
+        let samples = ((self.span / max_step).ceil() as usize).max(1);
+        let e = radius * (self.span / samples as f64) / 2.0;
+        if !self.blocked_by(o.center, o.bounding_radius(), length, tol - e) {
+            return false;
+        }
+        self.box_sampled(o, length, tol - e, samples)
+    }
+
+    /// Whether obstacle `o` blocks the turn at rectangle length `length` under `judge`, at
+    /// tolerance `tol`: a disc exactly ([`Turn::blocked_by`]), a box by
+    /// [`Turn::box_blocks_judge`] or [`Turn::box_blocks_planner`].
+    pub fn obstacle_blocks(&self, o: &Obstacle, length: f64, tol: f64, judge: Judge) -> bool {
+        match o.shape() {
+            ObstacleShape::Disc { radius } => self.blocked_by(o.center, radius, length, tol),
+            ObstacleShape::Box { .. } => match judge {
+                Judge::Validator => self.box_blocks_judge(o, length, tol),
+                Judge::Planner => self.box_blocks_planner(o, length, tol),
+            },
+        }
+    }
 }
 
 /// Whether the part of rectangle `t` above `y = clip_y` crosses a side wall or the back wall by
@@ -290,14 +386,16 @@ impl TurnCase<'_> {
     }
 
     /// Whether the turn at reach `rho` is free (docs/MODEL.md, *Execution*): reach 0 always;
-    /// otherwise no other object penetrates the swept volume (the disc rule at tolerance
-    /// [`TOL`]), and it stays clear of the walls when the scene checks them.
+    /// otherwise no other object and no static obstacle penetrates the swept volume (the disc
+    /// rule at tolerance [`TOL`]; a box deeper than [`TOL`]), and it stays clear of the walls
+    /// when the scene checks them.
     ///
-    /// [`Judge::Validator`] is exact on discs (up to rounding) and errs towards validity on
-    /// walls ([`Turn::hits_walls_judge`]): it never calls a free turn blocked. [`Judge::Planner`]
+    /// [`Judge::Validator`] is exact on discs (objects and disc obstacles, up to rounding) and
+    /// errs towards validity on boxes ([`Turn::box_blocks_judge`]) and walls
+    /// ([`Turn::hits_walls_judge`]): it never calls a free turn blocked. [`Judge::Planner`]
     /// judges the turn at `rho + REACH_MARGIN` (nested volumes: free there means free at `rho`),
-    /// with `1e-9` of slack for rounding on the distances and [`Turn::hits_walls_planner`] on the
-    /// walls: it never calls a blocked turn free.
+    /// with `1e-9` of slack for rounding on the distances, [`Turn::box_blocks_planner`] on boxes
+    /// and [`Turn::hits_walls_planner`] on the walls: it never calls a blocked turn free.
     pub fn turn_free(&self, rho: f64, judge: Judge) -> bool {
         if rho <= 0.0 {
             return true;
@@ -315,7 +413,9 @@ impl TurnCase<'_> {
                 return false;
             }
         }
-        // Static obstacles, once the scene has them, are checked here, per theta like a disc.
+        if !scene.obstacles.is_empty() && self.blocking_obstacle_at(&turn, length, tol, judge) {
+            return false;
+        }
         if scene.check_walls {
             let hit = match judge {
                 Judge::Validator => turn.hits_walls_judge(length, scene.width, scene.depth, tol),
@@ -328,11 +428,35 @@ impl TurnCase<'_> {
         true
     }
 
+    fn blocking_obstacle_at(&self, turn: &Turn, length: f64, tol: f64, judge: Judge) -> bool {
+        self.scene
+            .obstacles
+            .iter()
+            .any(|o| turn.obstacle_blocks(o, length, tol, judge))
+    }
+
+    /// The indices of the static obstacles that block the turn at reach `rho > 0` under `judge`
+    /// (at the tolerance and reach [`TurnCase::turn_free`] uses): what the judge names.
+    pub fn blocking_obstacles(&self, rho: f64, judge: Judge) -> Vec<usize> {
+        if rho <= 0.0 {
+            return Vec::new();
+        }
+        let (rho, tol) = match judge {
+            Judge::Validator => (rho, TOL),
+            Judge::Planner => (rho + REACH_MARGIN, TOL - 1e-9),
+        };
+        let length = rho + self.scene.radii[self.object];
+        let turn = self.turn();
+        (0..self.scene.obstacles.len())
+            .filter(|&i| turn.obstacle_blocks(&self.scene.obstacles[i], length, tol, judge))
+            .collect()
+    }
+
     /// The free reach under `judge`: the largest `rho` in `[0, min(d_f, d_t)]` whose turn
     /// [`TurnCase::turn_free`] accepts, by bisection (freedom is monotone in `rho`). The
     /// validator's value is within `1e-12` relative below the true `rho_free`; the planner's
-    /// lies in `[rho_free - 1e-3, rho_free]` against discs (with walls checked its wall margin
-    /// is taken on the distance, so its reach may lie further below).
+    /// lies in `[rho_free - 1e-3, rho_free]` against discs (with walls checked or box obstacles
+    /// its margin there is taken on the distance, so its reach may lie further below).
     pub fn free_reach(&self, judge: Judge) -> f64 {
         let max = self.max_reach();
         if self.turn_free(max, judge) {
@@ -609,6 +733,119 @@ mod tests {
         );
         assert_eq!(e[0].reach, planner);
         assert!(e[0].turns_inside);
+    }
+
+    /// The one-object scene of the two obstacle cases: a turns from (4, 10) to (16, 10) through
+    /// the straight-up direction, with `obstacle` between the two tunnels.
+    fn around(obstacle: crate::obstacles::Obstacle) -> Scene {
+        let mut s = paper_floor(r#"{"id": "a", "start": [4.0, 10.0], "goal": [16.0, 10.0]}"#);
+        s.obstacles.push(obstacle);
+        for p in [s.starts[0], s.goals[0]] {
+            assert!(s.tunnel_clear_of_obstacles(&s.tunnel(p, 0), TOL));
+        }
+        s
+    }
+
+    fn one_move(s: &Scene) -> [Action; 1] {
+        [Action {
+            object: 0,
+            from: s.starts[0],
+            to: s.goals[0],
+        }]
+    }
+
+    #[test]
+    fn a_disc_obstacle_between_the_tunnels_limits_the_reach() {
+        // As the disc b of the case above, now a fixed post: 14 from the home, radius 1, so the
+        // judge's free reach is sqrt((13 + tol)^2 - 4) - 1 = 11.8454..., exactly.
+        let s = around(crate::obstacles::Obstacle::disc(
+            "post",
+            Point::new(10.0, 12.0),
+            1.0,
+        ));
+        let c = case(&s, 0);
+        let by_hand = ((13.0 + TOL) * (13.0 + TOL) - 4.0).sqrt() - 1.0;
+        let judge = c.free_reach(Judge::Validator);
+        assert!(close(judge, by_hand, 1e-9), "{judge} vs {by_hand}");
+        let planner = c.free_reach(Judge::Planner);
+        assert!(planner <= by_hand && planner >= by_hand - 1e-3, "{planner}");
+        assert!(c.turn_free(planner, Judge::Validator));
+        assert!(!c.turn_free(by_hand + 1e-6, Judge::Validator));
+        assert_eq!(c.blocking_obstacles(by_hand + 1e-6, Judge::Validator), vec![0]);
+        assert!(c.blocking_obstacles(planner, Judge::Validator).is_empty());
+        let e = execute(&s, &one_move(&s));
+        assert_eq!(e[0].reach, planner);
+        let motions = [e[0].motion()];
+        assert!(crate::validate::validate_with_motions(&s, &one_move(&s), &motions).is_ok());
+        // Without the post the turn is free at full reach.
+        let mut bare = s.clone();
+        bare.obstacles.clear();
+        assert_eq!(case(&bare, 0).free_reach(Judge::Validator), c.max_reach());
+    }
+
+    #[test]
+    fn a_box_obstacle_between_the_tunnels_limits_the_reach() {
+        // An axis-aligned box [9, 11] x [11, 12], its near edge 13 straight ahead of the home.
+        // The far corners of R(theta, L) (radius sqrt(L^2 + 4)) point straight up inside the
+        // turn and poke into that edge by sqrt(L^2 + 4) - 13, the penetration depth (the other
+        // separating directions need more): the box blocks beyond the same reach as the post,
+        // rho = sqrt((13 + tol)^2 - 4) - 1. The judge may miss a depth of up to 2 tol, so its
+        // reach lies in [that, sqrt((13 + 2 tol)^2 - 4) - 1].
+        let s = around(crate::obstacles::Obstacle::boxed(
+            "bracket",
+            Point::new(10.0, 11.5),
+            [1.0, 0.5],
+            0.0,
+        ));
+        let c = case(&s, 0);
+        let at = |depth: f64| ((13.0 + depth) * (13.0 + depth) - 4.0).sqrt() - 1.0;
+        let judge = c.free_reach(Judge::Validator);
+        assert!(
+            judge >= at(TOL) - 1e-9 && judge <= at(2.0 * TOL) + 1e-9,
+            "{judge} vs [{}, {}]",
+            at(TOL),
+            at(2.0 * TOL)
+        );
+        let planner = c.free_reach(Judge::Planner);
+        assert!(planner <= at(TOL) && planner >= at(TOL) - 3e-3, "{planner}");
+        assert!(c.turn_free(planner, Judge::Validator));
+        assert!(!c.turn_free(at(2.0 * TOL) + 1e-6, Judge::Validator));
+        // parry's contact agrees: some rectangle beyond the judge's reach is penetrated deeper
+        // than tol, none at the planner's.
+        let turn = c.turn();
+        let o = &s.obstacles[0];
+        let deepest = |rho: f64| {
+            (0..=20_000)
+                .map(|i| {
+                    let theta = turn.theta_lo + turn.span * i as f64 / 20_000.0;
+                    let t = turn.rectangle(theta, rho + 1.0);
+                    let (shape, pose) = o.parry();
+                    let (cuboid, tpose) = crate::obstacles::Rect::of_tunnel(&t).parry();
+                    -crate::obstacles::parry_signed_distance(
+                        &pose,
+                        &shape,
+                        &tpose,
+                        &parry2d_f64::shape::SharedShape::new(cuboid),
+                    )
+                })
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        assert!(deepest(at(2.0 * TOL) + 1e-6) > TOL);
+        assert!(deepest(planner) <= TOL);
+        assert!((deepest(at(0.01)) - 0.01).abs() < 1e-5, "{}", deepest(at(0.01)));
+        // The judge names the box.
+        let e = execute(&s, &one_move(&s));
+        assert_eq!(e[0].reach, planner);
+        let good = [e[0].motion()];
+        assert!(crate::validate::validate_with_motions(&s, &one_move(&s), &good).is_ok());
+        let too_far = [Motion {
+            reach: Some(at(0.01)),
+            waypoints: None,
+        }];
+        let v = crate::validate::validate_with_motions(&s, &one_move(&s), &too_far)
+            .expect_err("the box blocks the turn");
+        assert_eq!(v.rule, crate::validate::Rule::RotationBlocked);
+        assert!(v.message.contains("obstacle \"bracket\""), "{}", v.message);
     }
 
     #[test]

@@ -311,10 +311,20 @@ pub fn check_motion(
             let blockers: Vec<usize> = (0..scene.len())
                 .filter(|&j| j != k && turn.blocked_by(arrangement[j], scene.radii[j], length, TOL))
                 .collect();
-            let what = if blockers.is_empty() {
-                "a wall of the shelf".to_string()
-            } else {
-                list_at(scene, &blockers, arrangement)
+            let obstacles = case.blocking_obstacles(rho.min(max), Judge::Validator);
+            let named: Vec<String> = obstacles
+                .iter()
+                .map(|&o| format!("obstacle {:?}", scene.obstacles[o].id))
+                .collect();
+            let what = match (blockers.is_empty(), named.is_empty()) {
+                (true, true) => "a wall of the shelf".to_string(),
+                (false, true) => list_at(scene, &blockers, arrangement),
+                (true, false) => named.join(" and "),
+                (false, false) => format!(
+                    "{} and {}",
+                    list_at(scene, &blockers, arrangement),
+                    named.join(" and ")
+                ),
             };
             let mut objects = vec![k];
             objects.extend(&blockers);
