@@ -839,13 +839,18 @@ mod tests {
         let good = [e[0].motion()];
         assert!(crate::validate::validate_with_motions(&s, &one_move(&s), &good).is_ok());
         let too_far = [Motion {
-            reach: Some(at(0.01)),
+            reach: Some(12.0),
             waypoints: None,
         }];
         let v = crate::validate::validate_with_motions(&s, &one_move(&s), &too_far)
             .expect_err("the box blocks the turn");
         assert_eq!(v.rule, crate::validate::Rule::RotationBlocked);
-        assert!(v.message.contains("obstacle \"bracket\""), "{}", v.message);
+        assert_eq!(
+            v.message,
+            "step 0: turning \"a\" from (4, 10) towards (16, 10) at reach 12 sweeps through \
+             obstacle \"bracket\""
+        );
+        assert_eq!(v.objects, vec![0]);
     }
 
     #[test]
