@@ -771,7 +771,10 @@ mod tests {
         assert!(planner <= by_hand && planner >= by_hand - 1e-3, "{planner}");
         assert!(c.turn_free(planner, Judge::Validator));
         assert!(!c.turn_free(by_hand + 1e-6, Judge::Validator));
-        assert_eq!(c.blocking_obstacles(by_hand + 1e-6, Judge::Validator), vec![0]);
+        assert_eq!(
+            c.blocking_obstacles(by_hand + 1e-6, Judge::Validator),
+            vec![0]
+        );
         assert!(c.blocking_obstacles(planner, Judge::Validator).is_empty());
         let e = execute(&s, &one_move(&s));
         assert_eq!(e[0].reach, planner);
@@ -832,7 +835,11 @@ mod tests {
         };
         assert!(deepest(at(2.0 * TOL) + 1e-6) > TOL);
         assert!(deepest(planner) <= TOL);
-        assert!((deepest(at(0.01)) - 0.01).abs() < 1e-5, "{}", deepest(at(0.01)));
+        assert!(
+            (deepest(at(0.01)) - 0.01).abs() < 1e-5,
+            "{}",
+            deepest(at(0.01))
+        );
         // The judge names the box.
         let e = execute(&s, &one_move(&s));
         assert_eq!(e[0].reach, planner);
