@@ -399,7 +399,7 @@ pub fn validate_with_motions(
                 let turn = crate::execution::turn_angle(home, a.from, a.to);
                 2.0 * (d_f + d_t) - rho * (2.0 - turn)
             })
-            .sum();
+            .fold(0.0, |s, d| s + d);
         m.executed_gripper_distance = Some(executed);
     }
     Ok(m)
@@ -455,11 +455,13 @@ pub fn check_plan_with_motions(
 /// without checking it.
 pub fn metrics(scene: &Scene, actions: &[Action]) -> Metrics {
     let lb = lower_bounds(scene);
-    let relocation_distance = actions.iter().map(Action::distance).sum();
+    // Sums start at +0.0 (`f64`'s `Sum` starts at -0.0, which an empty plan would write as
+    // `-0.0`).
+    let relocation_distance = actions.iter().map(Action::distance).fold(0.0, |s, d| s + d);
     let gripper_distance: f64 = actions
         .iter()
         .map(|a| (a.from - scene.home).length() + (a.to - scene.home).length())
-        .sum();
+        .fold(0.0, |s, d| s + d);
     Metrics {
         steps: actions.len(),
         relocation_distance,
@@ -753,6 +755,16 @@ pub fn validate_plan_file(scene: &Scene, plan: &PlanFile) -> Result<Metrics, Vio
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_empty_plan_has_zero_distances_not_negative_zero() {
+        let scene = crate::test_scenes::paper_floor(
+            r#"{"id": "a", "start": [5.0, 5.0], "goal": [5.0, 5.0]}"#,
+        );
+        let m = validate(&scene, &[]).expect("an empty plan of a solved scene is valid");
+        assert_eq!(m.relocation_distance.to_bits(), 0.0f64.to_bits());
+        assert_eq!(m.gripper_distance.to_bits(), 0.0f64.to_bits());
+    }
 
     #[test]
     fn numbers_in_messages() {
