@@ -23,8 +23,9 @@ class InvalidPlan(ValueError):
 
     #: Index of the offending action (the number of actions for the ``goal`` rule).
     step: int
-    #: ``"from"``, ``"to"``, ``"pick-tunnel"``, ``"place-tunnel"``, ``"goal"`` or
-    #: ``"unknown-object"``.
+    #: ``"from"``, ``"to"``, ``"pick-tunnel"``, ``"place-tunnel"``, ``"goal"``,
+    #: ``"unknown-object"``, or an execution rule (docs/MODEL.md, *Execution*):
+    #: ``"reach-out-of-range"``, ``"rotation-blocked"``, ``"waypoints-mismatch"``.
     rule: str
     #: The validator's sentence (also ``str(error)``).
     message: str
@@ -40,14 +41,21 @@ def plan(
 ) -> Dict[str, Any]:
     """Plans ``instance`` and returns the plan dict ``msmcts plan`` writes.
 
-    ``{"solved": True, "actions": [{"object", "from", "to"}, ...], "metrics": {...},
-    "planner": ...}``, checked by the validator; when no plan is found, ``{"solved": False,
-    "actions": [], "reason": ..., "planner": ...}`` (never an exception).
+    ``{"solved": True, "actions": [{"object", "from", "to", "retrieval_reach", "waypoints"},
+    ...], "metrics": {...}, "planner": ...}``, checked by the validator. Each action carries its
+    execution (docs/MODEL.md, *Execution*): ``retrieval_reach``, the reach at which the robot
+    turns, and ``waypoints``, six ``[x, y]`` points (home, from, the two ends of the turn's arc,
+    to, home); the metrics include ``executed_gripper_distance`` and
+    ``full_retrieval_gripper_distance``. When no plan is found, ``{"solved": False, "actions":
+    [], "reason": ..., "planner": ...}`` (never an exception); an instance whose static
+    obstacles make it unsolvable is answered at once, the reason naming the object and what
+    blocks it.
 
     ``time_limit`` is wall-clock seconds (at most 1e6); ``None`` is allowed only with
     ``iterations``. With ``iterations`` and the same ``seed`` the plan is the same on every
-    machine. ``anytime`` keeps improving until the budget ends. ``threads`` must be 1 for now
-    (planning runs on one thread).
+    machine. ``anytime`` keeps improving until the budget ends. ``threads`` must be 1: the
+    library has no multi-threaded planning (every planner runs on one thread), and any other
+    value raises ``ValueError``.
 
     The GIL is released while planning; Ctrl-C raises ``KeyboardInterrupt`` within about 0.1 s.
     Raises ``ValueError`` for bad input and ``TypeError`` for an argument of the wrong type.
@@ -56,10 +64,12 @@ def plan(
 def validate(instance: _Source, plan: _Source) -> Dict[str, Any]:
     """The metrics of a valid plan (those ``msmcts validate`` prints).
 
-    Keys: ``steps``, ``relocation_distance``, ``gripper_distance``, ``lower_bound_steps``,
-    ``lower_bound_relocation``, ``lower_bound_steps_tight`` (and
-    ``lower_bound_steps_tight_exact: False`` when that bound is not the exact one).
-    Raises ``InvalidPlan`` for a plan that breaks a rule, ``ValueError`` for bad input.
+    Keys: ``steps``, ``relocation_distance``, ``gripper_distance``,
+    ``full_retrieval_gripper_distance``, ``executed_gripper_distance`` (only when every action
+    gives its ``retrieval_reach``), ``lower_bound_steps``, ``lower_bound_relocation``,
+    ``lower_bound_steps_tight`` (and ``lower_bound_steps_tight_exact: False`` when that bound is
+    not the exact one). Raises ``InvalidPlan`` for a plan that breaks a rule (static obstacles
+    and the three execution rules included), ``ValueError`` for bad input.
     """
 
 def lower_bounds(instance: _Source) -> Dict[str, Any]:
@@ -68,8 +78,10 @@ def lower_bounds(instance: _Source) -> Dict[str, Any]:
 
 def generate(objects: int, seed: int, count: int = 1, obstacles: int = 0) -> List[Dict[str, Any]]:
     """Instances ``0 .. count-1`` of the paper's suite for ``objects`` objects and ``seed``, as
-    instance dicts (those ``msmcts generate`` writes). ``obstacles`` must be 0 for now: the model
-    has no static obstacles yet."""
+    instance dicts (those ``msmcts generate`` writes). With ``obstacles=K`` (0 to 100) each also
+    gets ``K`` static obstacles ``obs0``, ``obs1``, ... around the same objects, as
+    ``msmcts generate --obstacles K`` writes (docs/MODEL.md, *Static obstacles*); an instance
+    with no room for all ``K`` keeps fewer and a ``UserWarning`` says so."""
 
 def render_svg(instance: _Source, plan: Optional[_Source] = None) -> str:
     """SVG text of the scene, or of ``plan`` step by step (validated first: an invalid plan

@@ -10,10 +10,12 @@ use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
 use std::time::Duration;
 
 use pyo3::create_exception;
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyTypeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use rearrangement::generate::{SuiteParams, try_instance};
+use rearrangement::generate::{
+    OBSTACLE_TRIES, SuiteParams, obstacle_instance_name, try_instance, try_instance_with_obstacles,
+};
 use rearrangement::plan::PlanFile;
 use rearrangement::planner::PlanOptions;
 use rearrangement::registry::{DEFAULT_PLANNER, PLANNER_NAMES, planner_by_name};
@@ -30,7 +32,9 @@ create_exception!(
     "A plan that breaks a rule of the model (docs/MODEL.md, *Actions and plans*).\n\n\
      Attributes: ``step`` (index of the offending action; the number of actions for the goal \
      rule), ``rule`` (``\"from\"``, ``\"to\"``, ``\"pick-tunnel\"``, ``\"place-tunnel\"``, \
-     ``\"goal\"`` or ``\"unknown-object\"``) and ``message`` (the validator's sentence, also \
+     ``\"goal\"``, ``\"unknown-object\"``, or one of the execution rules of docs/MODEL.md, \
+     *Execution*: ``\"reach-out-of-range\"``, ``\"rotation-blocked\"``, \
+     ``\"waypoints-mismatch\"``) and ``message`` (the validator's sentence, also \
      ``str(error)``). A subclass of ``ValueError``."
 );
 
@@ -45,6 +49,9 @@ const MAX_TIME_LIMIT_S: f64 = 1e6;
 
 /// Largest object count `generate` accepts (the command line's bound).
 const MAX_OBJECTS: u64 = 1000;
+
+/// Largest obstacle count `generate` accepts (the command line's bound).
+const MAX_OBSTACLES: u64 = 100;
 
 /// Deepest nesting of lists and dicts read from Python (as deep as JSON text may nest).
 const MAX_DEPTH: usize = 128;
@@ -281,15 +288,21 @@ fn invalid_plan(py: Python<'_>, v: &Violation) -> PyErr {
 /// a file; a ``str`` is always a path (JSON text goes through ``json.loads`` first).
 ///
 /// The plan is checked by the validator before it is returned: ``{"solved": True, "actions":
-/// [...], "metrics": {...}, "planner": ...}``, the same JSON ``msmcts plan`` writes. When no
-/// plan is found (the budget ran out, or none exists) the result is ``{"solved": False,
-/// "actions": [], "reason": "...", ...}``: never an exception.
+/// [...], "metrics": {...}, "planner": ...}``, the same JSON ``msmcts plan`` writes. Each action
+/// carries its execution (docs/MODEL.md, *Execution*): ``retrieval_reach`` (the reach at which
+/// the robot turns) and ``waypoints`` (six ``[x, y]`` points: home, from, the turn's two ends,
+/// to, home); the metrics include ``executed_gripper_distance`` and
+/// ``full_retrieval_gripper_distance``. When no plan is found (the budget ran out, or none
+/// exists) the result is ``{"solved": False, "actions": [], "reason": "...", ...}``: never an
+/// exception. An instance whose static obstacles make it unsolvable is answered at once, with a
+/// reason naming the object and what blocks it.
 ///
 /// Arguments: ``planner`` (a name from ``planners()``), ``seed`` (the planner's random choices),
 /// ``time_limit`` (wall-clock seconds, at most 1e6; ``None`` only together with ``iterations``),
 /// ``iterations`` (a search budget: with the same seed the plan is the same on every machine),
 /// ``anytime`` (keep improving until the budget ends, then return the best plan), ``threads``
-/// (only 1 for now: planning runs on one thread).
+/// (must be 1: the library has no multi-threaded planning, every planner runs on one thread;
+/// any other value raises ``ValueError``).
 ///
 /// The GIL is released while the planner runs, so other Python threads go on. Ctrl-C (or any
 /// signal whose handler raises) stops the planner through its cancel flag and raises
@@ -321,8 +334,8 @@ fn plan<'py>(
         .unwrap_or(1);
     if threads != 1 {
         return Err(PyValueError::new_err(format!(
-            "threads: only threads=1 is supported for now (planning runs on one thread), got \
-             {threads}"
+            "threads: must be 1, got {threads} (the library has no multi-threaded planning: \
+             every planner runs on one thread)"
         )));
     }
     let time_limit = match time_limit {
@@ -414,12 +427,16 @@ fn wait_for_plan(
 ///
 /// ``instance`` and ``plan`` are dicts in the formats of docs/MODEL.md, *File formats*, or paths
 /// to such files (a plan may carry extra keys). The metrics are those ``msmcts validate``
-/// prints: ``steps``, ``relocation_distance``, ``gripper_distance``, ``lower_bound_steps``,
-/// ``lower_bound_relocation``, ``lower_bound_steps_tight`` (and
-/// ``lower_bound_steps_tight_exact: False`` when that bound is not the exact one).
+/// prints: ``steps``, ``relocation_distance``, ``gripper_distance``,
+/// ``full_retrieval_gripper_distance``, ``executed_gripper_distance`` (only when every action
+/// gives its ``retrieval_reach``), ``lower_bound_steps``, ``lower_bound_relocation``,
+/// ``lower_bound_steps_tight`` (and ``lower_bound_steps_tight_exact: False`` when that bound is
+/// not the exact one).
 ///
 /// Raises ``InvalidPlan`` (a ``ValueError``, with ``step``, ``rule`` and ``message``) for a plan
-/// that breaks a rule, an unknown object id included; ``ValueError`` for bad input.
+/// that breaks a rule, an unknown object id, a static obstacle in the way and the three
+/// execution rules (a reach out of range, a turn that sweeps through an object or a wall,
+/// waypoints that are not those of the reach) included; ``ValueError`` for bad input.
 #[pyfunction]
 fn validate<'py>(
     py: Python<'py>,
@@ -462,7 +479,11 @@ fn lower_bounds<'py>(
 /// instance dicts: instances ``0 .. count-1`` for ``objects`` objects and ``seed``, the ones
 /// ``msmcts generate --objects N --seed S --count K`` writes.
 ///
-/// ``obstacles`` must be 0 for now: the model has no static obstacles yet.
+/// With ``obstacles=K`` (0 to 100), each instance also gets ``K`` static obstacles ``obs0``,
+/// ``obs1``, ... (docs/MODEL.md, *Static obstacles*): the objects are those of the instance
+/// without obstacles, and the instances are the ones ``msmcts generate ... --obstacles K``
+/// writes. When an instance has no room for all ``K`` (1,000 rejected draws for one), it keeps
+/// the obstacles it has and a ``UserWarning`` says so (the command line's note on stderr).
 #[pyfunction]
 #[pyo3(
     signature = (objects, seed, count = None, obstacles = None),
@@ -478,12 +499,16 @@ fn generate<'py>(
     let n = uint("objects", objects)?;
     let seed = uint("seed", seed)?;
     let count = count.map(|c| uint("count", c)).transpose()?.unwrap_or(1);
-    let obstacles = obstacles.map(|o| uint("obstacles", o)).transpose()?;
-    if let Some(k) = obstacles.filter(|&k| k != 0) {
+    let k = obstacles
+        .map(|o| uint("obstacles", o))
+        .transpose()?
+        .unwrap_or(0);
+    if k > MAX_OBSTACLES {
         return Err(PyValueError::new_err(format!(
-            "obstacles: static obstacles are not supported yet, only obstacles=0, got {k}"
+            "obstacles: must be at most {MAX_OBSTACLES}, got {k}"
         )));
     }
+    let k = k as usize;
     if n == 0 || n > MAX_OBJECTS {
         return Err(PyValueError::new_err(format!(
             "objects: must be between 1 and {MAX_OBJECTS}, got {n}"
@@ -496,9 +521,25 @@ fn generate<'py>(
         py.check_signals()?;
         let index = usize::try_from(i)
             .map_err(|_| PyValueError::new_err(format!("count: {count} is too large")))?;
+        let params = SuiteParams::paper();
         let scene = py
-            .detach(|| try_instance(&SuiteParams::paper(), n, seed, index))
+            .detach(|| {
+                if k == 0 {
+                    try_instance(&params, n, seed, index)
+                } else {
+                    try_instance_with_obstacles(&params, n, seed, index, k)
+                }
+            })
             .map_err(|e| PyValueError::new_err(format!("objects: {e}")))?;
+        if scene.obstacles().len() < k {
+            let note = format!(
+                "{}: {} of {k} obstacles (no room for more in {OBSTACLE_TRIES} draws)",
+                obstacle_instance_name(n, seed, k, index),
+                scene.obstacles().len(),
+            );
+            let warning = py.get_type::<PyUserWarning>();
+            PyErr::warn(py, &warning, &std::ffi::CString::new(note)?, 1)?;
+        }
         out.append(from_json(py, &scene.to_instance().to_json())?)?;
     }
     Ok(out)

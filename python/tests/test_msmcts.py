@@ -347,8 +347,9 @@ def test_bad_plans_raise_value_error_naming_the_field(plan, message):
         ({"seed": 1.5}, TypeError, "seed: expected an int, got float"),
         ({"seed": True}, TypeError, "seed: expected an int, got bool"),
         ({"iterations": -5}, ValueError, "iterations: must be an integer from 0 to"),
-        ({"threads": 2}, ValueError, "threads: only threads=1 is supported"),
-        ({"threads": 0}, ValueError, "threads: only threads=1 is supported"),
+        ({"threads": 2}, ValueError, "threads: must be 1, got 2 (the library has no multi-threaded"),
+        ({"threads": 0}, ValueError, "threads: must be 1, got 0 (the library has no multi-threaded"),
+        ({"threads": 1.0}, TypeError, "threads: expected an int, got float"),
         ({"time_limit": None}, ValueError, "time_limit: None is allowed only with iterations"),
         ({"time_limit": 0.0}, ValueError, "time_limit: must be a positive number"),
         ({"time_limit": -1}, ValueError, "time_limit: must be a positive number"),
@@ -371,7 +372,9 @@ def test_bad_plan_arguments(kwargs, error, message):
         ((40, 0), {}, ValueError, "objects: cannot generate an instance with 40 objects"),
         ((4, -1), {}, ValueError, "seed: must be an integer"),
         ((4, 0), {"count": -1}, ValueError, "count: must be an integer"),
-        ((4, 0), {"obstacles": 2}, ValueError, "obstacles: static obstacles are not supported"),
+        ((4, 0), {"obstacles": 101}, ValueError, "obstacles: must be at most 100, got 101"),
+        ((4, 0), {"obstacles": -1}, ValueError, "obstacles: must be an integer"),
+        ((4, 0), {"obstacles": 1.0}, TypeError, "obstacles: expected an int, got float"),
         (("4", 0), {}, TypeError, "objects: expected an int, got str"),
     ],
 )
@@ -575,3 +578,239 @@ def test_other_python_threads_run_while_a_plan_runs():
     # Holding the GIL for the whole call would leave at most a tick or two inside it; released,
     # the other thread ticks every 5 ms of the 1 s budget.
     assert len(during) >= 20, (len(during), ended - started)
+
+
+# --- execution (minimal retrieval) ----------------------------------------------------------
+
+HOME = (10.0, -2.0)
+
+
+def unit(p):
+    dx, dy = p[0] - HOME[0], p[1] - HOME[1]
+    n = math.hypot(dx, dy)
+    return dx / n, dy / n
+
+
+def test_planned_actions_carry_their_reach_and_six_waypoints():
+    plan = msmcts.plan(SWAP, seed=7, iterations=20_000)
+    assert plan["solved"] is True
+    for a in plan["actions"]:
+        rho = a["retrieval_reach"]
+        near = min(math.dist(a["from"], HOME), math.dist(a["to"], HOME))
+        assert 0.0 <= rho <= near + 1e-9, a
+        w = a["waypoints"]
+        assert len(w) == 6, a
+        (uf, ut) = unit(a["from"]), unit(a["to"])
+        expected = [
+            HOME,
+            a["from"],
+            (HOME[0] + rho * uf[0], HOME[1] + rho * uf[1]),
+            (HOME[0] + rho * ut[0], HOME[1] + rho * ut[1]),
+            a["to"],
+            HOME,
+        ]
+        for got, want in zip(w, expected):
+            assert got == pytest.approx(list(want), abs=1e-9), a
+    m = plan["metrics"]
+    assert m["full_retrieval_gripper_distance"] == pytest.approx(2 * m["gripper_distance"])
+    assert m["executed_gripper_distance"] <= m["full_retrieval_gripper_distance"] + 1e-9
+    # The executed distance by hand: 2 (d_f + d_t) - rho (2 - |theta_t - theta_f|) per action.
+    executed = 0.0
+    for a in plan["actions"]:
+        tf = math.atan2(a["from"][1] - HOME[1], a["from"][0] - HOME[0])
+        tt = math.atan2(a["to"][1] - HOME[1], a["to"][0] - HOME[0])
+        d = math.dist(a["from"], HOME) + math.dist(a["to"], HOME)
+        executed += 2 * d - a["retrieval_reach"] * (2 - abs(tt - tf))
+    assert m["executed_gripper_distance"] == pytest.approx(executed)
+    metrics = msmcts.validate(SWAP, plan)
+    assert metrics["executed_gripper_distance"] == pytest.approx(m["executed_gripper_distance"])
+    assert metrics["full_retrieval_gripper_distance"] == pytest.approx(
+        m["full_retrieval_gripper_distance"]
+    )
+
+
+def test_a_plan_without_reaches_validates_without_the_executed_distance():
+    metrics = msmcts.validate(SWAP, SWAP_PLAN)
+    assert "executed_gripper_distance" not in metrics
+    assert metrics["full_retrieval_gripper_distance"] == pytest.approx(2 * metrics["gripper_distance"])
+
+
+# a turns from (4, 10) to (16, 10) past b at (10, 12), which limits the reach to
+# sqrt((13 + 1e-4)^2 - 4) - 1: the far corners of the turning rectangle (width 4, length
+# rho + 1) sweep the circle of radius sqrt((rho + 1)^2 + 4) about the home, 14 from b's centre.
+LIMITING = {
+    "workspace": {"width": 20.0, "depth": 20.0},
+    "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+    "object_radius": 1.0,
+    "objects": [
+        {"id": "a", "start": [4.0, 10.0], "goal": [16.0, 10.0]},
+        {"id": "b", "start": [10.0, 12.0], "goal": [10.0, 12.0]},
+    ],
+}
+LIMITING_FREE = math.sqrt(13.0001**2 - 4.0) - 1.0
+
+
+def limiting_action(rho, waypoints=True):
+    uf, ut = unit((4.0, 10.0)), unit((16.0, 10.0))
+    a = {"object": "a", "from": [4.0, 10.0], "to": [16.0, 10.0], "retrieval_reach": rho}
+    if waypoints:
+        a["waypoints"] = [
+            list(HOME),
+            [4.0, 10.0],
+            [HOME[0] + rho * uf[0], HOME[1] + rho * uf[1]],
+            [HOME[0] + rho * ut[0], HOME[1] + rho * ut[1]],
+            [16.0, 10.0],
+            list(HOME),
+        ]
+    return a
+
+
+def test_the_planned_reach_stops_at_the_limiting_disc_and_a_higher_one_is_rotation_blocked():
+    plan = msmcts.plan(LIMITING, iterations=2000)
+    assert plan["solved"] is True and len(plan["actions"]) == 1
+    rho = plan["actions"][0]["retrieval_reach"]
+    assert LIMITING_FREE - 1e-3 <= rho <= LIMITING_FREE, rho
+    assert msmcts.validate(LIMITING, broken_plan([limiting_action(rho)]))["steps"] == 1
+    raised = broken_plan([limiting_action(rho + 0.01)])
+    for call in [lambda: msmcts.validate(LIMITING, raised), lambda: msmcts.render_svg(LIMITING, raised)]:
+        with pytest.raises(msmcts.InvalidPlan) as e:
+            call()
+        assert (e.value.step, e.value.rule) == (0, "rotation-blocked")
+        assert '"b"' in e.value.message, e.value.message
+
+
+def test_a_reach_out_of_range_and_wrong_waypoints_are_invalid():
+    # The nearer distance from the home is sqrt(180) = 13.42.
+    with pytest.raises(msmcts.InvalidPlan) as e:
+        msmcts.validate(LIMITING, broken_plan([limiting_action(13.5, waypoints=False)]))
+    assert (e.value.step, e.value.rule) == (0, "reach-out-of-range")
+    wrong = limiting_action(5.0)
+    wrong["waypoints"][2] = [10.0, 3.0]
+    with pytest.raises(msmcts.InvalidPlan) as e:
+        msmcts.validate(LIMITING, broken_plan([wrong]))
+    assert (e.value.step, e.value.rule) == (0, "waypoints-mismatch")
+    short = limiting_action(5.0)
+    short["waypoints"].pop()
+    with pytest.raises(msmcts.InvalidPlan) as e:
+        msmcts.validate(LIMITING, broken_plan([short]))
+    assert (e.value.step, e.value.rule) == (0, "waypoints-mismatch")
+
+
+# --- static obstacles -------------------------------------------------------------------------
+
+SHELF_WITH_OBSTACLES = REPO / "examples" / "shelf-with-obstacles.json"
+
+# a's placing tunnel at its goal passes the post: no plan exists.
+POSTED = {
+    "workspace": {"width": 20.0, "depth": 20.0},
+    "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+    "object_radius": 1.0,
+    "objects": [{"id": "a", "start": [5.0, 5.0], "goal": [10.0, 15.0]}],
+    "obstacles": [{"id": "post", "shape": "disc", "center": [10.0, 8.0], "radius": 0.8}],
+}
+
+
+def test_an_instance_with_obstacles_plans_and_validates():
+    instance = json.loads(SHELF_WITH_OBSTACLES.read_text())
+    assert len(instance["obstacles"]) == 4
+    for source in [instance, SHELF_WITH_OBSTACLES]:
+        plan = msmcts.plan(source, seed=0, iterations=5000)
+        assert plan["solved"] is True, plan.get("reason")
+        metrics = msmcts.validate(source, plan)
+        assert metrics["steps"] == len(plan["actions"]) >= msmcts.lower_bounds(source)["steps"]
+        assert all(len(a["waypoints"]) == 6 for a in plan["actions"])
+        assert "obstacle" in msmcts.render_svg(source, plan)
+
+
+def test_a_tunnel_through_an_obstacle_is_invalid_and_names_it():
+    # Without the post, a straight to its goal is the plan; with it, the placing tunnel is blocked.
+    free = dict(POSTED, obstacles=[])
+    plan = broken_plan([{"object": "a", "from": [5, 5], "to": [10, 15]}])
+    assert msmcts.validate(free, plan)["steps"] == 1
+    with pytest.raises(msmcts.InvalidPlan) as e:
+        msmcts.validate(POSTED, plan)
+    assert (e.value.step, e.value.rule) == (0, "place-tunnel")
+    assert 'obstacle "post"' in e.value.message
+    # A buffer on the post overlaps it.
+    with pytest.raises(msmcts.InvalidPlan) as e:
+        msmcts.validate(POSTED, broken_plan([{"object": "a", "from": [5, 5], "to": [10.5, 8.5]}]))
+    assert (e.value.step, e.value.rule) == (0, "to")
+
+
+def test_an_instance_the_obstacles_make_unsolvable_is_unsolved_with_its_reason():
+    plan = msmcts.plan(POSTED, iterations=1_000_000, time_limit=60.0)
+    assert plan["solved"] is False and plan["actions"] == []
+    assert plan["reason"].startswith("no plan exists"), plan["reason"]
+    assert 'object "a"' in plan["reason"] and 'obstacle "post"' in plan["reason"]
+    # Answered before any planning: far less than the budget (no timing asserted beyond that).
+    assert "metrics" not in plan
+
+
+@pytest.mark.parametrize(
+    "obstacle, message",
+    [
+        ({"radius": -1}, "obstacles[0].radius: must be positive, got -1"),
+        ({"center": [10.0, 25.0]}, "obstacles[0].center: "),
+        ({"center": [5.0, 5.0]}, 'obstacles[0].center: the disc overlaps the start of objects[0] ("a")'),
+        ({"shape": "triangle"}, 'obstacles[0].shape: unknown shape "triangle"'),
+        ({"id": "a"}, 'obstacles[0].id: duplicate id "a" (also objects[0])'),
+        ({"radius": float("inf")}, "obstacles[0].radius: must be a finite number"),
+    ],
+)
+def test_bad_obstacles_raise_value_error_naming_the_field(obstacle, message):
+    instance = copy.deepcopy(POSTED)
+    instance["obstacles"][0].update(obstacle)
+    with pytest.raises(ValueError) as e:
+        msmcts.plan(instance, iterations=10)
+    assert str(e.value).startswith(message), str(e.value)
+    assert not isinstance(e.value, msmcts.InvalidPlan)
+
+
+def test_generate_with_obstacles_keeps_the_objects_and_adds_valid_obstacles():
+    plain = msmcts.generate(6, 3, count=3)
+    with_obstacles = msmcts.generate(6, 3, count=3, obstacles=3)
+    assert with_obstacles == msmcts.generate(6, 3, count=3, obstacles=3), "same seed, same instances"
+    for a, b in zip(plain, with_obstacles):
+        assert "obstacles" not in a
+        assert b["objects"] == a["objects"]
+        ids = [o["id"] for o in b["obstacles"]]
+        assert ids == ["obs0", "obs1", "obs2"]
+        assert all(o["shape"] in ("disc", "box") for o in b["obstacles"])
+        # Each is a valid instance (reading it checks every obstacle) the obstacles leave
+        # solvable; the lower bounds ignore obstacles.
+        assert msmcts.lower_bounds(b) == msmcts.lower_bounds(a)
+    plan = msmcts.plan(with_obstacles[0], seed=0, iterations=5000)
+    assert plan["solved"] is True, plan.get("reason")
+    msmcts.validate(with_obstacles[0], plan)
+
+
+def test_generate_warns_when_an_instance_has_no_room_for_every_obstacle():
+    with pytest.warns(UserWarning, match=r"paper-n8-s0-k100-0: \d+ of 100 obstacles"):
+        (instance,) = msmcts.generate(8, 0, obstacles=100)
+    assert 0 < len(instance["obstacles"]) < 100
+    msmcts.lower_bounds(instance)  # a valid instance
+
+
+def test_generated_obstacle_instances_are_the_command_line_s(tmp_path):
+    binary = cli()
+    run = subprocess.run(
+        [binary, "generate", "--objects", "6", "--seed", "3", "--count", "3", "--obstacles", "3",
+         "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert run.returncode == 0, run.stderr
+    mine = msmcts.generate(6, 3, count=3, obstacles=3)
+    for i, instance in enumerate(mine):
+        assert json.loads((tmp_path / f"paper-n6-s3-k3-{i}.json").read_text()) == instance
+    run = subprocess.run(
+        [binary, "generate", "--objects", "8", "--seed", "0", "--obstacles", "100"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert run.returncode == 0, run.stderr
+    with pytest.warns(UserWarning) as w:
+        assert json.loads(run.stdout) == msmcts.generate(8, 0, obstacles=100)[0]
+    assert run.stderr.strip() == "note: " + str(w[0].message)
