@@ -89,7 +89,8 @@ def draw_obstacles(ax, instance):
             ax.add_patch(Circle(o["center"], o["radius"], **style))
         else:
             ax.add_patch(Polygon(box_corners(o), closed=True, **style))
-        ax.text(*o["center"], o["id"], ha="center", va="center", fontsize=5, color="#202020")
+        ax.text(*o["center"], o["id"], ha="center", va="center", fontsize=5, color="#202020",
+                bbox=dict(boxstyle="round,pad=0.1", facecolor="white", edgecolor="none", alpha=0.7))
 
 
 def draw_execution(ax, instance, action, colour):

@@ -15,6 +15,7 @@ import os
 import pathlib
 import signal
 import subprocess
+import sys
 import threading
 import time
 
@@ -735,6 +736,7 @@ def test_a_tunnel_through_an_obstacle_is_invalid_and_names_it():
     with pytest.raises(msmcts.InvalidPlan) as e:
         msmcts.validate(POSTED, broken_plan([{"object": "a", "from": [5, 5], "to": [10.5, 8.5]}]))
     assert (e.value.step, e.value.rule) == (0, "to")
+    assert 'overlaps obstacle "post"' in e.value.message
 
 
 def test_an_instance_the_obstacles_make_unsolvable_is_unsolved_with_its_reason():
@@ -814,3 +816,24 @@ def test_generated_obstacle_instances_are_the_command_line_s(tmp_path):
     with pytest.warns(UserWarning) as w:
         assert json.loads(run.stdout) == msmcts.generate(8, 0, obstacles=100)[0]
     assert run.stderr.strip() == "note: " + str(w[0].message)
+
+
+def test_the_notebook_plans_the_shelf_with_obstacles(tmp_path):
+    # Without matplotlib it plans, checks and prints, and says it skips the drawing; with it, it
+    # writes the picture.
+    out = tmp_path / "plan.png"
+    run = subprocess.run(
+        [sys.executable, str(REPO / "examples" / "notebook.py"), str(out)],
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=tmp_path,
+    )
+    assert run.returncode == 0, run.stderr
+    assert "steps (at least" in run.stdout and "turning at reach" in run.stdout
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        assert "skipping the drawing" in run.stdout
+    else:
+        assert out.stat().st_size > 0
