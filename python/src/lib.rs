@@ -477,7 +477,7 @@ fn lower_bounds<'py>(
 
 /// Instances of the paper's benchmark suite (docs/MODEL.md, *The benchmark suite*) as a list of
 /// instance dicts: instances ``0 .. count-1`` for ``objects`` objects and ``seed``, the ones
-/// ``msmcts generate --objects N --seed S --count K`` writes.
+/// ``msmcts generate --objects N --seed S --count C`` writes.
 ///
 /// With ``obstacles=K`` (0 to 100), each instance also gets ``K`` static obstacles ``obs0``,
 /// ``obs1``, ... (docs/MODEL.md, *Static obstacles*): the objects are those of the instance
@@ -515,13 +515,13 @@ fn generate<'py>(
         )));
     }
     let n = n as usize;
+    let params = SuiteParams::paper();
     let out = PyList::empty(py);
     for i in 0..count {
         // A long list can be stopped with Ctrl-C between instances.
         py.check_signals()?;
         let index = usize::try_from(i)
             .map_err(|_| PyValueError::new_err(format!("count: {count} is too large")))?;
-        let params = SuiteParams::paper();
         let scene = py
             .detach(|| {
                 if k == 0 {
