@@ -45,6 +45,7 @@ fn setup() -> impl Strategy<Value = Setup> {
                     goals: starts.clone(),
                     starts,
                     check_walls: walls,
+                    obstacles: Vec::new(),
                 },
                 from: Point::new(fx, fy),
                 to: Point::new(tx, ty),
