@@ -20,12 +20,24 @@ use rand::{Rng, RngExt};
 use smallvec::SmallVec;
 
 use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel};
-use crate::planner::{PlanFailure, PlanOptions};
+use crate::planner::{PlanFailure, PlanOptions, preflight};
 use crate::planners::ms_mcts::buffers::standard_normal;
 use crate::scene::Scene;
 
 /// The most objects a baseline handles: objects are bits of a `u64`.
 pub const MAX_OBJECTS: usize = 64;
+
+/// What both baselines check before they plan: at most [`MAX_OBJECTS`] objects (bits of a
+/// mask), then the shared [`preflight`] (bounded options, no obstacle-made infeasibility).
+pub fn admit(scene: &Scene, options: &PlanOptions, planner: &str) -> Result<(), PlanFailure> {
+    if scene.len() > MAX_OBJECTS {
+        return Err(PlanFailure::Unsupported(format!(
+            "{} objects; {planner} handles at most {MAX_OBJECTS}",
+            scene.len()
+        )));
+    }
+    preflight(scene, options)
+}
 
 /// Bitmask of objects.
 pub type Mask = u64;

@@ -36,8 +36,8 @@ use smallvec::SmallVec;
 
 use crate::geometry::{BUFFER_TOL, Point, discs_overlap};
 use crate::plan::Action;
-use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner, preflight};
-use crate::planners::baselines::{Clock, Conflicts, MAX_OBJECTS, Mask, Stop, draw, drawable};
+use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner};
+use crate::planners::baselines::{Clock, Conflicts, Mask, Stop, admit, draw, drawable};
 use crate::scene::Scene;
 
 /// Most nodes the tree may hold (each holds one arrangement: about 150 MB at 8 objects).
@@ -349,13 +349,7 @@ impl Planner for BirrtMrs {
         options: &PlanOptions,
         seed: u64,
     ) -> Result<Planned, PlanFailure> {
-        if scene.len() > MAX_OBJECTS {
-            return Err(PlanFailure::Unsupported(format!(
-                "{} objects; birrt-mrs handles at most {MAX_OBJECTS}",
-                scene.len()
-            )));
-        }
-        preflight(scene, options)?;
+        admit(scene, options, self.name())?;
         let mut clock = Clock::new(options);
         if scene.starts == scene.goals {
             return Ok(Planned {

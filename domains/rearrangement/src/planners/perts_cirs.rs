@@ -34,9 +34,9 @@ use smallvec::SmallVec;
 
 use crate::geometry::{BUFFER_TOL, Point, TOL, discs_overlap};
 use crate::plan::Action;
-use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner, preflight};
+use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner};
 use crate::planners::baselines::{
-    Clock, Conflicts, MAX_OBJECTS, Mask, Stop, draw, drawable, fixed, full_mask,
+    Clock, Conflicts, Mask, Stop, admit, draw, drawable, fixed, full_mask,
 };
 use crate::scene::Scene;
 
@@ -357,13 +357,7 @@ impl Planner for PertsCirs {
         options: &PlanOptions,
         seed: u64,
     ) -> Result<Planned, PlanFailure> {
-        if scene.len() > MAX_OBJECTS {
-            return Err(PlanFailure::Unsupported(format!(
-                "{} objects; perts-cirs handles at most {MAX_OBJECTS}",
-                scene.len()
-            )));
-        }
-        preflight(scene, options)?;
+        admit(scene, options, self.name())?;
         let mut clock = Clock::new(options);
         let mut work = Work {
             rounds: 0,
