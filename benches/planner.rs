@@ -132,7 +132,12 @@ fn stage(c: &mut Criterion) {
     g.bench_function("stage0_hard_8", |b| {
         b.iter(|| {
             seed += 1;
-            let mut search = Search::new(&domain, Arrangement::start(&scene), config.clone(), seed);
+            let mut search = Search::new(
+                domain.clone(),
+                Arrangement::start(&scene),
+                config.clone(),
+                seed,
+            );
             search.run().stats.iterations
         })
     });

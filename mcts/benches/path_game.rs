@@ -29,7 +29,7 @@ fn path_game(c: &mut Criterion) {
     group.bench_function("uct_200k_playouts_x5_seeds", |b| {
         b.iter(|| {
             for seed in 0..5u64 {
-                let mut search = Search::new(&PathGame, PathGame::start(), config(), seed)
+                let mut search = Search::new(PathGame, PathGame::start(), config(), seed)
                     .with_selection(Ucb1::unnormalized(std::f64::consts::SQRT_2));
                 black_box(search.run());
             }

@@ -25,7 +25,7 @@ fn main() {
     };
     let mut rates = Vec::new();
     for seed in 0..5u64 {
-        let mut search = Search::new(&PathGame, PathGame::start(), config.clone(), seed)
+        let mut search = Search::new(PathGame, PathGame::start(), config.clone(), seed)
             .with_selection(Ucb1::unnormalized(std::f64::consts::SQRT_2));
         let result = search.run();
         let secs = result.stats.elapsed.as_secs_f64();

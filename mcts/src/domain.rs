@@ -4,10 +4,28 @@
 //! gets ([`Domain::expand`]), applies actions ([`Domain::apply`]), scores transitions
 //! ([`Domain::reward`]) and says when a state reaches the goal ([`Domain::is_goal`]) or is
 //! terminal ([`Domain::is_terminal`]). Everything optional is a defaulted hook.
+//!
+//! A search owns its domain value (or a `&mut` to it: `&mut D` is a domain whenever `D` is),
+//! and the hooks that produce actions ([`Domain::expand`], [`Domain::rollout_actions`],
+//! [`Domain::rollout_action`], [`Domain::priors`]) take `&mut self`: a domain keeps its
+//! caches and scratch buffers in plain fields, with no interior mutability.
+//! [`ParallelSearch`](crate::ParallelSearch) gives every tree its own clone, so a domain runs
+//! in parallel as soon as it is `Clone + Send`. Share large read-only data (a scene, a map)
+//! by reference or `Arc` inside the domain value so that the clones are cheap.
 
 use crate::SearchRng;
 
 /// A single-agent planning domain.
+///
+/// # Assumptions of the search
+///
+/// [`SearchConfig::prune_exhausted`](crate::SearchConfig::prune_exhausted),
+/// [`MaxBackup`](crate::MaxBackup) and the reading "an exhausted tree means the best solution is
+/// optimal" ([`StopReason::Exhausted`](crate::StopReason::Exhausted)) assume a deterministic
+/// domain whose [`Domain::expand`] is complete: `apply` and the rewards are functions of the
+/// state and action, and `expand` lists every action worth considering at a state. A domain that
+/// samples its children from `rng` (continuous actions) still gets a valid search, but
+/// "exhausted" then means "every sampled child was tried", not "optimal".
 ///
 /// The return of a path is the sum of its transition rewards plus
 /// [`Domain::terminal_reward`] of the state where it ends. Rewards may have any sign and scale
@@ -25,7 +43,7 @@ pub trait Domain {
     /// The domain may draw from `rng` (e.g. to sample continuous actions); it is the search's
     /// seeded tree RNG, so the same seed gives the same children.
     fn expand(
-        &self,
+        &mut self,
         state: &Self::State,
         depth: usize,
         rng: &mut SearchRng,
@@ -55,17 +73,40 @@ pub trait Domain {
         self.is_goal(state)
     }
 
-    /// Pushes onto `out` the actions a rollout may choose from at `state` (one is drawn
-    /// uniformly by the default rollout policy). Default: the same actions as
+    /// Pushes onto `out` the actions a rollout policy chooses from at `state` (see
+    /// [`Rollout::choose`](crate::Rollout::choose)). Default: the same actions as
     /// [`Domain::expand`] at depth `depth`.
     fn rollout_actions(
-        &self,
+        &mut self,
         state: &Self::State,
         depth: usize,
         rng: &mut SearchRng,
         out: &mut Vec<Self::Action>,
     ) {
         self.expand(state, depth, rng, out)
+    }
+
+    /// The one-action rollout hook: a random action for a rollout at `state`, or `None` at a
+    /// dead end (no action). The default rollout policy,
+    /// [`UniformRollout`](crate::UniformRollout), calls it at every rollout step. Override it
+    /// when one random action is much cheaper to draw than the whole list (sample an object,
+    /// then one of its moves). `buf` is an empty scratch vector the hook may use.
+    ///
+    /// Default: [`Domain::rollout_actions`] into `buf`, then one of them uniformly with
+    /// [`uniform_index`](crate::rollout::uniform_index)`(rng, buf.len())`.
+    fn rollout_action(
+        &mut self,
+        state: &Self::State,
+        depth: usize,
+        rng: &mut SearchRng,
+        buf: &mut Vec<Self::Action>,
+    ) -> Option<Self::Action> {
+        self.rollout_actions(state, depth, rng, buf);
+        if buf.is_empty() {
+            return None;
+        }
+        let i = crate::rollout::uniform_index(rng, buf.len());
+        Some(buf.swap_remove(i))
     }
 
     /// How a rollout that ends in a non-goal state with no actions (a dead end) is scored:
@@ -78,8 +119,74 @@ pub trait Domain {
     /// Pushes onto `out` one prior probability per action in `actions` (same order), used by
     /// prior-aware selection policies such as [`Puct`](crate::Puct). `out` is empty when
     /// called. Default: uniform, `1 / actions.len()` each.
-    fn priors(&self, _state: &Self::State, actions: &[Self::Action], out: &mut Vec<f64>) {
+    fn priors(&mut self, _state: &Self::State, actions: &[Self::Action], out: &mut Vec<f64>) {
         let p = 1.0 / actions.len().max(1) as f64;
         out.extend(std::iter::repeat_n(p, actions.len()));
+    }
+}
+
+/// A search may borrow its domain mutably instead of owning it (`Search::new(&mut domain, ..)`),
+/// to read the domain's state after the search.
+impl<D: Domain + ?Sized> Domain for &mut D {
+    type State = D::State;
+    type Action = D::Action;
+
+    #[inline]
+    fn expand(
+        &mut self,
+        state: &Self::State,
+        depth: usize,
+        rng: &mut SearchRng,
+        out: &mut Vec<Self::Action>,
+    ) {
+        (**self).expand(state, depth, rng, out)
+    }
+    #[inline]
+    fn apply(&self, state: &Self::State, action: &Self::Action) -> Self::State {
+        (**self).apply(state, action)
+    }
+    #[inline]
+    fn reward(&self, state: &Self::State, action: &Self::Action) -> f64 {
+        (**self).reward(state, action)
+    }
+    #[inline]
+    fn terminal_reward(&self, state: &Self::State) -> f64 {
+        (**self).terminal_reward(state)
+    }
+    #[inline]
+    fn is_goal(&self, state: &Self::State) -> bool {
+        (**self).is_goal(state)
+    }
+    #[inline]
+    fn is_terminal(&self, state: &Self::State) -> bool {
+        (**self).is_terminal(state)
+    }
+    #[inline]
+    fn rollout_actions(
+        &mut self,
+        state: &Self::State,
+        depth: usize,
+        rng: &mut SearchRng,
+        out: &mut Vec<Self::Action>,
+    ) {
+        (**self).rollout_actions(state, depth, rng, out)
+    }
+    #[inline]
+    fn rollout_action(
+        &mut self,
+        state: &Self::State,
+        depth: usize,
+        rng: &mut SearchRng,
+        buf: &mut Vec<Self::Action>,
+    ) -> Option<Self::Action> {
+        (**self).rollout_action(state, depth, rng, buf)
+    }
+    #[inline]
+    fn dead_end_penalty(&self) -> Option<f64> {
+        (**self).dead_end_penalty()
+    }
+    #[inline]
+    fn priors(&mut self, state: &Self::State, actions: &[Self::Action], out: &mut Vec<f64>) {
+        (**self).priors(state, actions, out)
     }
 }

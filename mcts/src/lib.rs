@@ -22,7 +22,7 @@
 //! impl Domain for Count {
 //!     type State = u32;
 //!     type Action = u32;
-//!     fn expand(&self, s: &u32, _depth: usize, _rng: &mut SearchRng, out: &mut Vec<u32>) {
+//!     fn expand(&mut self, s: &u32, _depth: usize, _rng: &mut SearchRng, out: &mut Vec<u32>) {
 //!         out.extend((1..=3).filter(|d| s + d <= 7));
 //!     }
 //!     fn apply(&self, s: &u32, a: &u32) -> u32 {
@@ -42,7 +42,7 @@
 //!     max_rollout_depth: 10,
 //!     ..SearchConfig::default()
 //! };
-//! let mut search = Search::new(&Count, 0, config, 42);
+//! let mut search = Search::new(Count, 0, config, 42);
 //! let result = search.run();
 //! let solution = result.solution.expect("a path to 7");
 //! assert_eq!(solution.reward, -3.0); // e.g. 3 + 3 + 1

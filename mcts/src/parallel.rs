@@ -36,8 +36,8 @@ pub struct ParallelResult<A> {
 /// the highest root value wins. Ties go to the lowest index, so the answer for a seed does
 /// not depend on the number of rayon threads (with iteration or node budgets; a time budget
 /// is inherently nondeterministic).
-pub struct ParallelSearch<'d, D: Domain, S = Ucb1Tuned, R = UniformRollout, B = MeanBackup> {
-    domain: &'d D,
+pub struct ParallelSearch<D: Domain, S = Ucb1Tuned, R = UniformRollout, B = MeanBackup> {
+    domain: D,
     root: D::State,
     config: SearchConfig,
     seed: u64,
@@ -47,15 +47,10 @@ pub struct ParallelSearch<'d, D: Domain, S = Ucb1Tuned, R = UniformRollout, B = 
     backup: B,
 }
 
-impl<'d, D: Domain> ParallelSearch<'d, D> {
-    /// A root-parallel search of `trees` trees (at least 1) with the default policies.
-    pub fn new(
-        domain: &'d D,
-        root: D::State,
-        config: SearchConfig,
-        seed: u64,
-        trees: usize,
-    ) -> Self {
+impl<D: Domain> ParallelSearch<D> {
+    /// A root-parallel search of `trees` trees (at least 1) with the default policies. Every
+    /// tree searches its own clone of `domain`.
+    pub fn new(domain: D, root: D::State, config: SearchConfig, seed: u64, trees: usize) -> Self {
         let exploration = config.exploration;
         ParallelSearch {
             domain,
@@ -70,19 +65,19 @@ impl<'d, D: Domain> ParallelSearch<'d, D> {
     }
 }
 
-impl<'d, D: Domain, S, R, B> ParallelSearch<'d, D, S, R, B> {
+impl<D: Domain, S, R, B> ParallelSearch<D, S, R, B> {
     /// Replaces the selection policy (cloned into each tree).
-    pub fn with_selection<S2>(self, selection: S2) -> ParallelSearch<'d, D, S2, R, B> {
+    pub fn with_selection<S2>(self, selection: S2) -> ParallelSearch<D, S2, R, B> {
         self.map_policies(|_, rollout, backup| (selection, rollout, backup))
     }
 
     /// Replaces the rollout policy (cloned into each tree).
-    pub fn with_rollout<R2>(self, rollout: R2) -> ParallelSearch<'d, D, S, R2, B> {
+    pub fn with_rollout<R2>(self, rollout: R2) -> ParallelSearch<D, S, R2, B> {
         self.map_policies(|selection, _, backup| (selection, rollout, backup))
     }
 
     /// Replaces the backup policy (cloned into each tree).
-    pub fn with_backup<B2>(self, backup: B2) -> ParallelSearch<'d, D, S, R, B2> {
+    pub fn with_backup<B2>(self, backup: B2) -> ParallelSearch<D, S, R, B2> {
         self.map_policies(|selection, rollout, _| (selection, rollout, backup))
     }
 
@@ -91,7 +86,7 @@ impl<'d, D: Domain, S, R, B> ParallelSearch<'d, D, S, R, B> {
     fn map_policies<S2, R2, B2>(
         self,
         f: impl FnOnce(S, R, B) -> (S2, R2, B2),
-    ) -> ParallelSearch<'d, D, S2, R2, B2> {
+    ) -> ParallelSearch<D, S2, R2, B2> {
         let (selection, rollout, backup) = f(self.selection, self.rollout, self.backup);
         ParallelSearch {
             domain: self.domain,
@@ -111,9 +106,9 @@ impl<'d, D: Domain, S, R, B> ParallelSearch<'d, D, S, R, B> {
     }
 }
 
-impl<'d, D, S, R, B> ParallelSearch<'d, D, S, R, B>
+impl<D, S, R, B> ParallelSearch<D, S, R, B>
 where
-    D: Domain + Sync,
+    D: Domain + Clone + Send + Sync,
     D::State: Send + Sync,
     D::Action: Send,
     S: Selection + Clone + Send + Sync,
@@ -126,7 +121,7 @@ where
             .into_par_iter()
             .map(|i| {
                 Search::new(
-                    self.domain,
+                    self.domain.clone(),
                     self.root.clone(),
                     self.config.clone(),
                     tree_seed(self.seed, i),

@@ -215,8 +215,8 @@ struct BestSolution<A> {
 /// Randomness: a tree RNG (`ChaCha8Rng::seed_from_u64(seed)` on stream 1) is passed to
 /// [`Domain::expand`] and breaks exact selection ties; a rollout RNG
 /// (`ChaCha8Rng::seed_from_u64(seed)`) drives rollouts. The same seed gives the same search.
-pub struct Search<'d, D: Domain, S = Ucb1Tuned, R = UniformRollout, B = MeanBackup> {
-    domain: &'d D,
+pub struct Search<D: Domain, S = Ucb1Tuned, R = UniformRollout, B = MeanBackup> {
+    domain: D,
     config: SearchConfig,
     tree: Tree<D::State, D::Action>,
     selection: S,
@@ -238,10 +238,11 @@ pub struct Search<'d, D: Domain, S = Ucb1Tuned, R = UniformRollout, B = MeanBack
     max_depth: usize,
 }
 
-impl<'d, D: Domain> Search<'d, D> {
+impl<D: Domain> Search<D> {
     /// A search from `root` with the default policies: [`Ucb1Tuned`] with
     /// `c = config.exploration`, [`UniformRollout`] and [`MeanBackup`].
-    pub fn new(domain: &'d D, root: D::State, config: SearchConfig, seed: u64) -> Self {
+    /// The search owns `domain`; pass `&mut domain` to keep it (see [`Domain`]).
+    pub fn new(domain: D, root: D::State, config: SearchConfig, seed: u64) -> Self {
         let goal = domain.is_goal(&root);
         let terminal = goal || domain.is_terminal(&root);
         let rollout_rng = SearchRng::seed_from_u64(seed);
@@ -273,19 +274,19 @@ impl<'d, D: Domain> Search<'d, D> {
     }
 }
 
-impl<'d, D: Domain, S, R, B> Search<'d, D, S, R, B> {
+impl<D: Domain, S, R, B> Search<D, S, R, B> {
     /// Replaces the selection policy.
-    pub fn with_selection<S2: Selection>(self, selection: S2) -> Search<'d, D, S2, R, B> {
+    pub fn with_selection<S2: Selection>(self, selection: S2) -> Search<D, S2, R, B> {
         self.map_policies(|_, rollout, backup| (selection, rollout, backup))
     }
 
     /// Replaces the rollout policy.
-    pub fn with_rollout<R2: Rollout<D>>(self, rollout: R2) -> Search<'d, D, S, R2, B> {
+    pub fn with_rollout<R2: Rollout<D>>(self, rollout: R2) -> Search<D, S, R2, B> {
         self.map_policies(|selection, _, backup| (selection, rollout, backup))
     }
 
     /// Replaces the backup policy.
-    pub fn with_backup<B2: Backup>(self, backup: B2) -> Search<'d, D, S, R, B2> {
+    pub fn with_backup<B2: Backup>(self, backup: B2) -> Search<D, S, R, B2> {
         self.map_policies(|selection, rollout, _| (selection, rollout, backup))
     }
 
@@ -294,7 +295,7 @@ impl<'d, D: Domain, S, R, B> Search<'d, D, S, R, B> {
     fn map_policies<S2, R2, B2>(
         self,
         f: impl FnOnce(S, R, B) -> (S2, R2, B2),
-    ) -> Search<'d, D, S2, R2, B2> {
+    ) -> Search<D, S2, R2, B2> {
         let (selection, rollout, backup) = f(self.selection, self.rollout, self.backup);
         Search {
             domain: self.domain,
@@ -337,7 +338,17 @@ impl<'d, D: Domain, S, R, B> Search<'d, D, S, R, B> {
     }
 
     /// The domain.
-    pub fn domain(&self) -> &'d D {
+    pub fn domain(&self) -> &D {
+        &self.domain
+    }
+
+    /// The domain, mutably (e.g. to change a parameter between runs).
+    pub fn domain_mut(&mut self) -> &mut D {
+        &mut self.domain
+    }
+
+    /// Ends the search and returns its domain.
+    pub fn into_domain(self) -> D {
         self.domain
     }
 
@@ -371,7 +382,7 @@ impl<'d, D: Domain, S, R, B> Search<'d, D, S, R, B> {
     }
 }
 
-impl<'d, D, S, R, B> Search<'d, D, S, R, B>
+impl<D, S, R, B> Search<D, S, R, B>
 where
     D: Domain,
     S: Selection,
@@ -762,17 +773,16 @@ where
                 break;
             }
             scratch_actions.clear();
-            domain.rollout_actions(&state, depth0 + steps, rollout_rng, scratch_actions);
-            if scratch_actions.is_empty() {
+            let Some(a) =
+                rollout.next_action(domain, &state, depth0 + steps, rollout_rng, scratch_actions)
+            else {
                 dead = true;
                 break;
-            }
-            let i = rollout.choose(domain, &state, depth0 + steps, scratch_actions, rollout_rng);
-            let a = &scratch_actions[i];
-            ret += domain.reward(&state, a);
-            state = domain.apply(&state, a);
+            };
+            ret += domain.reward(&state, &a);
+            state = domain.apply(&state, &a);
             if record {
-                scratch_path.push(a.clone());
+                scratch_path.push(a);
             }
             steps += 1;
         }

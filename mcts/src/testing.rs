@@ -61,7 +61,13 @@ impl Domain for PathGame {
     type Action = u8;
 
     #[inline]
-    fn expand(&self, state: &PathState, _depth: usize, _rng: &mut SearchRng, out: &mut Vec<u8>) {
+    fn expand(
+        &mut self,
+        state: &PathState,
+        _depth: usize,
+        _rng: &mut SearchRng,
+        out: &mut Vec<u8>,
+    ) {
         if state.depth < Self::DEPTH {
             out.extend(0..Self::BRANCHING);
         }

@@ -13,6 +13,7 @@ use mcts::{
     StopMode,
 };
 
+#[derive(Clone)]
 struct Grid {
     w: usize,
     h: usize,
@@ -80,7 +81,7 @@ impl Domain for Grid {
     type State = Walk;
     type Action = usize;
 
-    fn expand(&self, s: &Walk, _depth: usize, _rng: &mut SearchRng, out: &mut Vec<usize>) {
+    fn expand(&mut self, s: &Walk, _depth: usize, _rng: &mut SearchRng, out: &mut Vec<usize>) {
         out.extend(
             self.neighbours(s.cell)
                 .filter(|&n| s.visited & (1 << n) == 0),
@@ -141,7 +142,7 @@ fn finds_dijkstra_optimum_4x4() {
         let g = Grid::new(4, 4, instance);
         let opt = g.dijkstra() as f64;
         for seed in [1, 2] {
-            let mut search = Search::new(&g, g.start(), config(20_000), seed);
+            let mut search = Search::new(g.clone(), g.start(), config(20_000), seed);
             let r = search.run();
             let sol = r.solution.expect("a solution");
             check_solution(&g, &sol.actions, sol.reward);
@@ -160,7 +161,7 @@ fn finds_dijkstra_optimum_5x5_max_backup() {
             expand: ExpandTiming::FirstVisit,
             ..config(50_000)
         };
-        let mut search = Search::new(&g, g.start(), cfg, 7).with_backup(MaxBackup);
+        let mut search = Search::new(g.clone(), g.start(), cfg, 7).with_backup(MaxBackup);
         let r = search.run();
         let sol = r.solution.expect("a solution");
         check_solution(&g, &sol.actions, sol.reward);
@@ -173,7 +174,7 @@ fn finds_dijkstra_optimum_5x5_max_backup() {
 fn parallel_finds_optimum_5x5() {
     let g = Grid::new(5, 5, 100);
     let opt = g.dijkstra() as f64;
-    let r = ParallelSearch::new(&g, g.start(), config(10_000), 3, 4)
+    let r = ParallelSearch::new(g.clone(), g.start(), config(10_000), 3, 4)
         .with_backup(MaxBackup)
         .run();
     let sol = r.result.solution.expect("a solution");

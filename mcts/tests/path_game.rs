@@ -31,7 +31,7 @@ fn first_rollout_from_start() {
         expand: ExpandTiming::WhenVisited,
         ..SearchConfig::default()
     };
-    let mut search = Search::new(&PathGame, PathGame::start(), config, 0);
+    let mut search = Search::new(PathGame, PathGame::start(), config, 0);
     let r = search.run();
     assert_eq!(r.root_value, 0.4015746534262118);
 }
@@ -46,7 +46,7 @@ fn plain_uct_adds_one_node_per_playout() {
         prune_exhausted: false,
         ..SearchConfig::default()
     };
-    let mut search = Search::new(&PathGame, PathGame::start(), config, 3)
+    let mut search = Search::new(PathGame, PathGame::start(), config, 3)
         .with_selection(Ucb1::unnormalized(std::f64::consts::SQRT_2));
     let r = search.run();
     assert_eq!(r.stats.nodes, 5001);

@@ -3,8 +3,6 @@
 
 mod common;
 
-use std::cell::RefCell;
-
 use common::{Counting, Synthetic};
 use mcts::{
     Backup, Budget, Domain, ExpandTiming, MaxBackup, MeanBackup, NodeId, ParallelSearch,
@@ -146,16 +144,16 @@ fn check_tree<S, A>(tree: &Tree<S, A>, total_iterations: u64, cfg: &SearchConfig
 fn run_checked<B: Backup + Copy>(d: &Synthetic, cfg: SearchConfig, seed: u64, backup: B) {
     let counting = Counting {
         inner: d.clone(),
-        calls: RefCell::new(Default::default()),
+        calls: Default::default(),
     };
-    let mut search = Search::new(&counting, d.start(), cfg.clone(), seed).with_backup(backup);
+    let mut search = Search::new(counting, d.start(), cfg.clone(), seed).with_backup(backup);
     let r = search.run();
     check_tree(search.tree(), r.stats.iterations, &cfg);
     assert_eq!(r.stats.nodes, search.tree().len());
-    for (_, &calls) in counting.calls.borrow().iter() {
+    for (_, &calls) in search.domain().calls.iter() {
         assert_eq!(calls, 1, "expand called once per node");
     }
-    assert_eq!(counting.calls.borrow().len() as u64, r.stats.expansions);
+    assert_eq!(search.domain().calls.len() as u64, r.stats.expansions);
     if let Some(sol) = &r.solution {
         // Replaying the solution reaches the goal with the stated return.
         let mut s = d.start();
@@ -188,7 +186,7 @@ proptest! {
 
     #[test]
     fn advance_keeps_invariants(d in domain(), cfg in config(), seed in any::<u64>(), pick in 0usize..4) {
-        let mut search = Search::new(&d, d.start(), cfg.clone(), seed);
+        let mut search = Search::new(d.clone(), d.start(), cfg.clone(), seed);
         search.run();
         let root = search.tree().root();
         let n = search.tree().node(root).num_actions();
@@ -214,8 +212,8 @@ proptest! {
 
     #[test]
     fn same_seed_same_result(d in domain(), cfg in config(), seed in any::<u64>()) {
-        let a = Search::new(&d, d.start(), cfg.clone(), seed).run();
-        let b = Search::new(&d, d.start(), cfg, seed).run();
+        let a = Search::new(d.clone(), d.start(), cfg.clone(), seed).run();
+        let b = Search::new(d.clone(), d.start(), cfg, seed).run();
         prop_assert_eq!(&a.solution, &b.solution);
         prop_assert_eq!(a.stats.iterations, b.stats.iterations);
         prop_assert_eq!(a.stats.nodes, b.stats.nodes);
@@ -243,7 +241,7 @@ proptest! {
                 .num_threads(threads)
                 .build()
                 .unwrap()
-                .install(|| ParallelSearch::new(&d, d.start(), cfg.clone(), seed, trees).run())
+                .install(|| ParallelSearch::new(d.clone(), d.start(), cfg.clone(), seed, trees).run())
         };
         let a = run(1);
         let b = run(2);

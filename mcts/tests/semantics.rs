@@ -4,6 +4,7 @@
 use mcts::{Budget, Domain, ExpandTiming, Search, SearchConfig, SearchRng, StopMode, StopReason};
 
 /// A line 0..=goal: action +1 costs 1, action +2 costs 3; state `trap` has no actions.
+#[derive(Clone)]
 struct Line {
     goal: u32,
     trap: Option<u32>,
@@ -13,7 +14,7 @@ struct Line {
 impl Domain for Line {
     type State = u32;
     type Action = u32;
-    fn expand(&self, s: &u32, _d: usize, _rng: &mut SearchRng, out: &mut Vec<u32>) {
+    fn expand(&mut self, s: &u32, _d: usize, _rng: &mut SearchRng, out: &mut Vec<u32>) {
         if Some(*s) == self.trap {
             return;
         }
@@ -56,7 +57,7 @@ fn first_goal_stops_at_first_goal_node() {
         penalty: None,
     };
     for expand in [ExpandTiming::FirstVisit, ExpandTiming::WhenVisited] {
-        let mut s = Search::new(&d, 0, cfg(10_000, StopMode::FirstGoal, expand), 1);
+        let mut s = Search::new(d.clone(), 0, cfg(10_000, StopMode::FirstGoal, expand), 1);
         let r = s.run();
         assert_eq!(r.stats.stop_reason, StopReason::Goal);
         let sol = r.solution.unwrap();
@@ -83,7 +84,7 @@ fn anytime_finds_best_and_uses_budget() {
     };
     let mut config = cfg(300, StopMode::Anytime, ExpandTiming::WhenVisited);
     config.prune_exhausted = false;
-    let r = Search::new(&d, 0, config, 5).run();
+    let r = Search::new(d.clone(), 0, config, 5).run();
     assert_eq!(r.stats.iterations, 300);
     assert_eq!(r.stats.stop_reason, StopReason::Iterations);
     assert_eq!(r.solution.unwrap().reward, -6.0); // six +1 steps
@@ -99,7 +100,7 @@ fn rollout_goals_are_recorded_in_anytime() {
         penalty: None,
     };
     let r = Search::new(
-        &d,
+        d.clone(),
         0,
         cfg(1, StopMode::Anytime, ExpandTiming::WhenVisited),
         9,
@@ -120,7 +121,7 @@ fn expansion_timing() {
     };
     // When visited: the first iteration only rolls out from the root.
     let mut s = Search::new(
-        &d,
+        d.clone(),
         0,
         cfg(1, StopMode::Anytime, ExpandTiming::WhenVisited),
         0,
@@ -134,7 +135,7 @@ fn expansion_timing() {
     assert!(!s.tree().node(c).is_expanded());
     // First visit: the root and every created node are expanded at once.
     let mut s = Search::new(
-        &d,
+        d.clone(),
         0,
         cfg(2, StopMode::Anytime, ExpandTiming::FirstVisit),
         0,
@@ -163,7 +164,7 @@ fn dead_ends_are_scored_and_never_selected_again() {
     for expand in [ExpandTiming::FirstVisit, ExpandTiming::WhenVisited] {
         let mut config = cfg(200, StopMode::Anytime, expand);
         config.prune_exhausted = false;
-        let mut s = Search::new(&d, 0, config, 3);
+        let mut s = Search::new(d.clone(), 0, config, 3);
         let r = s.run();
         let t = s.tree();
         let trap = t.children(t.root())[0];
@@ -186,7 +187,7 @@ fn exhausted_tree_stops_early() {
         penalty: None,
     };
     let r = Search::new(
-        &d,
+        d.clone(),
         0,
         cfg(10_000, StopMode::Anytime, ExpandTiming::WhenVisited),
         0,
@@ -204,7 +205,7 @@ fn all_dead_root_is_exhausted() {
         penalty: Some(1.0),
     };
     let r = Search::new(
-        &d,
+        d.clone(),
         0,
         cfg(100, StopMode::FirstGoal, ExpandTiming::WhenVisited),
         0,
@@ -222,7 +223,7 @@ fn root_goal_gives_empty_solution() {
         penalty: None,
     };
     let r = Search::new(
-        &d,
+        d.clone(),
         0,
         cfg(100, StopMode::FirstGoal, ExpandTiming::WhenVisited),
         0,
@@ -241,7 +242,7 @@ fn advance_keeps_subtree_and_solution() {
     };
     let mut config = cfg(400, StopMode::Anytime, ExpandTiming::WhenVisited);
     config.prune_exhausted = false;
-    let mut s = Search::new(&d, 0, config, 11);
+    let mut s = Search::new(d.clone(), 0, config, 11);
     let r = s.run();
     let sol = r.solution.unwrap();
     let first = sol.actions[0];
@@ -280,7 +281,7 @@ fn export_dot_and_json() {
         penalty: Some(1.0),
     };
     let mut s = Search::new(
-        &d,
+        d.clone(),
         0,
         cfg(50, StopMode::Anytime, ExpandTiming::FirstVisit),
         0,
@@ -313,8 +314,8 @@ fn same_seed_identical_result() {
     };
     let mut config = cfg(60, StopMode::Anytime, ExpandTiming::WhenVisited);
     config.prune_exhausted = false;
-    let a = Search::new(&d, 0, config.clone(), 1).run();
-    let mut b = Search::new(&d, 0, config, 1).run();
+    let a = Search::new(d.clone(), 0, config.clone(), 1).run();
+    let mut b = Search::new(d.clone(), 0, config, 1).run();
     b.stats.elapsed = a.stats.elapsed;
     assert_eq!(a, b);
 }
@@ -338,7 +339,7 @@ fn cancel_flag_stops_a_run_without_limits() {
         nodes: None,
         cancel: Some(Arc::clone(&flag)),
     };
-    let r = Search::new(&d, 0, config.clone(), 1).run();
+    let r = Search::new(d.clone(), 0, config.clone(), 1).run();
     assert_eq!(r.stats.stop_reason, StopReason::Cancelled);
     assert_eq!(r.stats.iterations, 0);
     // Set from another thread while a run without any limit is going: it returns.
@@ -351,7 +352,7 @@ fn cancel_flag_stops_a_run_without_limits() {
             Instant::now()
         })
     };
-    let r = Search::new(&d, 0, config, 1).run();
+    let r = Search::new(d.clone(), 0, config, 1).run();
     let returned = Instant::now();
     let set = setter.join().unwrap();
     assert_eq!(r.stats.stop_reason, StopReason::Cancelled);

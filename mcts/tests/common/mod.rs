@@ -1,7 +1,6 @@
 //! A random synthetic domain for property tests.
 #![allow(dead_code)]
 
-use std::cell::RefCell;
 use std::collections::HashMap;
 
 use mcts::testing::splitmix64;
@@ -40,7 +39,7 @@ impl Domain for Synthetic {
     type State = SynState;
     type Action = u64;
 
-    fn expand(&self, s: &SynState, _depth: usize, rng: &mut SearchRng, out: &mut Vec<u64>) {
+    fn expand(&mut self, s: &SynState, _depth: usize, rng: &mut SearchRng, out: &mut Vec<u64>) {
         if s.depth >= self.max_depth {
             return;
         }
@@ -84,7 +83,7 @@ impl Domain for Synthetic {
 /// Wraps a domain and counts `expand` calls per state.
 pub struct Counting<D: Domain> {
     pub inner: D,
-    pub calls: RefCell<HashMap<D::State, usize>>,
+    pub calls: HashMap<D::State, usize>,
 }
 
 impl<D: Domain> Domain for Counting<D>
@@ -94,12 +93,18 @@ where
     type State = D::State;
     type Action = D::Action;
 
-    fn expand(&self, s: &D::State, depth: usize, rng: &mut SearchRng, out: &mut Vec<D::Action>) {
-        *self.calls.borrow_mut().entry(s.clone()).or_default() += 1;
+    fn expand(
+        &mut self,
+        s: &D::State,
+        depth: usize,
+        rng: &mut SearchRng,
+        out: &mut Vec<D::Action>,
+    ) {
+        *self.calls.entry(s.clone()).or_default() += 1;
         self.inner.expand(s, depth, rng, out)
     }
     fn rollout_actions(
-        &self,
+        &mut self,
         s: &D::State,
         depth: usize,
         rng: &mut SearchRng,

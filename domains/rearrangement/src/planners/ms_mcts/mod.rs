@@ -314,7 +314,7 @@ impl MsMcts {
             };
             let domain = self.stage_domain(scene, order, k);
             let mut search = Search::new(
-                &domain,
+                domain,
                 state.clone(),
                 config,
                 derive_seed(seed, k as u64, retry),
@@ -325,8 +325,7 @@ impl MsMcts {
             if let Some(left) = allowance.iterations_left.as_mut() {
                 *left = left.saturating_sub(result.stats.iterations);
             }
-            drop(search);
-            inspect(retry, &domain);
+            inspect(retry, &search.into_domain());
             if let Some(solution) = result.solution {
                 return Ok(solution.actions);
             }

@@ -3,8 +3,6 @@
 //! expansion of Algorithm 2, rollouts over the same proposals, reward minus the relocation
 //! distance.
 
-use std::cell::RefCell;
-
 use mcts::{Domain, SearchRng};
 use smallvec::SmallVec;
 
@@ -84,7 +82,20 @@ pub struct StageParams {
 
 /// The search for one stage: bring `o_k = order[k]` to its goal, moving only objects not yet
 /// placed (`order[k..]`), and leave every other unplaced object reachable.
+///
+/// A search owns its domain value: the buffer proposer's caches and the scratch vectors are
+/// plain fields, so the domain is `Clone + Send + Sync` and a root-parallel search gives every
+/// tree its own clone.
+#[derive(Debug, Clone)]
 pub struct StageDomain<'a> {
+    stage: Stage<'a>,
+    proposer: BufferProposer,
+    scratch: Scratch,
+}
+
+/// The read-only part of a stage: which object, which are placed, the knobs.
+#[derive(Debug, Clone)]
+pub struct Stage<'a> {
     scene: &'a Scene,
     order: &'a [usize],
     rank: SmallVec<[usize; 8]>,
@@ -92,16 +103,19 @@ pub struct StageDomain<'a> {
     ok: usize,
     params: StageParams,
     penalty: f64,
-    proposer: RefCell<BufferProposer>,
-    scratch: RefCell<Scratch>,
 }
 
-#[derive(Default)]
+impl<'a> std::ops::Deref for StageDomain<'a> {
+    type Target = Stage<'a>;
+    fn deref(&self) -> &Stage<'a> {
+        &self.stage
+    }
+}
+
+#[derive(Debug, Clone, Default)]
 struct Scratch {
     keep: Vec<Tunnel>,
     points: Vec<Point>,
-    /// Whether the current call comes from a rollout.
-    rollout: bool,
 }
 
 impl<'a> StageDomain<'a> {
@@ -119,15 +133,17 @@ impl<'a> StageDomain<'a> {
         }
         let n = scene.len() as f64;
         StageDomain {
-            scene,
-            order,
-            rank,
-            k,
-            ok: order[k],
-            params,
-            penalty: n * scene.width.max(scene.depth),
-            proposer: RefCell::new(proposer),
-            scratch: RefCell::new(Scratch::default()),
+            stage: Stage {
+                scene,
+                order,
+                rank,
+                k,
+                ok: order[k],
+                params,
+                penalty: n * scene.width.max(scene.depth),
+            },
+            proposer,
+            scratch: Scratch::default(),
         }
     }
 
@@ -140,13 +156,14 @@ impl<'a> StageDomain<'a> {
     /// [`BufferProposer::pooled`]), copied.
     pub fn pooled_candidates(&self, i: usize) -> Vec<Vec<Point>> {
         self.proposer
-            .borrow()
             .pooled(i)
             .into_iter()
             .map(<[Point]>::to_vec)
             .collect()
     }
+}
 
+impl Stage<'_> {
     fn is_static(&self, i: usize) -> bool {
         self.rank[i] < self.k
     }
@@ -231,30 +248,32 @@ impl<'a> StageDomain<'a> {
             .iter()
             .all(|&j| !self.cut_off(s, j))
     }
+}
 
+impl StageDomain<'_> {
     /// Pushes buffer moves for object `i`: the dependency objects' picking tunnels
     /// (`order[k+1..=q]` plus `extra`) are kept free, trying the largest set first and dropping
     /// the last one at a time (Algorithm 2, lines 9-10 and 17-18). Returns whether any was found.
+    /// In a rollout (`rollout`) the candidates come from the per-object pools.
     fn propose_for(
-        &self,
+        &mut self,
         s: &Arrangement,
         i: usize,
         extra: Option<usize>,
+        rollout: bool,
         rng: &mut SearchRng,
         out: &mut Vec<Move>,
     ) -> bool {
-        let sc = self.scene;
-        let ok = self.ok;
-        let mut scratch = self.scratch.borrow_mut();
-        let Scratch {
-            keep,
-            points,
-            rollout,
-        } = &mut *scratch;
-        let mut proposer = self.proposer.borrow_mut();
+        let StageDomain {
+            stage: st,
+            proposer,
+            scratch: Scratch { keep, points },
+        } = self;
+        let sc = st.scene;
+        let ok = st.ok;
         let goal_disc = [(sc.goals[ok], sc.radii[ok])];
         let shadow: &[(Point, f64)] = if i == ok { &[] } else { &goal_disc };
-        if *rollout {
+        if rollout {
             // Rollouts pick one of a few candidate sets drawn per object instead of drawing a
             // fresh one, which makes them several times cheaper (expansion always draws fresh
             // candidates, as Algorithm 1 does).
@@ -268,21 +287,21 @@ impl<'a> StageDomain<'a> {
         // dependency objects in stage order.
         keep.clear();
         if i != ok {
-            keep.push(self.pick_tunnel(s, ok));
+            keep.push(st.pick_tunnel(s, ok));
             keep.push(sc.tunnel(sc.goals[ok], ok));
         }
         if let Some(e) = extra
             && e != i
         {
-            keep.push(self.pick_tunnel(s, e));
+            keep.push(st.pick_tunnel(s, e));
         }
         let base = keep.len();
         // q runs from rank(i) - 1 down to k; q = k means no ordered dependency objects.
-        let hi = self.rank[i].max(self.k + 1);
-        let mut level_len = Vec::with_capacity(hi - self.k);
-        for &d in &self.order[self.k + 1..hi] {
+        let hi = st.rank[i].max(st.k + 1);
+        let mut level_len = Vec::with_capacity(hi - st.k);
+        for &d in &st.order[st.k + 1..hi] {
             if d != i {
-                keep.push(self.pick_tunnel(s, d));
+                keep.push(st.pick_tunnel(s, d));
             }
             level_len.push(keep.len());
         }
@@ -291,7 +310,7 @@ impl<'a> StageDomain<'a> {
         for &len in &level_len {
             points.clear();
             let mut found = false;
-            if self.params.goal_first
+            if st.params.goal_first
                 && i != ok
                 && !same_position(s.pos[i], sc.goals[i], TOL)
                 && admissible(
@@ -326,7 +345,15 @@ impl<'a> StageDomain<'a> {
     }
 
     /// Children of a node (Algorithm 2).
-    fn expand_into(&self, s: &Arrangement, depth: usize, rng: &mut SearchRng, out: &mut Vec<Move>) {
+    /// Children of a node, or (`rollout`) the moves a rollout draws one from.
+    fn expand_into(
+        &mut self,
+        s: &Arrangement,
+        depth: usize,
+        rollout: bool,
+        rng: &mut SearchRng,
+        out: &mut Vec<Move>,
+    ) {
         if self.stage_done(s) {
             return;
         }
@@ -351,14 +378,14 @@ impl<'a> StageDomain<'a> {
             return;
         }
         if depth >= self.params.fallback_depth {
-            self.expand_all_feasible(s, rng, out);
+            self.expand_all_feasible(s, rollout, rng, out);
             return;
         }
-        self.expand_blockers(s, blockers, rng, out);
+        self.expand_blockers(s, blockers, rollout, rng, out);
         if out.is_empty() {
             // The hierarchical chase found no move (every blocker is boxed in): fall back to
             // every feasible object at once rather than declare a dead end.
-            self.expand_all_feasible(s, rng, out);
+            self.expand_all_feasible(s, rollout, rng, out);
         }
     }
 
@@ -366,7 +393,13 @@ impl<'a> StageDomain<'a> {
     /// rollout needs one random move only, so there the objects are tried in a random order
     /// and the first that has buffers gives them (the expensive part, proposals for every
     /// object, is skipped).
-    fn expand_all_feasible(&self, s: &Arrangement, rng: &mut SearchRng, out: &mut Vec<Move>) {
+    fn expand_all_feasible(
+        &mut self,
+        s: &Arrangement,
+        rollout: bool,
+        rng: &mut SearchRng,
+        out: &mut Vec<Move>,
+    ) {
         let mut feasible: SmallVec<[usize; 8]> = self.order[self.k..]
             .iter()
             .copied()
@@ -375,26 +408,27 @@ impl<'a> StageDomain<'a> {
                 !self.tunnel_blocked(s, &t, !s.is_buffered(i), i)
             })
             .collect();
-        if self.scratch.borrow().rollout {
+        if rollout {
             shuffle(&mut feasible, rng);
             for &i in &feasible {
-                if self.propose_for(s, i, None, rng, out) {
+                if self.propose_for(s, i, None, true, rng, out) {
                     return;
                 }
             }
             return;
         }
         for &i in &feasible {
-            self.propose_for(s, i, None, rng, out);
+            self.propose_for(s, i, None, false, rng, out);
         }
     }
 
     /// The hierarchical chase of Algorithm 2, lines 3-28: move the blockers whose picking
     /// tunnel is free; for the others, move what blocks their picking tunnel, level by level.
     fn expand_blockers(
-        &self,
+        &mut self,
         s: &Arrangement,
         blockers: SmallVec<[usize; 8]>,
+        rollout: bool,
         rng: &mut SearchRng,
         out: &mut Vec<Move>,
     ) {
@@ -402,7 +436,6 @@ impl<'a> StageDomain<'a> {
         // A rollout needs one random move: it visits the blockers in a random order and takes
         // the first that has buffers (a random object, then a random buffer of its proposals;
         // the paper: "the relocation region for the object is randomly selected").
-        let rollout = self.scratch.borrow().rollout;
         // Objects proposed for in this expansion without an extra tunnel kept free, and the
         // (object, blocked object) pairs proposed for with one.
         let mut proposed: u64 = 0;
@@ -434,7 +467,7 @@ impl<'a> StageDomain<'a> {
                         && sc.tunnel_clear_of_obstacles(&t, TOL)
                     {
                         proposed |= 1 << i;
-                        self.propose_for(s, i, None, rng, out);
+                        self.propose_for(s, i, None, rollout, rng, out);
                     }
                     continue;
                 }
@@ -447,11 +480,11 @@ impl<'a> StageDomain<'a> {
                         if self.params.pair_proposals {
                             if !proposed_pairs.contains(&(j, i)) {
                                 proposed_pairs.push((j, i));
-                                self.propose_for(s, j, Some(i), rng, out);
+                                self.propose_for(s, j, Some(i), rollout, rng, out);
                             }
                         } else if proposed >> j & 1 == 0 {
                             proposed |= 1 << j;
-                            self.propose_for(s, j, Some(i), rng, out);
+                            self.propose_for(s, j, Some(i), rollout, rng, out);
                         }
                     } else if seen >> j & 1 == 0 {
                         seen |= 1 << j;
@@ -480,20 +513,27 @@ impl Domain for StageDomain<'_> {
     type State = Arrangement;
     type Action = Move;
 
-    fn expand(&self, state: &Arrangement, depth: usize, rng: &mut SearchRng, out: &mut Vec<Move>) {
-        self.expand_into(state, depth, rng, out);
-    }
-
-    fn rollout_actions(
-        &self,
+    fn expand(
+        &mut self,
         state: &Arrangement,
         depth: usize,
         rng: &mut SearchRng,
         out: &mut Vec<Move>,
     ) {
-        self.scratch.borrow_mut().rollout = true;
-        self.expand_into(state, depth, rng, out);
-        self.scratch.borrow_mut().rollout = false;
+        self.expand_into(state, depth, false, rng, out);
+    }
+
+    /// The moves of a rollout step: a rollout needs one random move, so the hierarchical
+    /// chase stops at the first object (in random order) that has buffers, whose candidates
+    /// come from the per-object pools.
+    fn rollout_actions(
+        &mut self,
+        state: &Arrangement,
+        depth: usize,
+        rng: &mut SearchRng,
+        out: &mut Vec<Move>,
+    ) {
+        self.expand_into(state, depth, true, rng, out);
     }
 
     fn apply(&self, state: &Arrangement, action: &Move) -> Arrangement {
