@@ -73,8 +73,13 @@ pub use domain::Domain;
 pub use expand::{ExpandTiming, ProgressiveWidening};
 pub use parallel::{ParallelResult, ParallelSearch, tree_seed};
 pub use rollout::{FnRollout, Rollout, UniformRollout};
-pub use search::{Budget, Search, SearchConfig, SearchResult, SearchStats, Solution, StopReason};
-pub use select::{ChildStats, Puct, SelectContext, Selection, Ucb1, Ucb1Tuned};
+pub use search::{
+    Budget, FinalChoice, Search, SearchConfig, SearchResult, SearchStats, Solution, StopReason,
+};
+pub use select::{
+    ChildStats, DirichletNoise, Fpu, Puct, SelectContext, Selection, Ucb1, Ucb1Tuned,
+    UnvisitedChild,
+};
 pub use tree::{Node, NodeId, NodeStats, Tree};
 
 /// The seeded random number generator every search draws from.

@@ -5,12 +5,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use rand_chacha::rand_core::SeedableRng;
+use rand_distr::{Distribution, Gamma};
 use serde::{Deserialize, Serialize};
 
 use crate::backup::{Backup, MeanBackup};
 use crate::expand::{ExpandTiming, ProgressiveWidening};
 use crate::rollout::{Rollout, UniformRollout, uniform_index};
-use crate::select::{ChildStats, SelectContext, Selection, Ucb1Tuned};
+use crate::select::{ChildStats, SelectContext, Selection, Ucb1Tuned, UnvisitedChild};
 use crate::tree::{
     FLAG_DEAD, FLAG_EXHAUSTED, FLAG_EXPANDED, FLAG_GOAL, FLAG_TERMINAL, Node, NodeId, NodeStats,
     Tree,
@@ -82,6 +83,33 @@ impl Budget {
     }
 }
 
+/// How a run's [`SearchResult::best_action`] is chosen among the root's children (the "final
+/// move" of a game engine).
+///
+/// A root child is *proven* when its value is exact: it has been visited, is not a dead end,
+/// and is terminal or exhausted (with [`SearchConfig::prune_exhausted`], every branch below it
+/// has been enumerated). Its proven return is the best return backed up through it. This
+/// reading assumes a deterministic domain with a complete [`Domain::expand`] (see [`Domain`],
+/// *Assumptions of the search*).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum FinalChoice {
+    /// The first action of the returned solution when there is one, so that `best_action`
+    /// always agrees with [`SearchResult::solution`]; without a solution, as
+    /// [`FinalChoice::ProvenBest`]. The default.
+    #[default]
+    Solution,
+    /// The most visited child (ties: the earliest), the classic robust child. With pruning a
+    /// solved child stops being visited, so this can name a worse child than the solution's.
+    MostVisits,
+    /// The visited child with the best value under the backup policy (mean return for
+    /// [`MeanBackup`], best return for [`MaxBackup`](crate::MaxBackup); ties: the earliest);
+    /// the most visited child if none is visited.
+    BestValue,
+    /// Proven best first: the proven child with the best return (ties: the earliest) if no
+    /// return backed up through any other child is better; otherwise the most visited child.
+    ProvenBest,
+}
+
 /// Search settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SearchConfig {
@@ -107,12 +135,22 @@ pub struct SearchConfig {
     /// problems enumerable (the run stops with [`StopReason::Exhausted`] once the whole tree
     /// is known, the best solution then being optimal). Default true; plain-UCT benchmarks
     /// turn it off.
+    ///
+    /// Pruning assumes a deterministic domain whose [`Domain::expand`] is complete (see
+    /// [`Domain`], *Assumptions of the search*): with sampled children, "exhausted" means
+    /// "every sampled child was tried", and the best solution of an exhausted tree is the best
+    /// among those, not necessarily optimal.
     pub prune_exhausted: bool,
+    /// How [`SearchResult::best_action`] is chosen (default [`FinalChoice::Solution`]: the
+    /// first action of the returned solution).
+    #[serde(default)]
+    pub final_choice: FinalChoice,
 }
 
 impl Default for SearchConfig {
     /// Budget of 10,000 iterations, [`StopMode::Anytime`], rollouts of at most 50 moves,
-    /// `c = 1`, [`ExpandTiming::WhenVisited`], no widening, rollout goals recorded, exhausted subtrees pruned.
+    /// `c = 1`, [`ExpandTiming::WhenVisited`], no widening, rollout goals recorded, exhausted
+    /// subtrees pruned, [`FinalChoice::Solution`].
     fn default() -> Self {
         SearchConfig {
             budget: Budget::default(),
@@ -123,6 +161,7 @@ impl Default for SearchConfig {
             widening: None,
             record_rollout_goals: true,
             prune_exhausted: true,
+            final_choice: FinalChoice::Solution,
         }
     }
 }
@@ -191,7 +230,8 @@ pub struct SearchResult<A> {
     pub solution: Option<Solution<A>>,
     /// Run statistics.
     pub stats: SearchStats,
-    /// The action of the root's most visited child (ties: the earliest), if any.
+    /// The action to commit at the root, chosen by [`SearchConfig::final_choice`] (by default
+    /// the first action of `solution` when there is one, see [`FinalChoice`]), if any.
     pub best_action: Option<A>,
     /// Value of the root under the backup policy (0 if unvisited).
     pub root_value: f64,
@@ -231,6 +271,8 @@ pub struct Search<D: Domain, S = Ucb1Tuned, R = UniformRollout, B = MeanBackup> 
     scratch_actions: Vec<D::Action>,
     scratch_priors: Vec<f64>,
     scratch_path: Vec<D::Action>,
+    /// Whether the root's priors have had their Dirichlet noise (or need none).
+    root_noised: bool,
     total_iterations: u64,
     goals_found: u64,
     dead_ends: u64,
@@ -265,6 +307,7 @@ impl<D: Domain> Search<D> {
             scratch_actions: Vec::new(),
             scratch_priors: Vec::new(),
             scratch_path: Vec::new(),
+            root_noised: false,
             total_iterations: 0,
             goals_found: 0,
             dead_ends: 0,
@@ -275,9 +318,43 @@ impl<D: Domain> Search<D> {
 }
 
 impl<D: Domain, S, R, B> Search<D, S, R, B> {
-    /// Replaces the selection policy.
+    /// Replaces the selection policy. The tree and its statistics are kept; if the new policy
+    /// [uses priors](Selection::uses_priors) and the tree has none yet, the priors of every
+    /// node expanded so far are computed now (and kept in step from then on, whatever the
+    /// policy).
     pub fn with_selection<S2: Selection>(self, selection: S2) -> Search<D, S2, R, B> {
-        self.map_policies(|_, rollout, backup| (selection, rollout, backup))
+        let mut s = self.map_policies(|_, rollout, backup| (selection, rollout, backup));
+        if s.selection.uses_priors() {
+            s.sync_priors();
+        }
+        s
+    }
+
+    /// Makes the prior pool parallel to the action pool: computes [`Domain::priors`] for every
+    /// expanded node if the pool is not complete (priors are stored from the first expansion
+    /// under a prior-using policy on; nodes expanded before got none).
+    fn sync_priors(&mut self) {
+        let Search {
+            domain,
+            tree,
+            scratch_priors,
+            ..
+        } = self;
+        if tree.priors.len() == tree.actions.len() {
+            return;
+        }
+        tree.priors.clear();
+        tree.priors.resize(tree.actions.len(), 0.0);
+        for n in &tree.nodes {
+            if n.flags & FLAG_EXPANDED == 0 || n.num_actions == 0 {
+                continue;
+            }
+            let (s, k) = (n.edge_start as usize, n.num_actions as usize);
+            scratch_priors.clear();
+            domain.priors(&n.state, &tree.actions[s..s + k], scratch_priors);
+            scratch_priors.resize(k, 1.0 / k as f64);
+            tree.priors[s..s + k].copy_from_slice(scratch_priors);
+        }
     }
 
     /// Replaces the rollout policy.
@@ -313,6 +390,7 @@ impl<D: Domain, S, R, B> Search<D, S, R, B> {
             scratch_actions: self.scratch_actions,
             scratch_priors: self.scratch_priors,
             scratch_path: self.scratch_path,
+            root_noised: false,
             total_iterations: self.total_iterations,
             goals_found: self.goals_found,
             dead_ends: self.dead_ends,
@@ -452,10 +530,7 @@ where
                 expansions: self.expansions,
                 stop_reason: reason,
             },
-            best_action: self
-                .tree
-                .most_visited_child(root)
-                .and_then(|c| self.tree.action(c).cloned()),
+            best_action: self.final_action(self.config.final_choice),
             root_value: {
                 let st = &self.tree.node(root).stats;
                 if st.visits == 0 {
@@ -465,6 +540,83 @@ where
                 }
             },
         }
+    }
+
+    /// The root action `rule` chooses now (see [`FinalChoice`]), if any.
+    pub fn final_action(&self, rule: FinalChoice) -> Option<D::Action> {
+        if rule == FinalChoice::Solution
+            && let Some(b) = &self.best
+        {
+            if b.leaf != self.tree.root() {
+                let c = self.root_child_above(b.leaf);
+                return self.tree.action(c).cloned();
+            }
+            if let Some(a) = b.tail.first() {
+                return Some(a.clone());
+            }
+        }
+        let c = self.final_child(rule)?;
+        self.tree.action(c).cloned()
+    }
+
+    /// The root child `rule` chooses now (see [`FinalChoice`]), if the root has children. For
+    /// [`FinalChoice::Solution`]: the root child on the solution's path when that path leaves
+    /// the root through a tree node; otherwise (no solution, or one found by a rollout from the
+    /// root) as [`FinalChoice::ProvenBest`].
+    pub fn final_child(&self, rule: FinalChoice) -> Option<NodeId> {
+        let tree = &self.tree;
+        let root = tree.root();
+        let kids = tree.children(root);
+        let earliest_max = |key: &dyn Fn(&Node<D::State>) -> Option<f64>| {
+            let mut best: Option<(NodeId, f64)> = None;
+            for &c in kids {
+                if let Some(v) = key(tree.node(c))
+                    && best.is_none_or(|(_, b)| v > b)
+                {
+                    best = Some((c, v));
+                }
+            }
+            best
+        };
+        match rule {
+            FinalChoice::MostVisits => tree.most_visited_child(root),
+            FinalChoice::BestValue => {
+                earliest_max(&|n| (n.stats.visits > 0).then(|| self.backup.value(&n.stats)))
+                    .map(|(c, _)| c)
+                    .or_else(|| tree.most_visited_child(root))
+            }
+            FinalChoice::Solution => match &self.best {
+                Some(b) if b.leaf != root => Some(self.root_child_above(b.leaf)),
+                _ => self.final_child(FinalChoice::ProvenBest),
+            },
+            FinalChoice::ProvenBest => {
+                let proven = |n: &Node<D::State>| {
+                    n.stats.visits > 0
+                        && n.flags & FLAG_DEAD == 0
+                        && n.flags & (FLAG_TERMINAL | FLAG_EXHAUSTED) != 0
+                };
+                let Some((c, v)) = earliest_max(&|n| proven(n).then_some(n.stats.best)) else {
+                    return tree.most_visited_child(root);
+                };
+                let beaten = kids.iter().any(|&o| o != c && tree.node(o).stats.best > v);
+                if beaten {
+                    tree.most_visited_child(root)
+                } else {
+                    Some(c)
+                }
+            }
+        }
+    }
+
+    /// The root child on the path from the root to `id` (`id` not the root).
+    fn root_child_above(&self, id: NodeId) -> NodeId {
+        let mut cur = id;
+        while let Some(p) = self.tree.parent(cur)
+            && p != self.tree.root()
+        {
+            cur = p;
+        }
+        cur
     }
 
     /// Runs exactly one iteration (selection, expansion, rollout, backup) unless the root is
@@ -496,30 +648,47 @@ where
                     break cur;
                 }
             }
+            if cur.0 == 0 && !self.root_noised {
+                self.noise_root();
+            }
             let n = &self.tree.nodes[cur.index()];
             let limit = match self.config.widening {
                 Some(w) => w.limit(n.stats.visits, n.num_actions as usize),
                 None => n.num_actions as usize,
             };
-            if (n.num_children as usize) < limit {
-                break self.create_child(cur, first_visit);
-            }
-            match self.select_child(cur) {
-                Some(c) => cur = c,
-                None => {
-                    let n = &self.tree.nodes[cur.index()];
-                    if n.num_children < n.num_actions {
+            if self.selection.scores_unvisited() {
+                // First-play urgency: unvisited children compete by score.
+                match self.select_scored(cur, limit) {
+                    Some(Ok(c)) => {
+                        cur = c;
+                        continue;
+                    }
+                    Some(Err(k)) => {
+                        self.tree.promote_edge(cur, k);
                         break self.create_child(cur, first_visit);
                     }
-                    // Every child is a dead end or exhausted (normally marked already).
-                    if self.all_children_flagged(cur, FLAG_DEAD) {
-                        self.mark_dead(cur);
-                    } else {
-                        self.mark_exhausted(cur);
-                    }
-                    break cur;
+                    None => {}
+                }
+            } else {
+                if (n.num_children as usize) < limit {
+                    break self.create_child(cur, first_visit);
+                }
+                if let Some(c) = self.select_child(cur) {
+                    cur = c;
+                    continue;
+                }
+                let n = &self.tree.nodes[cur.index()];
+                if n.num_children < n.num_actions {
+                    break self.create_child(cur, first_visit);
                 }
             }
+            // Every child is a dead end or exhausted (normally marked already).
+            if self.all_children_flagged(cur, FLAG_DEAD) {
+                self.mark_dead(cur);
+            } else {
+                self.mark_exhausted(cur);
+            }
+            break cur;
         };
         let (ret, new_goal) = self.evaluate(leaf);
         self.backpropagate(leaf, ret);
@@ -529,20 +698,24 @@ where
     /// Calls `Domain::expand` on `id`; returns false if it is a dead end.
     fn expand(&mut self, id: NodeId) -> bool {
         self.expansions += 1;
+        let keep_priors = self.selection.uses_priors() || !self.tree.priors.is_empty();
+        if keep_priors && self.tree.priors.len() != self.tree.actions.len() {
+            self.sync_priors();
+        }
         let Search {
             domain,
             tree,
             tree_rng,
             scratch_actions,
             scratch_priors,
-            selection,
             ..
         } = self;
         let n = &tree.nodes[id.index()];
         scratch_actions.clear();
         domain.expand(&n.state, n.depth as usize, tree_rng, scratch_actions);
         let k = scratch_actions.len();
-        if selection.uses_priors() {
+        // Priors are kept parallel to the actions from the first prior-using expansion on.
+        if keep_priors {
             scratch_priors.clear();
             domain.priors(&n.state, scratch_actions, scratch_priors);
             scratch_priors.resize(k, 1.0 / k.max(1) as f64);
@@ -697,6 +870,129 @@ where
         best_id.or(first_live)
     }
 
+    /// The selection step of a policy that scores unvisited children, at an expanded node:
+    /// `Ok(child)` to walk into an existing child, `Err(k)` to create the child of the action
+    /// at position `k` (among the node's actions; the first uncreated one with the highest
+    /// prior), `None` if every child exists and is a dead end or exhausted. Uncreated children
+    /// compete only while the node has fewer than `limit` children (progressive widening), or
+    /// when no existing child can be selected.
+    fn select_scored(&mut self, id: NodeId, limit: usize) -> Option<Result<NodeId, usize>> {
+        let tree = &self.tree;
+        let p = &tree.nodes[id.index()];
+        let ctx = SelectContext::new(p.stats.visits, self.min_ret, self.max_ret);
+        let start = p.edge_start as usize;
+        let (created, total) = (p.num_children as usize, p.num_actions as usize);
+        let uniform_prior = 1.0 / total as f64;
+        let priors = if tree.priors.is_empty() {
+            &[][..]
+        } else {
+            &tree.priors[start..start + total]
+        };
+        let prior = |k: usize| priors.get(k).copied().unwrap_or(uniform_prior);
+        let skip = if self.config.prune_exhausted {
+            FLAG_DEAD | FLAG_EXHAUSTED
+        } else {
+            FLAG_DEAD
+        };
+        let mut best = Argmax {
+            score: f64::NEG_INFINITY,
+            pick: None,
+            ties: 0,
+        };
+        // Visited children first (their prior mass feeds the first-play urgency).
+        let mut visited_prior = 0.0;
+        let mut unvisited = false;
+        for (k, &c) in tree.child_ids[start..start + created].iter().enumerate() {
+            let n = &tree.nodes[c.index()];
+            if n.stats.visits == 0 {
+                unvisited |= n.flags & skip == 0;
+                continue;
+            }
+            visited_prior += prior(k);
+            if n.flags & skip != 0 {
+                continue;
+            }
+            let inv = 1.0 / n.stats.visits as f64;
+            let cs = ChildStats {
+                visits: n.stats.visits,
+                value: self.backup.value(&n.stats),
+                mean: n.stats.sum * inv,
+                mean_sq: n.stats.sum_sq * inv,
+                prior: prior(k),
+            };
+            best.offer(self.selection.score(&ctx, &cs), Ok(c), &mut self.tree_rng);
+        }
+        let parent_value = if p.stats.visits == 0 {
+            0.0
+        } else {
+            self.backup.value(&p.stats)
+        };
+        let unvisited_score = |prior: f64| {
+            let u = UnvisitedChild {
+                prior,
+                parent_value,
+                visited_prior,
+            };
+            self.selection.unvisited_score(&ctx, &u)
+        };
+        if unvisited {
+            for (k, &c) in tree.child_ids[start..start + created].iter().enumerate() {
+                let n = &tree.nodes[c.index()];
+                if n.stats.visits == 0 && n.flags & skip == 0 {
+                    best.offer(unvisited_score(prior(k)), Ok(c), &mut self.tree_rng);
+                }
+            }
+        }
+        if created < total && (created < limit || best.pick.is_none()) {
+            let mut k_best = created;
+            for k in created + 1..total {
+                if prior(k) > prior(k_best) {
+                    k_best = k;
+                }
+            }
+            best.offer(
+                unvisited_score(prior(k_best)),
+                Err(k_best),
+                &mut self.tree_rng,
+            );
+        }
+        best.pick
+    }
+
+    /// Mixes the selection policy's Dirichlet noise (if any) into the priors of the root, once
+    /// the root is expanded.
+    fn noise_root(&mut self) {
+        self.root_noised = true;
+        let Some(noise) = self.selection.root_noise() else {
+            return;
+        };
+        let root = &self.tree.nodes[0];
+        let (start, k) = (root.edge_start as usize, root.num_actions as usize);
+        let eps = noise.fraction;
+        if k == 0
+            || self.tree.priors.len() < start + k
+            || !(eps > 0.0 && eps <= 1.0)
+            || !(noise.alpha > 0.0 && noise.alpha.is_finite())
+        {
+            return;
+        }
+        let Ok(gamma) = Gamma::new(noise.alpha, 1.0) else {
+            return;
+        };
+        let mut eta: Vec<f64> = (0..k).map(|_| gamma.sample(&mut self.tree_rng)).collect();
+        let sum: f64 = eta.iter().sum();
+        if sum > 0.0 && sum.is_finite() {
+            eta.iter_mut().for_each(|x| *x /= sum);
+        } else {
+            // Every draw underflowed (tiny alpha): the noise is a point mass on a uniform pick.
+            eta.iter_mut().for_each(|x| *x = 0.0);
+            eta[uniform_index(&mut self.tree_rng, k)] = 1.0;
+        }
+        for (p, e) in self.tree.priors[start..start + k].iter_mut().zip(eta) {
+            *p = (1.0 - eps) * *p + eps * e;
+        }
+    }
+
     /// The return of an iteration ending at `leaf`, and whether a goal node was new.
     fn evaluate(&mut self, leaf: NodeId) -> (f64, bool) {
         let n = &self.tree.nodes[leaf.index()];
@@ -843,7 +1139,8 @@ where
         }
     }
 
-    /// Commits the root action with index `action_index` (among the root's actions): the
+    /// Commits the root action with index `action_index` (among the root's actions as
+    /// [`Tree::actions`] lists them now): the
     /// child becomes the new root, its subtree is kept (compacted, statistics re-based so
     /// returns are measured from the new root) and the rest is dropped. Expands the root
     /// and creates the child if needed. Returns the new root's old id, or `None` if the root
@@ -889,6 +1186,31 @@ where
         self.max_ret -= g0;
         self.worst_ret -= g0;
         self.max_depth = self.tree.max_depth();
+        self.root_noised = false;
         true
+    }
+}
+
+/// The running best of a selection step: the highest score, exact ties broken uniformly (a
+/// reservoir of one, drawing from the tree RNG only on a tie).
+struct Argmax<T> {
+    score: f64,
+    pick: Option<T>,
+    ties: usize,
+}
+
+impl<T> Argmax<T> {
+    #[inline]
+    fn offer(&mut self, score: f64, cand: T, rng: &mut SearchRng) {
+        if score > self.score || self.pick.is_none() {
+            self.score = score;
+            self.pick = Some(cand);
+            self.ties = 1;
+        } else if score == self.score {
+            self.ties += 1;
+            if uniform_index(rng, self.ties) == 0 {
+                self.pick = Some(cand);
+            }
+        }
     }
 }

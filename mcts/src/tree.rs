@@ -191,7 +191,8 @@ pub struct Tree<S, A> {
     pub(crate) actions: Vec<A>,
     /// Child ids, parallel to `actions` (`NodeId::NONE` until created).
     pub(crate) child_ids: Vec<NodeId>,
-    /// Priors, parallel to `actions` (empty when the selection policy uses none).
+    /// Priors, parallel to `actions` once a prior-using policy has expanded a node (empty
+    /// before: every node expanded earlier then gets its priors at once).
     pub(crate) priors: Vec<f64>,
 }
 
@@ -256,7 +257,9 @@ impl<S, A> Tree<S, A> {
     }
 
     /// All actions expansion gave the node (children exist for the first
-    /// [`Node::num_children`] of them).
+    /// [`Node::num_children`] of them). In the order expansion gave them, except that a policy
+    /// with first-play urgency ([`Puct`](crate::Puct)) moves an action forward when it creates
+    /// its child out of order.
     pub fn actions(&self, id: NodeId) -> &[A] {
         let n = &self.nodes[id.index()];
         let s = n.edge_start as usize;
@@ -318,6 +321,21 @@ impl<S, A> Tree<S, A> {
             }
         }
         best
+    }
+
+    /// Moves the action at position `k` among `id`'s actions to the first uncreated position
+    /// (swapping it with the action there), so that the next child created is its child. Only
+    /// uncreated edges move: existing children keep their positions.
+    pub(crate) fn promote_edge(&mut self, id: NodeId, k: usize) {
+        let n = &self.nodes[id.index()];
+        let (s, created) = (n.edge_start as usize, n.num_children as usize);
+        if k <= created || k >= n.num_actions as usize {
+            return;
+        }
+        self.actions.swap(s + created, s + k);
+        if !self.priors.is_empty() {
+            self.priors.swap(s + created, s + k);
+        }
     }
 
     /// Iterates over all node ids.

@@ -1,15 +1,18 @@
 //! Selection policies: how the tree walk picks a child among those already visited.
 //!
-//! Unvisited children are always tried first, in the order expansion gave them; a policy only
-//! scores visited children and the engine takes the highest score (exact ties are broken
-//! uniformly with the seeded tree RNG). Three policies ship: [`Ucb1Tuned`] (the default),
-//! [`Ucb1`] and [`Puct`].
+//! By default unvisited children are tried first, in the order expansion gave them; a policy
+//! then only scores visited children and the engine takes the highest score (exact ties are
+//! broken uniformly with the seeded tree RNG). A policy that
+//! [scores unvisited children](Selection::scores_unvisited) (first-play urgency, as [`Puct`]
+//! does) is instead asked for a score of every child, visited or not, and the engine walks into
+//! the best one, creating it if needed. Three policies ship: [`Ucb1Tuned`] (the default),
+//! [`Ucb1`] (both try unvisited children first) and [`Puct`] (first-play urgency).
 
 mod puct;
 mod ucb1;
 mod ucb1_tuned;
 
-pub use puct::Puct;
+pub use puct::{DirichletNoise, Fpu, Puct};
 pub use ucb1::Ucb1;
 pub use ucb1_tuned::Ucb1Tuned;
 
@@ -83,14 +86,47 @@ pub struct ChildStats {
     pub prior: f64,
 }
 
-/// A selection policy: scores a visited child; the highest score is walked into.
+/// What a selection policy knows about an unvisited child and its parent (for policies that
+/// [score unvisited children](Selection::scores_unvisited)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnvisitedChild {
+    /// Prior probability of the child's action (uniform unless priors are stored).
+    pub prior: f64,
+    /// The parent's value under the backup policy (raw, not normalised; 0 while the parent has
+    /// no visits).
+    pub parent_value: f64,
+    /// Sum of the priors of the parent's visited children.
+    pub visited_prior: f64,
+}
+
+/// A selection policy: scores children; the highest score is walked into.
 pub trait Selection {
-    /// The score of `child` under a parent described by `ctx`.
+    /// The score of the visited `child` under a parent described by `ctx`.
     fn score(&self, ctx: &SelectContext, child: &ChildStats) -> f64;
 
     /// Whether the policy needs [`Domain::priors`](crate::Domain::priors) (default: no,
     /// which saves computing and storing them).
     fn uses_priors(&self) -> bool {
         false
+    }
+
+    /// Whether unvisited children compete with visited ones by
+    /// [`Selection::unvisited_score`] (first-play urgency). Default `false`: every unvisited
+    /// child is tried first, in the order expansion gave them.
+    fn scores_unvisited(&self) -> bool {
+        false
+    }
+
+    /// The score of an unvisited child (only asked when [`Selection::scores_unvisited`]).
+    /// Default: `+inf` (unvisited first).
+    fn unvisited_score(&self, _ctx: &SelectContext, _child: &UnvisitedChild) -> f64 {
+        f64::INFINITY
+    }
+
+    /// Dirichlet noise mixed into the root's priors (default none). The engine draws it from
+    /// the seeded tree RNG once the root is expanded, and again after every
+    /// [`Search::advance`](crate::Search::advance) or policy change.
+    fn root_noise(&self) -> Option<DirichletNoise> {
+        None
     }
 }
