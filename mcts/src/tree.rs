@@ -324,17 +324,18 @@ impl<S, A> Tree<S, A> {
     }
 
     /// Moves the action at position `k` among `id`'s actions to the first uncreated position
-    /// (swapping it with the action there), so that the next child created is its child. Only
-    /// uncreated edges move: existing children keep their positions.
+    /// (the uncreated actions before it shift back by one, keeping their order), so that the
+    /// next child created is its child. Only uncreated edges move: existing children keep their
+    /// positions.
     pub(crate) fn promote_edge(&mut self, id: NodeId, k: usize) {
         let n = &self.nodes[id.index()];
         let (s, created) = (n.edge_start as usize, n.num_children as usize);
         if k <= created || k >= n.num_actions as usize {
             return;
         }
-        self.actions.swap(s + created, s + k);
+        self.actions[s + created..=s + k].rotate_right(1);
         if !self.priors.is_empty() {
-            self.priors.swap(s + created, s + k);
+            self.priors[s + created..=s + k].rotate_right(1);
         }
     }
 

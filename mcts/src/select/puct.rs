@@ -28,15 +28,16 @@ use super::{ChildStats, SelectContext, Selection, UnvisitedChild};
 /// natural scale, and a constant (in normalised units, 0 = the worst return seen, 1 = the best)
 /// means something different in every part of the tree; the parent's value adapts to where the
 /// node is, and the reduction grows as more of the prior mass has been visited, so the children
-/// the priors favour are tried first and the rest only for a reason. `Fpu::Constant(1.0)` is
-/// close to "unvisited first" (every unvisited child looks as good as the best return), and
-/// `Fpu::Constant(0.0)` is AlphaZero's pseudocode (an unvisited child counts as a loss).
+/// the priors favour are tried first and the rest only for a reason. `Fpu::Constant(1.0)`
+/// values an unvisited child like the best return seen (with uniform priors: unvisited first),
+/// and `Fpu::Constant(0.0)` like the worst (AlphaZero's pseudocode counts an unvisited child
+/// as a loss).
 ///
 /// Unvisited children are scored together with visited ones (ties among exactly equal scores
 /// are broken with the seeded tree RNG); among the children not yet created the first one with
 /// the highest prior competes, and when it wins the engine moves its action forward to the
-/// first uncreated position and creates it (so [`Tree::actions`](crate::Tree::actions) lists
-/// the created children first). Optional Dirichlet noise ([`DirichletNoise`]) is mixed into the
+/// first uncreated position (the other uncreated actions keep their order) and creates it, so
+/// [`Tree::actions`](crate::Tree::actions) lists the created children first. Optional Dirichlet noise ([`DirichletNoise`]) is mixed into the
 /// root's priors.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Puct {
