@@ -420,3 +420,29 @@ impl<S, A> Tree<S, A> {
         (t, map)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::NodeStats;
+
+    #[test]
+    fn shift_by_hand() {
+        // Returns 1, 2, 4: sum 7, sum_sq 1 + 4 + 16 = 21, best 4. Shifted by -1.5 they are
+        // -0.5, 0.5, 2.5: sum 2.5, sum_sq 0.25 + 0.25 + 6.25 = 6.75 (= 21 + 2 * (-1.5) * 7 +
+        // 3 * 2.25), best 2.5.
+        let mut st = NodeStats::default();
+        for r in [1.0, 2.0, 4.0] {
+            st.push(r);
+        }
+        assert_eq!((st.visits, st.sum, st.sum_sq, st.best), (3, 7.0, 21.0, 4.0));
+        st.shift(-1.5);
+        assert_eq!((st.visits, st.sum, st.sum_sq, st.best), (3, 2.5, 6.75, 2.5));
+        // An unvisited node stays empty (best -inf).
+        let mut empty = NodeStats::default();
+        empty.shift(3.0);
+        assert_eq!(
+            (empty.sum, empty.sum_sq, empty.best),
+            (0.0, 0.0, f64::NEG_INFINITY)
+        );
+    }
+}
