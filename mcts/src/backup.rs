@@ -32,6 +32,10 @@ impl Backup for MeanBackup {
 
 /// Max-value backup for single-agent planning: a node's value is the best return seen
 /// through it (deterministic domains: the best known continuation).
+///
+/// Like pruning, this assumes a deterministic domain (see [`Domain`](crate::Domain),
+/// *Assumptions of the search*): with stochastic transitions or rewards the best return seen
+/// is an optimistic outlier, not a value that can be reached again.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct MaxBackup;
 

@@ -253,7 +253,8 @@ struct BestSolution<A> {
 /// with [`Search::with_selection`], [`Search::with_rollout`] and [`Search::with_backup`].
 ///
 /// Randomness: a tree RNG (`ChaCha8Rng::seed_from_u64(seed)` on stream 1) is passed to
-/// [`Domain::expand`] and breaks exact selection ties; a rollout RNG
+/// [`Domain::expand`], breaks exact selection ties and draws root noise
+/// ([`Puct::with_noise`](crate::Puct::with_noise)); a rollout RNG
 /// (`ChaCha8Rng::seed_from_u64(seed)`) drives rollouts. The same seed gives the same search.
 pub struct Search<D: Domain, S = Ucb1Tuned, R = UniformRollout, B = MeanBackup> {
     domain: D,
