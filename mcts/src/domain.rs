@@ -76,6 +76,7 @@ pub trait Domain {
     /// Pushes onto `out` the actions a rollout policy chooses from at `state` (see
     /// [`Rollout::choose`](crate::Rollout::choose)). Default: the same actions as
     /// [`Domain::expand`] at depth `depth`.
+    #[inline]
     fn rollout_actions(
         &mut self,
         state: &Self::State,
@@ -94,6 +95,7 @@ pub trait Domain {
     ///
     /// Default: [`Domain::rollout_actions`] into `buf`, then one of them uniformly with
     /// [`uniform_index`](crate::rollout::uniform_index)`(rng, buf.len())`.
+    #[inline]
     fn rollout_action(
         &mut self,
         state: &Self::State,
@@ -106,7 +108,7 @@ pub trait Domain {
             return None;
         }
         let i = crate::rollout::uniform_index(rng, buf.len());
-        Some(buf.swap_remove(i))
+        buf.get(i).cloned()
     }
 
     /// How a rollout that ends in a non-goal state with no actions (a dead end) is scored:

@@ -272,8 +272,6 @@ pub struct Search<D: Domain, S = Ucb1Tuned, R = UniformRollout, B = MeanBackup> 
     scratch_actions: Vec<D::Action>,
     scratch_priors: Vec<f64>,
     scratch_path: Vec<D::Action>,
-    /// Whether the root's priors have had their Dirichlet noise (or need none).
-    root_noised: bool,
     total_iterations: u64,
     goals_found: u64,
     dead_ends: u64,
@@ -308,7 +306,6 @@ impl<D: Domain> Search<D> {
             scratch_actions: Vec::new(),
             scratch_priors: Vec::new(),
             scratch_path: Vec::new(),
-            root_noised: false,
             total_iterations: 0,
             goals_found: 0,
             dead_ends: 0,
@@ -327,6 +324,9 @@ impl<D: Domain, S, R, B> Search<D, S, R, B> {
         let mut s = self.map_policies(|_, rollout, backup| (selection, rollout, backup));
         if s.selection.uses_priors() {
             s.sync_priors();
+        }
+        if s.tree.nodes[0].flags & FLAG_EXPANDED != 0 {
+            s.noise_root();
         }
         s
     }
@@ -391,7 +391,6 @@ impl<D: Domain, S, R, B> Search<D, S, R, B> {
             scratch_actions: self.scratch_actions,
             scratch_priors: self.scratch_priors,
             scratch_path: self.scratch_path,
-            root_noised: false,
             total_iterations: self.total_iterations,
             goals_found: self.goals_found,
             dead_ends: self.dead_ends,
@@ -458,6 +457,42 @@ impl<D: Domain, S, R, B> Search<D, S, R, B> {
                 iteration: b.iteration,
             }
         })
+    }
+}
+
+impl<D: Domain, S: Selection, R, B> Search<D, S, R, B> {
+    /// Mixes the selection policy's Dirichlet noise (if any) into the priors of the (expanded)
+    /// root: called when the root is expanded, after [`Search::advance_to`] and when a policy
+    /// is set.
+    fn noise_root(&mut self) {
+        let Some(noise) = self.selection.root_noise() else {
+            return;
+        };
+        let root = &self.tree.nodes[0];
+        let (start, k) = (root.edge_start as usize, root.num_actions as usize);
+        let eps = noise.fraction;
+        if k == 0
+            || self.tree.priors.len() < start + k
+            || !(eps > 0.0 && eps <= 1.0)
+            || !(noise.alpha > 0.0 && noise.alpha.is_finite())
+        {
+            return;
+        }
+        let Ok(gamma) = Gamma::new(noise.alpha, 1.0) else {
+            return;
+        };
+        let mut eta: Vec<f64> = (0..k).map(|_| gamma.sample(&mut self.tree_rng)).collect();
+        let sum: f64 = eta.iter().sum();
+        if sum > 0.0 && sum.is_finite() {
+            eta.iter_mut().for_each(|x| *x /= sum);
+        } else {
+            // Every draw underflowed (tiny alpha): the noise is a point mass on a uniform pick.
+            eta.iter_mut().for_each(|x| *x = 0.0);
+            eta[uniform_index(&mut self.tree_rng, k)] = 1.0;
+        }
+        for (p, e) in self.tree.priors[start..start + k].iter_mut().zip(eta) {
+            *p = (1.0 - eps) * *p + eps * e;
+        }
     }
 }
 
@@ -649,9 +684,6 @@ where
                     break cur;
                 }
             }
-            if cur.0 == 0 && !self.root_noised {
-                self.noise_root();
-            }
             let n = &self.tree.nodes[cur.index()];
             let limit = match self.config.widening {
                 Some(w) => w.limit(n.stats.visits, n.num_actions as usize),
@@ -732,6 +764,9 @@ where
         if k == 0 {
             self.mark_dead(id);
             return false;
+        }
+        if id.0 == 0 {
+            self.noise_root();
         }
         true
     }
@@ -960,40 +995,6 @@ where
         best.pick
     }
 
-    /// Mixes the selection policy's Dirichlet noise (if any) into the priors of the root, once
-    /// the root is expanded.
-    fn noise_root(&mut self) {
-        self.root_noised = true;
-        let Some(noise) = self.selection.root_noise() else {
-            return;
-        };
-        let root = &self.tree.nodes[0];
-        let (start, k) = (root.edge_start as usize, root.num_actions as usize);
-        let eps = noise.fraction;
-        if k == 0
-            || self.tree.priors.len() < start + k
-            || !(eps > 0.0 && eps <= 1.0)
-            || !(noise.alpha > 0.0 && noise.alpha.is_finite())
-        {
-            return;
-        }
-        let Ok(gamma) = Gamma::new(noise.alpha, 1.0) else {
-            return;
-        };
-        let mut eta: Vec<f64> = (0..k).map(|_| gamma.sample(&mut self.tree_rng)).collect();
-        let sum: f64 = eta.iter().sum();
-        if sum > 0.0 && sum.is_finite() {
-            eta.iter_mut().for_each(|x| *x /= sum);
-        } else {
-            // Every draw underflowed (tiny alpha): the noise is a point mass on a uniform pick.
-            eta.iter_mut().for_each(|x| *x = 0.0);
-            eta[uniform_index(&mut self.tree_rng, k)] = 1.0;
-        }
-        for (p, e) in self.tree.priors[start..start + k].iter_mut().zip(eta) {
-            *p = (1.0 - eps) * *p + eps * e;
-        }
-    }
-
     /// The return of an iteration ending at `leaf`, and whether a goal node was new.
     fn evaluate(&mut self, leaf: NodeId) -> (f64, bool) {
         let n = &self.tree.nodes[leaf.index()];
@@ -1187,7 +1188,9 @@ where
         self.max_ret -= g0;
         self.worst_ret -= g0;
         self.max_depth = self.tree.max_depth();
-        self.root_noised = false;
+        if self.tree.nodes[0].flags & FLAG_EXPANDED != 0 {
+            self.noise_root();
+        }
         true
     }
 }
