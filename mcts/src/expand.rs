@@ -2,7 +2,9 @@
 //!
 //! Expansion itself is domain-driven ([`Domain::expand`](crate::Domain::expand) is called
 //! exactly once per expanded node); children are then created lazily, one per iteration, in
-//! the order the domain gave the actions, so unvisited children are tried first in that order.
+//! the order the domain gave the actions, so unvisited children are tried first in that order
+//! (UCB1, UCB1-Tuned). A policy with first-play urgency ([`Puct`](crate::Puct)) instead
+//! creates the uncreated child with the highest prior when its score wins.
 
 use serde::{Deserialize, Serialize};
 
