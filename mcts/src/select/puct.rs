@@ -69,8 +69,9 @@ impl Default for Fpu {
 
 /// Dirichlet noise on the root's priors (AlphaZero): `P'(a) = (1 - fraction) * P(a) +
 /// fraction * eta(a)` with `eta ~ Dir(alpha, .., alpha)` over the root's actions, drawn from the
-/// seeded tree RNG (same seed, same noise) once the root is expanded and again after every
-/// [`Search::advance`](crate::Search::advance). AlphaZero used `alpha = 0.3` (chess) with
+/// seeded tree RNG (same seed, same noise) once the root is expanded, again after every
+/// [`Search::advance`](crate::Search::advance), and when the policy is set on a search whose
+/// root is already expanded. AlphaZero used `alpha = 0.3` (chess) with
 /// `fraction = 0.25`; a smaller `alpha` concentrates the noise on fewer actions. A non-positive
 /// or non-finite `alpha`, or a `fraction` outside `(0, 1]`, adds no noise.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
