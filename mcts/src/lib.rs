@@ -71,7 +71,7 @@ pub mod tree;
 pub use backup::{Backup, MaxBackup, MeanBackup};
 pub use domain::Domain;
 pub use expand::{ExpandTiming, ProgressiveWidening};
-pub use parallel::{ParallelResult, ParallelSearch, tree_seed};
+pub use parallel::{ParallelResult, ParallelSearch, iteration_share, tree_seed};
 pub use rollout::{FnRollout, Rollout, UniformRollout};
 pub use search::{Budget, Search, SearchConfig, SearchResult, SearchStats, Solution, StopReason};
 pub use select::{ChildStats, Puct, SelectContext, Selection, Ucb1, Ucb1Tuned};
