@@ -3,9 +3,12 @@
 //! suite* and *Command line*).
 //!
 //! Timing fidelity: each instance is planned and timed on one thread; `--jobs N` runs instances
-//! in parallel on a rayon pool of `N` threads, and the table says when timings were taken under
-//! that load. Each instance's planner seed derives from `--seed` and the instance's index only,
-//! so results do not depend on `--jobs`.
+//! in parallel on `N` worker threads, and the table says when timings were taken under that
+//! load. `--threads T` gives every plan of the MS-MCTS family `T` search threads of its own
+//! (a rayon pool per plan call); when `N * T` exceeds the cores, a warning says that the
+//! timings are taken under load, and the benchmark runs anyway (the plans do not depend on
+//! it). Each instance's planner seed derives from `--seed` and the instance's index only, so
+//! results do not depend on `--jobs`; they do depend on `--threads`.
 
 mod report;
 mod scaling;
@@ -18,7 +21,6 @@ use std::time::{Duration, Instant};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
 use rearrangement::execution::{Execution, execute, totals};
 use rearrangement::generate::{SuiteParams, level_of};
 use rearrangement::planner::{PlanOptions, Planner};
@@ -56,6 +58,10 @@ pub struct BenchArgs {
     /// Instances planned in parallel (timings are then taken under load).
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
+    /// Search threads of each plan: every MS-MCTS stage is searched by N trees on N threads (the
+    /// MS-MCTS family only; 1 to 64). --jobs times --threads should not exceed the cores.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub threads: usize,
     /// Write instances.csv and summary.json (or scaling.csv and scaling.svg) here.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -266,17 +272,26 @@ fn run_case(
     record
 }
 
-/// Runs every (planner, case) pair on a pool of `jobs` threads, with a progress bar.
+/// The warning `bench` prints when `jobs * threads` search threads exceed `cores`, if they do.
+pub fn oversubscription(jobs: usize, threads: usize, cores: usize) -> Option<String> {
+    let wanted = jobs.saturating_mul(threads);
+    (wanted > cores).then(|| {
+        format!(
+            "warning: --jobs {jobs} x --threads {threads} = {wanted} search threads on {cores} \
+             cores: the timings are taken under load (the plans do not depend on it)"
+        )
+    })
+}
+
+/// Runs every (planner, case) pair on `jobs` worker threads (plain threads, not a rayon pool:
+/// a rayon worker waiting for a plan's own pool of search threads would run other cases
+/// meanwhile and spoil the timing), with a progress bar.
 fn run_all(
     planners: &[Box<dyn Planner>],
     cases: &[Case],
     options: &PlanOptions,
     jobs: usize,
 ) -> Result<Vec<Record>, CliError> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .map_err(|e| CliError::usage(format!("--jobs: cannot start {jobs} threads: {e}")))?;
     // Instance-major order, so that the progress bar covers every planner early.
     let pairs: Vec<(usize, usize)> = (0..cases.len())
         .flat_map(|c| (0..planners.len()).map(move |p| (p, c)))
@@ -289,19 +304,49 @@ fn run_all(
     }
     let successes = AtomicUsize::new(0);
     bar.set_message("0 solved");
-    let mut records: Vec<(usize, usize, Record)> = pool.install(|| {
-        pairs
-            .par_iter()
-            .map(|&(p, c)| {
-                let r = run_case(planners[p].as_ref(), &cases[c], options, &bar);
-                let solved =
-                    successes.fetch_add(r.solved as usize, Ordering::Relaxed) + r.solved as usize;
-                bar.set_message(format!("{solved} solved"));
-                bar.inc(1);
-                (p, c, r)
-            })
-            .collect()
-    });
+    let next = AtomicUsize::new(0);
+    let work = || {
+        let mut done = Vec::new();
+        loop {
+            let Some(&(p, c)) = pairs.get(next.fetch_add(1, Ordering::Relaxed)) else {
+                return done;
+            };
+            let r = run_case(planners[p].as_ref(), &cases[c], options, &bar);
+            let solved =
+                successes.fetch_add(r.solved as usize, Ordering::Relaxed) + r.solved as usize;
+            bar.set_message(format!("{solved} solved"));
+            bar.inc(1);
+            done.push((p, c, r));
+        }
+    };
+    let workers = jobs.clamp(1, pairs.len().max(1));
+    let mut records: Vec<(usize, usize, Record)> = std::thread::scope(|scope| {
+        let mut handles = Vec::with_capacity(workers);
+        for i in 0..workers {
+            let handle = std::thread::Builder::new()
+                .name(format!("bench worker {i}"))
+                .spawn_scoped(scope, work)
+                .map_err(|e| CliError::usage(format!("--jobs: cannot start {jobs} threads: {e}")));
+            match handle {
+                Ok(h) => handles.push(h),
+                Err(e) => {
+                    // The workers started so far finish the cases; then the error.
+                    for h in handles {
+                        let _ = h.join();
+                    }
+                    return Err(e);
+                }
+            }
+        }
+        let mut records = Vec::new();
+        for h in handles {
+            records.extend(
+                h.join()
+                    .map_err(|_| CliError::usage("a benchmark worker crashed"))?,
+            );
+        }
+        Ok(records)
+    })?;
     bar.finish_and_clear();
     records.sort_by_key(|&(p, c, _)| (p, c));
     Ok(records.into_iter().map(|(_, _, r)| r).collect())
@@ -330,8 +375,8 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
     let planners = names
         .iter()
         .map(|n| {
-            error::planner(n)
-                .map_err(|e| CliError::usage(e.0.replacen("--planner", "--planners", 1)))
+            error::planner_with_threads(n, args.threads)
+                .map_err(|e| CliError::usage(e.0.replacen("--planner:", "--planners:", 1)))
         })
         .collect::<Result<Vec<_>, _>>()?;
     let options = PlanOptions {
@@ -347,6 +392,10 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
         )));
     }
     crate::generate::check_obstacles(args.obstacles)?;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if let Some(warning) = oversubscription(args.jobs, args.threads, cores) {
+        eprintln!("{warning}");
+    }
     if args.per_count == 0 && args.instances.is_none() {
         return Err(CliError::usage("--per-count: must be at least 1"));
     }
@@ -403,6 +452,16 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
     } else {
         "; each instance timed alone on one thread".to_string()
     };
+    let load = if args.threads > 1 {
+        format!(
+            "{load}{}MS-MCTS stages searched by {} trees on {} threads",
+            if args.jobs > 1 { ", " } else { "; " },
+            args.threads,
+            args.threads
+        )
+    } else {
+        load
+    };
     let header = format!(
         "Benchmark: {suite}; budget {} s per instance{}{load}; wall time {:.1} s. Means ± sample std over solved instances; ratios are means of per-instance ratios.",
         args.time_limit,
@@ -453,6 +512,20 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn more_search_threads_than_cores_are_warned_about() {
+        assert_eq!(oversubscription(1, 2, 2), None);
+        assert_eq!(oversubscription(2, 1, 2), None);
+        assert_eq!(
+            oversubscription(2, 2, 2).as_deref(),
+            Some(
+                "warning: --jobs 2 x --threads 2 = 4 search threads on 2 cores: the timings are \
+                 taken under load (the plans do not depend on it)"
+            )
+        );
+        assert!(oversubscription(usize::MAX, 2, 64).is_some());
+    }
 
     #[test]
     fn seeds_depend_on_seed_and_index_only() {

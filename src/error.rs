@@ -74,6 +74,20 @@ pub fn planner(name: &str) -> Result<Box<dyn rearrangement::planner::Planner>, C
     })
 }
 
+/// Resolves a planner name with the number of search threads of `--threads`: an unknown name
+/// names the known ones (as [`planner`]), a bad count or a planner that plans on one thread
+/// says so.
+pub fn planner_with_threads(
+    name: &str,
+    threads: usize,
+) -> Result<Box<dyn rearrangement::planner::Planner>, CliError> {
+    planner(name)?;
+    rearrangement::registry::check_threads(name, threads)
+        .map_err(|e| CliError::usage(format!("--threads: {e}")))?;
+    rearrangement::registry::planner_with_threads(name, threads)
+        .ok_or_else(|| CliError::usage(format!("--planner: unknown planner {name:?}")))
+}
+
 /// Largest accepted `--time-limit` (about 11 days), so that deadlines never overflow.
 pub const MAX_TIME_LIMIT_S: f64 = 1e6;
 

@@ -35,6 +35,10 @@ pub struct PlanArgs {
     /// Keep improving the plan until the budget ends, then return the best one.
     #[arg(long)]
     pub anytime: bool,
+    /// Search every MS-MCTS stage with N trees on N threads (the MS-MCTS family only; 1 to 64;
+    /// the iterations are split evenly over the trees; same seed and same N, same plan).
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub threads: usize,
     /// Write the plan here instead of stdout.
     #[arg(long, short)]
     pub output: Option<PathBuf>,
@@ -59,7 +63,7 @@ pub fn options(
 
 /// Runs `msmcts plan`.
 pub fn run(args: &PlanArgs) -> Result<ExitCode, CliError> {
-    let planner = error::planner(&args.planner)?;
+    let planner = error::planner_with_threads(&args.planner, args.threads)?;
     let options = options(args.time_limit, args.iterations, args.anytime)?;
     let scene = error::load_scene(&args.instance)?;
     let name = planner.name().to_string();

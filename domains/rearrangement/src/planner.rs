@@ -55,6 +55,12 @@ pub struct PlanStats {
     pub iterations: u64,
     /// Single-stage searches run (retries included).
     pub searches: u64,
+    /// Iterations on the critical path: equal to `iterations` for a search on one thread; with
+    /// several search threads (the MS-MCTS family's `threads`), the sum over the stage searches
+    /// of the most iterations one tree ran. `iterations / critical_iterations` is the speed-up
+    /// the threads would give on idle cores if iterations cost the same everywhere (a measure
+    /// that, unlike time, does not depend on the machine or its load).
+    pub critical_iterations: u64,
     /// Wall-clock time of the call.
     pub elapsed: Duration,
     /// What the planner proved about its plan's steps (only certifying planners, such as

@@ -371,6 +371,7 @@ impl Planner for BirrtMrs {
             stats: PlanStats {
                 iterations: found.samples,
                 searches: found.searches,
+                critical_iterations: found.samples,
                 elapsed: clock.elapsed(),
                 optimality: None,
             },

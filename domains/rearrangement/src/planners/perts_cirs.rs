@@ -374,6 +374,7 @@ impl Planner for PertsCirs {
             stats: PlanStats {
                 iterations: work.rounds,
                 searches: work.searches,
+                critical_iterations: work.rounds,
                 elapsed: clock.elapsed(),
                 optimality: None,
             },

@@ -2,6 +2,12 @@
 //! order, each starting from the arrangement the previous one left, objects already placed
 //! static; then post-optimisation. [`MsMcts`] implements [`Planner`] for `ms-mcts`, its
 //! ablations and its variants, which differ only in their [`MsMctsConfig`].
+//!
+//! With [`MsMcts::with_threads`]`(N)`, `N >= 2`, every single-stage search is `N` trees in
+//! lockstep rounds on `N` threads ([`mcts::ParallelSearch::run_until_goal`]): the stage ends
+//! after the first round in which a tree reaches the stage goal, the winner is the tree with the
+//! best return (then the lowest index), and the stage's iteration budgets count the iterations
+//! of all trees (docs/MODEL.md, *The planners*).
 
 pub mod buffers;
 pub mod postopt;
@@ -12,7 +18,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use mcts::{Budget, Search, SearchConfig, StopMode};
+use mcts::{Budget, ParallelSearch, Search, SearchConfig, StopMode};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
@@ -29,6 +35,9 @@ use crate::scene::Scene;
 
 /// The most objects a scene may have: arrangements keep per-object flags in 64-bit masks.
 pub const MAX_OBJECTS: usize = 64;
+
+/// The most search threads (trees per stage search) a plan may use.
+pub const MAX_THREADS: usize = 64;
 
 /// How the stage order is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -117,6 +126,14 @@ pub struct MsMctsConfig {
     /// docs/MODEL.md, *Execution*), then the least relocation. The same order ranks anytime
     /// plans. 0 or 1: off (fewest steps, then least relocation).
     pub exec_candidates: u32,
+    /// With several threads ([`MsMcts::with_threads`]): iterations each tree of a stage search
+    /// runs per lockstep round (4). The trees stop together after the first round in which one
+    /// reaches the stage goal, so a round wastes up to this many iterations per tree, and costs
+    /// one synchronisation of the threads; a stage search takes about 35 iterations on the
+    /// authors' hard instances. Iterations on the critical path there, 2 threads: 17,913 with
+    /// rounds of 1, 18,153 of 4, 18,713 of 16 (one thread: 22,232; docs/BENCHMARKS.md,
+    /// *Parallel stage search*).
+    pub stage_round: u64,
 }
 
 impl MsMctsConfig {
@@ -142,6 +159,7 @@ impl MsMctsConfig {
             tight_sets: 4096,
             restarts: 1,
             exec_candidates: 1,
+            stage_round: 4,
         }
     }
 }
@@ -157,15 +175,36 @@ impl Default for MsMctsConfig {
 pub struct MsMcts {
     name: String,
     config: MsMctsConfig,
+    threads: usize,
 }
 
 impl MsMcts {
-    /// A planner called `name` with `config`.
+    /// A planner called `name` with `config`, on one thread.
     pub fn new(name: impl Into<String>, config: MsMctsConfig) -> Self {
         MsMcts {
             name: name.into(),
             config,
+            threads: 1,
         }
+    }
+
+    /// The same planner searching every stage with `threads` trees on as many threads (clamped
+    /// to `1..=`[`MAX_THREADS`]; 1: the serial search). Each plan call that searches builds one
+    /// rayon pool of `threads` threads for all its stages. The plan for a seed and an
+    /// iteration budget is the same on every machine for a given `threads`, but differs
+    /// between thread counts: the trees' seeds, their shares of the budget and the choice among
+    /// them all depend on it.
+    ///
+    /// Call it from a thread outside any rayon pool: a rayon worker that waits for another pool
+    /// runs other jobs of its own pool meanwhile, which delays the plan (not its result).
+    pub fn with_threads(mut self, threads: usize) -> Self {
+        self.threads = threads.clamp(1, MAX_THREADS);
+        self
+    }
+
+    /// Threads (trees) of each stage search.
+    pub fn threads(&self) -> usize {
+        self.threads
     }
 
     /// The paper's planner, `ms-mcts`.
@@ -191,11 +230,44 @@ pub fn derive_seed(seed: u64, a: u64, b: u64) -> u64 {
     mix(mix(mix(seed) ^ a) ^ b.rotate_left(32))
 }
 
-/// What is left of the budget, and the caller's stop request.
+/// What is left of the budget, the caller's stop request, and the threads of the stage searches.
 struct Allowance {
     deadline: Option<Instant>,
     iterations_left: Option<u64>,
     cancel: Option<Arc<AtomicBool>>,
+    workers: Workers,
+}
+
+/// The rayon pool of a plan call's stage searches, built at the first search that needs it.
+struct Workers {
+    threads: usize,
+    pool: Option<rayon::ThreadPool>,
+}
+
+impl Workers {
+    fn new(threads: usize) -> Self {
+        Workers {
+            threads: threads.max(1),
+            pool: None,
+        }
+    }
+
+    fn pool(&mut self) -> Result<&rayon::ThreadPool, PlanFailure> {
+        if self.pool.is_none() {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(self.threads)
+                .thread_name(|i| format!("ms-mcts stage search {i}"))
+                .build()
+                .map_err(|e| {
+                    PlanFailure::Unsupported(format!(
+                        "cannot start {} search threads: {e}",
+                        self.threads
+                    ))
+                })?;
+            self.pool = Some(pool);
+        }
+        Ok(self.pool.as_ref().expect("built above"))
+    }
 }
 
 impl Allowance {
@@ -270,7 +342,7 @@ impl MsMcts {
     /// Runs the single-stage search of stage `k` of `order` from `state`, retrying with a fresh
     /// seed until a search reaches the stage goal or the allowance ends, and returns the moves.
     /// Every retry builds its own [`StageDomain`], so that its rollout candidate pools are drawn
-    /// from the retry's seed, not reused from the failed search. `inspect` is shown each
+    /// from the retry's seed, not reused from the failed search. `inspect` is shown each (serial)
     /// retry's domain after its search (tests use it; the planner passes a no-op).
     #[allow(clippy::too_many_arguments)]
     fn solve_stage(
@@ -313,19 +385,40 @@ impl MsMcts {
                 ..SearchConfig::default()
             };
             let domain = self.stage_domain(scene, order, k);
-            let mut search = Search::new(
-                domain,
-                state.clone(),
-                config,
-                derive_seed(seed, k as u64, retry),
-            );
-            let result = search.run();
+            let search_seed = derive_seed(seed, k as u64, retry);
+            let (result, critical) = if allowance.workers.threads <= 1 {
+                let mut search = Search::new(domain, state.clone(), config, search_seed);
+                let result = search.run();
+                inspect(retry, &search.into_domain());
+                let critical = result.stats.iterations;
+                (result, critical)
+            } else {
+                // `N` trees in lockstep rounds; the budget above is their total.
+                let search = ParallelSearch::new(
+                    domain,
+                    state.clone(),
+                    config,
+                    search_seed,
+                    allowance.workers.threads,
+                );
+                let parallel = allowance
+                    .workers
+                    .pool()?
+                    .install(|| search.run_until_goal(cfg.stage_round));
+                let critical = parallel
+                    .per_tree
+                    .iter()
+                    .map(|t| t.iterations)
+                    .max()
+                    .unwrap_or(0);
+                (parallel.result, critical)
+            };
             stats.iterations += result.stats.iterations;
+            stats.critical_iterations += critical;
             stats.searches += 1;
             if let Some(left) = allowance.iterations_left.as_mut() {
                 *left = left.saturating_sub(result.stats.iterations);
             }
-            inspect(retry, &search.into_domain());
             if let Some(solution) = result.solution {
                 return Ok(solution.actions);
             }
@@ -447,6 +540,7 @@ impl Planner for MsMcts {
             deadline: options.time_limit.map(|t| started + t),
             iterations_left: options.iterations,
             cancel: options.cancel.clone(),
+            workers: Workers::new(self.threads),
         };
         let stop = || options.cancelled();
         let mut stats = PlanStats::default();
@@ -643,6 +737,88 @@ mod tests {
         }
     }
 
+    fn iterations(n: u64) -> PlanOptions {
+        PlanOptions {
+            time_limit: None,
+            iterations: Some(n),
+            anytime: false,
+            cancel: None,
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+        /// With two or three threads every stage search is a lockstep parallel search: its plans
+        /// pass the validator on any scene of the paper's suite, and the same seed and thread
+        /// count give the same plan.
+        #[test]
+        fn parallel_stage_plans_are_valid_and_reproducible(
+            objects in 3usize..=8,
+            suite_seed in 0u64..1000,
+            index in 0usize..80,
+            seed in any::<u64>(),
+            threads in 2usize..=3,
+            paper in any::<bool>(),
+        ) {
+            let scene = paper_instance(objects, suite_seed, index);
+            let name = if paper { "ms-mcts" } else { "ms-mcts-no-postopt" };
+            let config = crate::registry::ms_mcts_config(name).unwrap();
+            let planner = MsMcts::new(name, config).with_threads(threads);
+            let a = planner.plan(&scene, &iterations(100_000), seed).unwrap();
+            validate(&scene, &a.actions).map_err(|v| TestCaseError::fail(v.to_string()))?;
+            let b = planner.plan(&scene, &iterations(100_000), seed).unwrap();
+            prop_assert_eq!(a.actions, b.actions);
+            prop_assert_eq!(a.stats.iterations, b.stats.iterations);
+        }
+    }
+
+    #[test]
+    fn one_thread_is_the_serial_planner_and_more_threads_share_the_budget() {
+        let scene = paper_instance(8, 3, 5);
+        let serial = MsMcts::paper()
+            .plan(&scene, &iterations(50_000), 4)
+            .unwrap();
+        let one = MsMcts::paper()
+            .with_threads(1)
+            .plan(&scene, &iterations(50_000), 4)
+            .unwrap();
+        assert_eq!(serial.actions, one.actions);
+        assert_eq!(serial.stats.iterations, one.stats.iterations);
+        assert_eq!(MsMcts::paper().with_threads(0).threads(), 1);
+        assert_eq!(MsMcts::paper().with_threads(1000).threads(), MAX_THREADS);
+        // A budget too small for a plan is spent exactly, over all trees of every search.
+        for threads in [2, 3] {
+            let planner = MsMcts::paper().with_threads(threads);
+            let result = planner.plan(&scene, &iterations(7), 4);
+            assert!(matches!(result, Err(PlanFailure::Budget(_))), "{result:?}");
+        }
+        // The same seed with 2 threads, from two different calling threads: the same plan.
+        let planner = MsMcts::paper().with_threads(2);
+        let a = planner.plan(&scene, &iterations(50_000), 4).unwrap();
+        let b = std::thread::scope(|s| {
+            s.spawn(|| planner.plan(&scene, &iterations(50_000), 4).unwrap())
+                .join()
+                .unwrap()
+        });
+        assert_eq!(a.actions, b.actions);
+        assert_eq!(a.stats.iterations, b.stats.iterations);
+        validate(&scene, &a.actions).unwrap();
+    }
+
+    #[test]
+    fn a_parallel_stage_search_stops_on_request() {
+        let scene = paper_instance(8, 3, 5);
+        let options = PlanOptions {
+            time_limit: None,
+            iterations: None,
+            anytime: false,
+            cancel: Some(Arc::new(AtomicBool::new(true))),
+        };
+        let result = MsMcts::paper().with_threads(2).plan(&scene, &options, 0);
+        assert!(matches!(result, Err(PlanFailure::Budget(_))), "{result:?}");
+    }
+
     #[test]
     fn random_order_differs_between_seeds_when_many_orders_are_valid() {
         // Five goals along the back, 4 apart: none is in another's goal tunnel, so all 120
@@ -689,6 +865,7 @@ mod tests {
             deadline: None,
             iterations_left: Some(4),
             cancel: None,
+            workers: Workers::new(1),
         };
         let mut stats = PlanStats::default();
         let mut pools: Vec<Vec<Vec<Vec<Point>>>> = Vec::new();
