@@ -98,12 +98,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             let base = *serial_critical.get_or_insert(critical);
             let k = solved.max(1) as f64;
+            // No stage search at all (a complete constructive plan): no speed-up to speak of.
+            let speed_up = if critical == 0 {
+                "-".to_string()
+            } else {
+                format!("{:.2}", base as f64 / critical as f64)
+            };
             println!(
-                "| {name} | {n} | {} | {solved} | {:.2} | {:.2} | {iterations} | {critical} | {:.2} | {:.4} |",
+                "| {name} | {n} | {} | {solved} | {:.2} | {:.2} | {iterations} | {critical} | {speed_up} | {:.4} |",
                 cases.len(),
                 steps as f64 / k,
                 relocation / k,
-                base as f64 / critical.max(1) as f64,
                 time.as_secs_f64() / cases.len().max(1) as f64,
             );
         }

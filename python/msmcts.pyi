@@ -53,9 +53,11 @@ def plan(
 
     ``time_limit`` is wall-clock seconds (at most 1e6); ``None`` is allowed only with
     ``iterations``. With ``iterations`` and the same ``seed`` the plan is the same on every
-    machine. ``anytime`` keeps improving until the budget ends. ``threads`` must be 1: the
-    library has no multi-threaded planning (every planner runs on one thread), and any other
-    value raises ``ValueError``.
+    machine. ``anytime`` keeps improving until the budget ends. ``threads`` (1 to 64) searches
+    every MS-MCTS stage with that many trees on as many threads, the iterations split evenly
+    over them: the same seed and ``threads`` give the same plan, another ``threads`` in general
+    another plan. More than 1 is for the MS-MCTS family only (``ms-mcts...``); 0, more than 64
+    or more than 1 for another planner raises ``ValueError``.
 
     The GIL is released while planning; Ctrl-C raises ``KeyboardInterrupt`` within about 0.1 s.
     Raises ``ValueError`` for bad input and ``TypeError`` for an argument of the wrong type.

@@ -18,7 +18,7 @@ use rearrangement::generate::{
 };
 use rearrangement::plan::PlanFile;
 use rearrangement::planner::PlanOptions;
-use rearrangement::registry::{DEFAULT_PLANNER, PLANNER_NAMES, planner_by_name};
+use rearrangement::registry::{DEFAULT_PLANNER, PLANNER_NAMES, check_threads, planner_with_threads};
 use rearrangement::render::{scene_svg, storyboard_svg};
 use rearrangement::run::{Outcome, plan_checked};
 use rearrangement::scene::{Instance, Scene, SceneError};
@@ -301,8 +301,11 @@ fn invalid_plan(py: Python<'_>, v: &Violation) -> PyErr {
 /// ``time_limit`` (wall-clock seconds, at most 1e6; ``None`` only together with ``iterations``),
 /// ``iterations`` (a search budget: with the same seed the plan is the same on every machine),
 /// ``anytime`` (keep improving until the budget ends, then return the best plan), ``threads``
-/// (must be 1: the library has no multi-threaded planning, every planner runs on one thread;
-/// any other value raises ``ValueError``).
+/// (1 to 64: every MS-MCTS stage is searched by that many trees on as many threads, the
+/// iterations split evenly over them; the same seed and the same ``threads`` give the same
+/// plan, a different ``threads`` in general another one; more than 1 only for the MS-MCTS
+/// family, the planners of ``planners()`` named ``ms-mcts...``; anything else raises
+/// ``ValueError``).
 ///
 /// The GIL is released while the planner runs, so other Python threads go on. Ctrl-C (or any
 /// signal whose handler raises) stops the planner through its cancel flag and raises
@@ -332,12 +335,7 @@ fn plan<'py>(
         .map(|t| uint("threads", t))
         .transpose()?
         .unwrap_or(1);
-    if threads != 1 {
-        return Err(PyValueError::new_err(format!(
-            "threads: must be 1, got {threads} (the library has no multi-threaded planning: \
-             every planner runs on one thread)"
-        )));
-    }
+    let threads = usize::try_from(threads).unwrap_or(usize::MAX);
     let time_limit = match time_limit {
         None if iterations.is_none() => {
             return Err(PyValueError::new_err(
@@ -356,12 +354,13 @@ fn plan<'py>(
             )));
         }
     };
-    let Some(chosen) = planner_by_name(planner) else {
+    let Some(chosen) = planner_with_threads(planner, threads) else {
         return Err(PyValueError::new_err(format!(
             "planner: unknown planner {planner:?} (known: {})",
             PLANNER_NAMES.join(", ")
         )));
     };
+    check_threads(planner, threads).map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
     let scene = load_scene(instance)?;
     let name = chosen.name().to_string();
     let cancel = Arc::new(AtomicBool::new(false));

@@ -215,6 +215,21 @@ def test_same_seed_and_iterations_give_the_same_plan_from_a_dict_and_from_a_path
     assert msmcts.lower_bounds(path) == msmcts.lower_bounds(instance)
 
 
+def test_threads_search_the_stages_in_parallel_with_valid_reproducible_plans():
+    instance = hard_instance()
+    for planner in ["ms-mcts", "ms-mcts-fvs"]:
+        two = msmcts.plan(instance, planner=planner, seed=3, iterations=100_000, threads=2)
+        assert two["solved"], two
+        # Validated on the way out, and again here by the judge.
+        assert msmcts.validate(instance, two)["steps"] == len(two["actions"])
+        again = msmcts.plan(instance, planner=planner, seed=3, iterations=100_000, threads=2)
+        assert without_time(again) == without_time(two)
+    # One thread is the default: the serial planner.
+    one = msmcts.plan(instance, planner="ms-mcts", seed=3, iterations=100_000, threads=1)
+    default = msmcts.plan(instance, planner="ms-mcts", seed=3, iterations=100_000)
+    assert without_time(one) == without_time(default)
+
+
 def test_tuples_and_ints_are_read_like_json_lists_and_numbers():
     inst = copy.deepcopy(SWAP)
     inst["workspace"] = {"width": 20, "depth": 20}
@@ -348,8 +363,15 @@ def test_bad_plans_raise_value_error_naming_the_field(plan, message):
         ({"seed": 1.5}, TypeError, "seed: expected an int, got float"),
         ({"seed": True}, TypeError, "seed: expected an int, got bool"),
         ({"iterations": -5}, ValueError, "iterations: must be an integer from 0 to"),
-        ({"threads": 2}, ValueError, "threads: must be 1, got 2 (the library has no multi-threaded"),
-        ({"threads": 0}, ValueError, "threads: must be 1, got 0 (the library has no multi-threaded"),
+        ({"threads": 0}, ValueError, "threads: must be between 1 and 64, got 0"),
+        ({"threads": 65}, ValueError, "threads: must be between 1 and 64, got 65"),
+        ({"threads": 2**64}, ValueError, "threads: must be an integer from 0 to"),
+        (
+            {"threads": 2, "planner": "birrt-mrs"},
+            ValueError,
+            "threads: birrt-mrs plans on one thread; more than one thread applies to the MS-MCTS",
+        ),
+        ({"threads": True}, TypeError, "threads: expected an int, got bool"),
         ({"threads": 1.0}, TypeError, "threads: expected an int, got float"),
         ({"time_limit": None}, ValueError, "time_limit: None is allowed only with iterations"),
         ({"time_limit": 0.0}, ValueError, "time_limit: must be a positive number"),
