@@ -18,7 +18,9 @@ use rearrangement::generate::{
 };
 use rearrangement::plan::PlanFile;
 use rearrangement::planner::PlanOptions;
-use rearrangement::registry::{DEFAULT_PLANNER, PLANNER_NAMES, check_threads, planner_with_threads};
+use rearrangement::registry::{
+    DEFAULT_PLANNER, PLANNER_NAMES, check_threads, planner_with_threads,
+};
 use rearrangement::render::{scene_svg, storyboard_svg};
 use rearrangement::run::{Outcome, plan_checked};
 use rearrangement::scene::{Instance, Scene, SceneError};
