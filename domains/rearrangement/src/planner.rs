@@ -59,7 +59,8 @@ pub struct PlanStats {
     /// several search threads (the MS-MCTS family's `threads`), the sum over the stage searches
     /// of the most iterations one tree ran. `iterations / critical_iterations` is the speed-up
     /// the threads would give on idle cores if iterations cost the same everywhere (a measure
-    /// that, unlike time, does not depend on the machine or its load).
+    /// that, unlike time, does not depend on the machine or its load). The MS-MCTS family and
+    /// the baselines set it; `optimal` leaves it 0.
     pub critical_iterations: u64,
     /// Wall-clock time of the call.
     pub elapsed: Duration,
