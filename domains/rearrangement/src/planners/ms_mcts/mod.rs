@@ -129,8 +129,8 @@ pub struct MsMctsConfig {
     /// With several threads ([`MsMcts::with_threads`]): iterations each tree of a stage search
     /// runs per lockstep round (4). The trees stop together after the first round in which one
     /// reaches the stage goal, so a round wastes up to this many iterations per tree, and costs
-    /// one synchronisation of the threads; a stage search takes about 35 iterations on the
-    /// authors' hard instances. Iterations on the critical path there, 2 threads: 17,913 with
+    /// one synchronisation of the threads; a stage search takes fewer than 40 iterations on
+    /// average on the authors' hard instances. Iterations on the critical path there, 2 threads: 17,913 with
     /// rounds of 1, 18,153 of 4, 18,713 of 16 (one thread: 22,232; docs/BENCHMARKS.md,
     /// *Parallel stage search*).
     pub stage_round: u64,
