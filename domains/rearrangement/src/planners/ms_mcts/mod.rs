@@ -817,6 +817,25 @@ mod tests {
         };
         let result = MsMcts::paper().with_threads(2).plan(&scene, &options, 0);
         assert!(matches!(result, Err(PlanFailure::Budget(_))), "{result:?}");
+        // Anytime with no budget but the flag: plans with two threads are built one after
+        // another until the flag is set, then the best is returned.
+        let planner = MsMcts::paper().with_threads(2);
+        let cancel = Arc::new(AtomicBool::new(false));
+        let options = PlanOptions {
+            anytime: true,
+            cancel: Some(Arc::clone(&cancel)),
+            ..options
+        };
+        let result = std::thread::scope(|s| {
+            let planning = s.spawn(|| planner.plan(&scene, &options, 0));
+            std::thread::sleep(Duration::from_millis(100));
+            cancel.store(true, Ordering::Relaxed);
+            planning.join().unwrap()
+        });
+        let planned = result.unwrap();
+        validate(&scene, &planned.actions).unwrap();
+        assert!(planned.stats.searches > 8, "{:?}", planned.stats);
+        assert!(planned.stats.critical_iterations < planned.stats.iterations);
     }
 
     #[test]
