@@ -7,7 +7,9 @@
 //! time and nodes, stopping at the first goal node ([`StopMode::FirstGoal`]) or keeping the
 //! best goal path until the budget ends ([`StopMode::Anytime`]). All randomness comes from
 //! ChaCha RNGs seeded from one `u64`, so the same seed gives the same result.
-//! [`ParallelSearch`] runs independent trees on rayon; [`Search::advance`] re-roots the tree
+//! [`ParallelSearch`] runs independent trees on rayon, to the end of their budgets
+//! ([`ParallelSearch::run`]) or in lockstep rounds until one reaches a goal
+//! ([`ParallelSearch::run_until_goal`]); [`Search::advance`] re-roots the tree
 //! on a committed action; [`export`] writes the top of a tree as DOT or JSON.
 //!
 //! # Example

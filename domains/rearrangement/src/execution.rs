@@ -232,7 +232,7 @@ impl Turn {
         self.walls_sampled(length, width, depth, tol, 0.0, samples)
     }
 
-    /// The planner's wall check: rectangles every [`PLANNER_WALL_STEP`] radians, each checked
+    /// The planner's wall check: rectangles every `PLANNER_WALL_STEP` (1e-3) radians, each checked
     /// against the walls stricter by `e = sqrt(L^2 + h^2) * step / 2` (and from `y = -e` up),
     /// which covers every angle between two samples: a point of `R(theta', L)` lies within `e`
     /// of the rotated point of the nearest sampled rectangle. It never calls a turn clear that
@@ -299,7 +299,7 @@ impl Turn {
     }
 
     /// The planner's box check: rectangles at most `2 PLANNER_BOX_SLACK / sqrt(L^2 + h^2)`
-    /// radians apart (and at most [`PLANNER_WALL_STEP`]), each checked against the depth
+    /// radians apart (and at most `PLANNER_WALL_STEP`, 1e-3), each checked against the depth
     /// `tol - e`, `e = sqrt(L^2 + h^2) step / 2`: a rectangle between two samples is penetrated
     /// at most `e` deeper than the nearer one, so it never calls a turn clear that a box
     /// penetrates deeper than `tol`.
@@ -358,7 +358,7 @@ pub enum Judge {
     Planner,
 }
 
-/// One action's turn in its arrangement: what [`turn_free`] needs.
+/// One action's turn in its arrangement: what [`TurnCase::turn_free`] needs.
 #[derive(Debug, Clone, Copy)]
 pub struct TurnCase<'a> {
     /// The scene.
