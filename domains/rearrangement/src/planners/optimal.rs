@@ -33,6 +33,7 @@
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
+use crate::execution::{execute, execute_action, motion_length, totals, turn_angle};
 use crate::geometry::{BUFFER_MARGIN, BUFFER_TOL, Point, TOL, Tunnel, discs_overlap};
 use crate::plan::Action;
 use crate::planner::{
@@ -45,11 +46,87 @@ use crate::validate::{lower_bounds, off_goal};
 /// Objects the search handles; larger scenes get the `ms-mcts-fvs` plan.
 pub const MAX_SEARCH_OBJECTS: usize = 16;
 
-/// The cost plans are ranked by: fewer steps first, then the smaller distance. The distance is
-/// the relocation distance today; this is the one place to change it (with
-/// [`distance_lower_bound`], which the search prunes by).
-pub fn plan_cost(actions: &[Action]) -> (usize, f64) {
-    (actions.len(), actions.iter().map(Action::distance).sum())
+/// The cost plans are ranked by: fewer steps first, then the smaller executed distance
+/// (docs/MODEL.md, *Execution*: minimal retrieval, as [`crate::execution::execute`] computes
+/// it), then the smaller relocation distance. This is the one place the ranking is defined; the
+/// search prunes by [`Cost::lower_bound`] and [`move_lower_bound`], which bound both distances
+/// from below.
+pub fn plan_cost(scene: &Scene, actions: &[Action]) -> PlanCost {
+    let executed = totals(&execute(scene, actions)).executed;
+    PlanCost {
+        steps: actions.len(),
+        cost: Cost {
+            executed,
+            relocation: actions.iter().map(Action::distance).sum(),
+        },
+    }
+}
+
+/// A plan's rank (see [`plan_cost`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanCost {
+    /// Actions.
+    pub steps: usize,
+    /// The distances that break ties among plans of equal steps.
+    pub cost: Cost,
+}
+
+/// The two distances of a plan (or of part of one), executed first.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Cost {
+    /// Executed gripper distance (minimal retrieval).
+    pub executed: f64,
+    /// Relocation distance.
+    pub relocation: f64,
+}
+
+/// Slack of the distance comparisons (floating-point sums in a different order).
+const COST_EPS: f64 = 1e-9;
+
+impl Cost {
+    /// Whether `self` ranks strictly before `other`: less executed distance, or the same
+    /// (within `1e-9`) and less relocation.
+    pub fn better_than(&self, other: &Cost) -> bool {
+        self.executed < other.executed - COST_EPS
+            || (self.executed <= other.executed + COST_EPS
+                && self.relocation < other.relocation - COST_EPS)
+    }
+
+    /// Whether no plan whose distances are at least `self` (a lower bound) can rank strictly
+    /// before `best`.
+    fn cannot_beat(&self, best: &Cost) -> bool {
+        !self.better_than(best)
+    }
+
+    fn plus(&self, other: &Cost) -> Cost {
+        Cost {
+            executed: self.executed + other.executed,
+            relocation: self.relocation + other.relocation,
+        }
+    }
+}
+
+/// A lower bound on the executed length of any action of `scene` that moves an object from
+/// `from` to `to`, whatever the arrangement: the motion at the largest reach it may turn at.
+///
+/// *Proof.* By docs/MODEL.md, *Execution*, the motion's length is
+/// `2 (d_f + d_t) - rho (2 - dtheta)` ([`motion_length`]) with the executed reach `rho` equal to
+/// 0 when the turn `dtheta` is at least [`crate::execution::WIDE_TURN`] (= 2), and otherwise
+/// the free reach, which lies in `[0, min(d_f, d_t)]` ([`crate::execution::TurnCase::free_reach`]
+/// never goes beyond `max_reach`). For `dtheta < 2` the factor `2 - dtheta` is positive, so
+/// the length falls as `rho` grows and is smallest at `rho = min(d_f, d_t)`; for a wide turn
+/// it is `2 (d_f + d_t)` whatever happens. The same function evaluated at a larger reach gives
+/// a value no larger in floating point too (multiplication and subtraction are monotone), so
+/// the bound holds for the computed lengths, not only the exact ones. A property test checks
+/// it against [`execute`] on random plans.
+pub fn move_lower_bound(scene: &Scene, from: Point, to: Point) -> f64 {
+    let home = scene.home;
+    let reach = if turn_angle(home, from, to) < crate::execution::WIDE_TURN {
+        (from - home).length().min((to - home).length())
+    } else {
+        0.0
+    };
+    motion_length(home, from, to, reach)
 }
 
 /// How the candidate set is laid out.
@@ -59,6 +136,11 @@ pub struct OptimalParams {
     pub spacing: f64,
     /// Representatives kept per class of equivalent grid points.
     pub per_class: usize,
+    /// A second grid, shifted by half a step along both axes.
+    pub offset_grid: bool,
+    /// Points that just clear (by twice the buffer margin) another object's start or goal, a
+    /// tunnel to one, or have a tunnel that just clears one ([`contact_points`]).
+    pub contacts: bool,
 }
 
 impl Default for OptimalParams {
@@ -69,6 +151,8 @@ impl Default for OptimalParams {
         OptimalParams {
             spacing: 0.5,
             per_class: 2,
+            offset_grid: false,
+            contacts: false,
         }
     }
 }
@@ -157,22 +241,39 @@ impl Candidates {
             let step = |extent: f64| (params.spacing * r).max(extent / MAX_AXIS as f64);
             let xs = axis(r, scene.width, step(scene.width));
             let ys = axis(r, scene.depth, step(scene.depth));
-            let mut grid: Vec<Slot> = Vec::new();
+            let mut points: Vec<Point> = Vec::new();
             for &y in &ys {
                 for &x in &xs {
-                    let p = Point::new(x, y);
-                    if !scene.inside(i, p, BUFFER_TOL) {
-                        continue;
-                    }
-                    let t = scene.tunnel(p, i);
-                    if !scene.tunnel_clear_of_walls(&t, BUFFER_TOL)
-                        || !scene.disc_clear_of_obstacles(p, r, BUFFER_TOL)
-                        || !scene.tunnel_clear_of_obstacles(&t, BUFFER_TOL)
-                    {
-                        continue;
-                    }
-                    grid.push(slot(scene, i, p, false));
+                    points.push(Point::new(x, y));
                 }
+            }
+            if params.offset_grid {
+                let half = |v: &[f64]| -> Vec<f64> {
+                    v.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
+                };
+                let (hx, hy) = (half(&xs), half(&ys));
+                for &y in &hy {
+                    for &x in &hx {
+                        points.push(Point::new(x, y));
+                    }
+                }
+            }
+            if params.contacts {
+                contact_points(scene, i, params.spacing, &mut points);
+            }
+            let mut grid: Vec<Slot> = Vec::new();
+            for p in points {
+                if !scene.inside(i, p, BUFFER_TOL) {
+                    continue;
+                }
+                let t = scene.tunnel(p, i);
+                if !scene.tunnel_clear_of_walls(&t, BUFFER_TOL)
+                    || !scene.disc_clear_of_obstacles(p, r, BUFFER_TOL)
+                    || !scene.tunnel_clear_of_obstacles(&t, BUFFER_TOL)
+                {
+                    continue;
+                }
+                grid.push(slot(scene, i, p, false));
             }
             let mut classes: HashMap<[u64; 6], Vec<Slot>> = HashMap::new();
             for s in grid {
@@ -227,6 +328,7 @@ impl Candidates {
                 }
                 own.extend(kept);
             }
+            own.truncate(MAX_SLOTS);
             slots.push(own);
         }
         Candidates { slots }
@@ -241,7 +343,80 @@ impl Candidates {
     fn len(&self, i: usize) -> usize {
         self.slots[i].len()
     }
+
+    /// This set with the buffers of `more` added (those not already at one of its positions,
+    /// within the judge's tolerance): a superset, so a search exhausted over it is exhausted
+    /// over this set too.
+    pub fn extended(mut self, more: Candidates) -> Candidates {
+        for (own, extra) in self.slots.iter_mut().zip(more.slots) {
+            for s in extra.into_iter().skip(2) {
+                if !own
+                    .iter()
+                    .any(|o| crate::geometry::same_position(o.point, s.point, TOL))
+                {
+                    own.push(s);
+                }
+            }
+            own.truncate(MAX_SLOTS);
+        }
+        self
+    }
+
+    /// Total number of buffers over all objects.
+    pub fn total_buffers(&self) -> usize {
+        self.slots.iter().map(|s| s.len() - 2).sum()
+    }
 }
+
+/// Points for object `i` that clear another object's start or goal, or a tunnel, by twice the
+/// buffer margin: around every start and goal `q` of another object `j`, at distance
+/// `r_i + r_j + 2 m` in 24 directions; beside every tunnel to such a `q`, at `h + r_i + 2 m` from
+/// its centre line, every `spacing * r_i` along it; and on the two rays from the home whose
+/// tunnels pass `q` at `h + r_j + 2 m`, every `spacing * r_i` (`m` the buffer margin, `h` half
+/// the path width). Points off the floor are dropped later with the grid's.
+fn contact_points(scene: &Scene, i: usize, spacing: f64, out: &mut Vec<Point>) {
+    let r = scene.radii[i];
+    let c = 2.0 * BUFFER_MARGIN;
+    let h = 0.5 * scene.path_width;
+    // As coarse as the grid at most (a bounded number of points on any floor).
+    let step = (spacing * r).max(scene.width.max(scene.depth) / MAX_AXIS as f64);
+    let home = scene.home;
+    let far = (scene.width * scene.width + (scene.depth - home.y).powi(2)).sqrt() + r;
+    for j in (0..scene.len()).filter(|&j| j != i) {
+        let rj = scene.radii[j];
+        for q in [scene.starts[j], scene.goals[j]] {
+            for k in 0..24 {
+                let a = k as f64 * std::f64::consts::TAU / 24.0;
+                out.push(q + Point::new(a.cos(), a.sin()) * (r + rj + c));
+            }
+            let t = scene.tunnel(q, j);
+            let perp = Point::new(-t.dir.y, t.dir.x);
+            let mut s = 0.0;
+            while s <= t.length + r {
+                for side in [-1.0, 1.0] {
+                    out.push(t.origin + t.dir * s + perp * (side * (t.half_width + r + c)));
+                }
+                s += step;
+            }
+            let d = (q - home).length();
+            if d > h + rj + c {
+                let base = (q - home).y.atan2((q - home).x);
+                let off = ((h + rj + c) / d).asin();
+                for a in [base - off, base + off] {
+                    let u = Point::new(a.cos(), a.sin());
+                    let mut s = step;
+                    while s <= far {
+                        out.push(home + u * s);
+                        s += step;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Slots per object at most (slot indices are `u16`).
+const MAX_SLOTS: usize = u16::MAX as usize;
 
 /// Grid points along each side of the floor at most (the grid is coarsened beyond).
 const MAX_AXIS: usize = 160;
@@ -353,7 +528,21 @@ struct Heuristic<'a> {
     n: usize,
     /// Objects whose start is their goal (their start slot is never used).
     home: u64,
+    /// The first global index of each object's slots.
+    offset: Vec<usize>,
+    /// Words of a bit row over all slots.
+    words: usize,
+    /// Per slot (global index), its relations to every slot of the other objects, computed
+    /// the first time an object stands there: [`BLOCKS`], [`BLOCKED`], [`OVERLAPS`].
+    rows: Vec<[std::cell::OnceCell<Box<[u64]>>; 3]>,
 }
+
+/// Row kind: this slot's disc blocks the other slot's tunnel.
+const BLOCKS: usize = 0;
+/// Row kind: the other slot's disc blocks this slot's tunnel.
+const BLOCKED: usize = 1;
+/// Row kind: the two discs overlap.
+const OVERLAPS: usize = 2;
 
 impl<'a> Heuristic<'a> {
     /// The rules over `cand` for `scene` (at most [`MAX_SEARCH_OBJECTS`] objects).
@@ -362,12 +551,53 @@ impl<'a> Heuristic<'a> {
         let home = (0..n)
             .filter(|&i| !off_goal(scene, i))
             .fold(0, |m, i| m | 1 << i);
+        let mut offset = Vec::with_capacity(n + 1);
+        let mut total = 0;
+        for i in 0..n {
+            offset.push(total);
+            // Each object's slots start a word of the rows (see `refused_by_buffers`).
+            total += cand.len(i).div_ceil(64) * 64;
+        }
+        offset.push(total);
         Heuristic {
             scene,
             cand,
             n,
             home,
+            offset,
+            words: total.div_ceil(64),
+            rows: (0..total).map(|_| Default::default()).collect(),
         }
+    }
+
+    /// The relation `kind` between object `i` at slot `p` (where it stands) and object `j` at
+    /// slot `q`: the same value as [`Heuristic::blocks`] or [`Heuristic::overlaps`], from a
+    /// row computed once per slot.
+    fn rel(&self, kind: usize, i: usize, p: u16, j: usize, q: u16) -> bool {
+        let b = self.offset[j] + q as usize;
+        self.row(kind, i, p)[b / 64] >> (b % 64) & 1 == 1
+    }
+
+    /// The row `kind` of object `i` at slot `p` (see [`Heuristic::rel`]).
+    fn row(&self, kind: usize, i: usize, p: u16) -> &[u64] {
+        let a = self.offset[i] + p as usize;
+        self.rows[a][kind].get_or_init(|| {
+            let mut row = vec![0u64; self.words].into_boxed_slice();
+            for k in (0..self.n).filter(|&k| k != i) {
+                for r in 0..self.cand.len(k) as u16 {
+                    let v = match kind {
+                        BLOCKS => self.blocks(i, p, k, r),
+                        BLOCKED => self.blocks(k, r, i, p),
+                        _ => self.overlaps(i, p, k, r),
+                    };
+                    if v {
+                        let b = self.offset[k] + r as usize;
+                        row[b / 64] |= 1 << (b % 64);
+                    }
+                }
+            }
+            row
+        })
     }
 
     fn slot(&self, i: usize, k: u16) -> &Slot {
@@ -412,7 +642,7 @@ impl<'a> Heuristic<'a> {
         while buf != 0 {
             let j = buf.trailing_zeros() as usize;
             buf &= buf - 1;
-            if self.blocks(j, st.slot[j], i, p) {
+            if self.rel(BLOCKS, j, st.slot[j], i, p) {
                 return false;
             }
         }
@@ -420,7 +650,13 @@ impl<'a> Heuristic<'a> {
     }
 
     /// Whether object `i` can be placed at slot `q` in `st` (it has been picked).
+    #[cfg(test)]
     fn can_place(&self, st: &State, i: usize, q: u16) -> bool {
+        self.can_place_fixed(st, i, q) && !bit_of(&self.refused_by_buffers(st, i), q)
+    }
+
+    /// The rules of [`Heuristic::can_place`] against the objects at their start or goal.
+    fn can_place_fixed(&self, st: &State, i: usize, q: u16) -> bool {
         let s = self.slot(i, q);
         let others = !(1u64 << i);
         if ((s.ov_s | s.by_s) & st.at_start & others) | ((s.ov_g | s.by_g) & st.at_goal & others)
@@ -434,16 +670,26 @@ impl<'a> Heuristic<'a> {
         {
             return false;
         }
-        let mut buf = st.in_buffer & others;
+        true
+    }
+
+    /// The slots of object `i` where the objects in a buffer in `st` refuse it (a disc there
+    /// overlaps one of them, or one of them blocks its tunnel), as bits by slot index.
+    fn refused_by_buffers(&self, st: &State, i: usize) -> Vec<u64> {
+        let (lo, hi) = (self.offset[i] / 64, self.offset[i + 1].div_ceil(64));
+        let mut out = vec![0u64; hi - lo];
+        let mut buf = st.in_buffer & !(1u64 << i);
         while buf != 0 {
             let j = buf.trailing_zeros() as usize;
             buf &= buf - 1;
             let pj = st.slot[j];
-            if self.overlaps(i, q, j, pj) || self.blocks(j, pj, i, q) {
-                return false;
+            let ov = self.row(OVERLAPS, j, pj);
+            let bl = self.row(BLOCKS, j, pj);
+            for (k, w) in out.iter_mut().enumerate() {
+                *w |= ov[lo + k] | bl[lo + k];
             }
         }
-        true
+        out
     }
 
     /// A lower bound on the steps of any plan, over the same moves, from `st` to the goal:
@@ -486,6 +732,7 @@ impl<'a> Heuristic<'a> {
             out: [0; MAX_SEARCH_OBJECTS],
             pick_block: [0; MAX_SEARCH_OBJECTS],
             goal_block: 0,
+            at_goal: st.at_goal,
         };
         let mut bits = off;
         while bits != 0 {
@@ -500,7 +747,7 @@ impl<'a> Heuristic<'a> {
             while buf != 0 {
                 let j = buf.trailing_zeros() as usize;
                 buf &= buf - 1;
-                if row >> j & 1 == 0 && self.blocks(i, p, j, st.slot[j]) {
+                if row >> j & 1 == 0 && self.rel(BLOCKED, j, st.slot[j], i, p) {
                     row |= 1 << j;
                 }
             }
@@ -517,7 +764,11 @@ impl<'a> Heuristic<'a> {
     /// on `i`), and every object that blocks a pick of another object or a placing at a goal
     /// still does. If `i` is at its goal it becomes off: one more object off, a graph that
     /// contains the present one, and the blocking objects other than `i` still blocking.
-    fn after_leaving(&self, p: &Parts, i: usize) -> usize {
+    ///
+    /// Returned as its terms ([`Leaving`], the bound [`Leaving::bound`]). When `i` is at its
+    /// goal, its own goal's blockers join `blocking`: it is off its goal afterwards, and its
+    /// goal blocks what it blocks.
+    fn leaving(&self, p: &Parts, i: usize) -> Leaving {
         let bit = 1u64 << i;
         if p.off & bit != 0 {
             let mut blocking = p.goal_block;
@@ -526,16 +777,91 @@ impl<'a> Heuristic<'a> {
                     blocking |= b;
                 }
             }
-            p.off.count_ones() as usize
-                + min_fvs(&p.out[..self.n], p.off & !bit)
-                + 2 * blocking.count_ones() as usize
+            Leaving {
+                off: p.off.count_ones() as usize,
+                fvs: min_fvs(&p.out[..self.n], p.off & !bit),
+                blocking,
+            }
         } else {
-            let blocking = (p.goal_block | p.pick_block.iter().fold(0, |m, b| m | b)) & !bit;
-            p.off.count_ones() as usize
-                + 1
-                + min_fvs(&p.out[..self.n], p.off)
-                + 2 * blocking.count_ones() as usize
+            let own_goal = self.slot(i, GOAL).by_g & p.at_goal;
+            let blocking =
+                (p.goal_block | p.pick_block.iter().fold(0, |m, b| m | b) | own_goal) & !bit;
+            Leaving {
+                off: p.off.count_ones() as usize + 1,
+                fvs: min_fvs(&p.out[..self.n], p.off),
+                blocking,
+            }
         }
+    }
+
+    /// A lower bound on [`Heuristic::estimate`] after the move of object `i` to slot `q` (not
+    /// its goal), from `l = self.leaving(p, i)`: the terms of [`Heuristic::leaving`], and
+    /// in addition the objects at their goal (after the move) whose position blocks the tunnel
+    /// of `i` at `q` (they block its next pick, and count two each in the estimate afterwards).
+    /// Every other term of the estimate afterwards is the same as in `l` except the feedback
+    /// vertex set term, which is `l.fvs` or one more (the edges among the other objects do not
+    /// depend on where `i` stands, so the graph afterwards is the graph without `i`, that `l.fvs`
+    /// is the term of, plus `i`; the search settles which with [`fvs_grows`]).
+    fn after_move(&self, p: &Parts, i: usize, l: &Leaving, q: u16) -> usize {
+        let at_goal = p.at_goal & !(1u64 << i);
+        let blocking = l.blocking | (self.slot(i, q).by_g & at_goal);
+        l.off + l.fvs + 2 * blocking.count_ones() as usize
+    }
+
+    /// The edges of `i` in the precedence graph of [`Heuristic::parts`] at `st` (object `i` off
+    /// its goal there): `(out, in)`, the objects `i` has an edge to and those with an edge to
+    /// `i`, among the objects off their goal.
+    fn edges_of(&self, st: &State, i: usize) -> (u64, u64) {
+        let all = (1u64 << self.n) - 1;
+        let off = all & !st.at_goal;
+        let bit = 1u64 << i;
+        let q = st.slot[i];
+        let s = self.slot(i, q);
+        let g = self.slot(i, GOAL);
+        let mut row = (s.blk_g | s.ov_g | s.by_g | g.by_g) & off;
+        row |= s.blk_s & off & st.at_start;
+        let in_buffer = st.in_buffer & bit != 0;
+        let at_start = st.at_start & bit != 0;
+        let mut col = 0u64;
+        let mut bits = off & !bit;
+        while bits != 0 {
+            let j = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            let pj = st.slot[j];
+            if st.in_buffer >> j & 1 == 1 && row >> j & 1 == 0 && self.rel(BLOCKED, j, pj, i, q) {
+                row |= 1 << j;
+            }
+            let sj = self.slot(j, pj);
+            let gj = self.slot(j, GOAL);
+            let fixed = (sj.blk_g | sj.ov_g | sj.by_g | gj.by_g) & bit != 0;
+            if fixed
+                || (at_start && sj.blk_s & bit != 0)
+                || (in_buffer && self.rel(BLOCKS, j, pj, i, q))
+            {
+                col |= 1 << j;
+            }
+        }
+        (row & !bit, col)
+    }
+}
+
+/// The terms of [`Heuristic::leaving`] for one object: the bound
+/// `off + fvs + 2 |blocking|`.
+#[derive(Debug, Clone, Copy)]
+struct Leaving {
+    /// Objects off their goal after the move.
+    off: usize,
+    /// The minimum feedback vertex set of the graph among the objects off their goal, without
+    /// the moved object.
+    fvs: usize,
+    /// Objects at their goal after the move certain to block a pick or a placing at a goal,
+    /// whatever the target.
+    blocking: u64,
+}
+
+impl Leaving {
+    fn bound(&self) -> usize {
+        self.off + self.fvs + 2 * self.blocking.count_ones() as usize
     }
 }
 
@@ -545,18 +871,58 @@ struct Parts {
     out: [u64; MAX_SEARCH_OBJECTS],
     pick_block: [u64; MAX_SEARCH_OBJECTS],
     goal_block: u64,
+    /// The objects at their goal.
+    at_goal: u64,
 }
 
-/// A lower bound on the remaining distance from `st`: every object away from its goal travels at
-/// least from where it stands to its goal (triangle inequality over its moves).
-fn distance_lower_bound(h: &Heuristic<'_>, st: &State) -> f64 {
-    let mut d = 0.0;
+/// A lower bound on the distances still to come from `st` ([`Cost`]). Every object away from
+/// its goal moves at least once more, ending at its goal.
+///
+/// *Relocation:* it travels at least from where it stands to its goal (triangle inequality over
+/// its moves).
+///
+/// *Executed:* its remaining actions cost at least [`move_lower_bound`] from where it stands to
+/// its goal. With one action that is the bound itself. With two or more, the first starts where
+/// it stands and the last ends at the goal, and every motion is at least twice the farther of
+/// its two distances from the home (`2 max(d_f, d_t) + min(d_f, d_t) dtheta` at full reach, or
+/// `2 (d_f + d_t)`), so together at least `2 (d_p + d_g)`, which is at least the one-action
+/// bound (`2 max + min dtheta <= 2 (d_p + d_g)` for `dtheta < 2`). Actions of different objects
+/// are different actions, so the bounds add up.
+fn distance_lower_bound(h: &Heuristic<'_>, st: &State) -> Cost {
+    let mut c = Cost::default();
     for i in 0..h.n {
         if st.slot[i] != GOAL {
-            d += (h.slot(i, st.slot[i]).point - h.slot(i, GOAL).point).length();
+            let (p, g) = (h.slot(i, st.slot[i]).point, h.slot(i, GOAL).point);
+            c.relocation += (p - g).length();
+            c.executed += move_lower_bound(h.scene, p, g);
         }
     }
-    d
+    c
+}
+
+/// Bit `q` of a bit row (slot indices of one object).
+fn bit_of(row: &[u64], q: u16) -> bool {
+    row[q as usize / 64] >> (q % 64) & 1 == 1
+}
+
+/// Whether the minimum feedback vertex set grows past `k` (the term of the graph of `p`
+/// without `i`) when `i`, off its goal, has the edges `(out, in)` instead of those in `p`.
+fn fvs_grows(p: &Parts, i: usize, edges: (u64, u64), k: usize) -> bool {
+    let bit = 1u64 << i;
+    let (row, col) = edges;
+    if row == 0 || col == 0 {
+        return false;
+    }
+    let mut out = p.out;
+    for (j, r) in out.iter_mut().enumerate() {
+        *r &= !bit;
+        if col >> j & 1 == 1 {
+            *r |= bit;
+        }
+    }
+    out[i] = row;
+    let n = out.len();
+    !has_fvs(&out[..n], p.off | bit, k)
 }
 
 /// Nodes of `alive` that lie on no cycle removed, repeatedly (no edge in, or no edge out).
@@ -698,11 +1064,14 @@ struct Search<'a> {
     nodes: u64,
     /// Heuristic evaluations (the clock is read every 512).
     estimates: u64,
-    table: KeyMap<(u16, f64)>,
+    table: KeyMap<(u16, Cost)>,
     hcache: KeyMap<u16>,
     path: Vec<Move>,
-    /// The best plan found by the current phase and its distance.
-    found: Option<(Vec<Move>, f64)>,
+    /// The best plan found by the current phase and its distances.
+    found: Option<(Vec<Move>, Cost)>,
+    /// Where every object stands (the points of its slots; the starts at first, as
+    /// [`execute`] replays a plan).
+    arrangement: Vec<Point>,
     stopped: bool,
     /// Distance phase: prune by distance against `found`.
     by_distance: bool,
@@ -744,51 +1113,107 @@ impl Search<'_> {
         v
     }
 
-    /// Depth-first below `bound` steps from `st` at depth `g` (distance `dist` so far), the
+    /// The distances of the move of object `i` from slot `from` to slot `to` (`st` is the
+    /// arrangement after it, `self.arrangement` the one before), or `None` when a plan through
+    /// it cannot beat the best found (`so_far`: the distances up to here): first with
+    /// [`move_lower_bound`], then with the executed length itself (the free reach in this
+    /// arrangement, as [`execute`] computes it for the plan).
+    fn move_cost(&self, st: &State, i: usize, from: u16, to: u16, so_far: &Cost) -> Option<Cost> {
+        let (a, b) = (self.h.slot(i, from).point, self.h.slot(i, to).point);
+        let relocation = (b - a).length();
+        let rest = distance_lower_bound(&self.h, st);
+        let best = self.found.as_ref().map(|(_, c)| *c);
+        let mut c = Cost {
+            executed: move_lower_bound(self.h.scene, a, b),
+            relocation,
+        };
+        if best.is_some_and(|best| so_far.plus(&c).plus(&rest).cannot_beat(&best)) {
+            return None;
+        }
+        let action = Action {
+            object: i,
+            from: a,
+            to: b,
+        };
+        c.executed = execute_action(self.h.scene, &self.arrangement, &action).length;
+        if best.is_some_and(|best| so_far.plus(&c).plus(&rest).cannot_beat(&best)) {
+            return None;
+        }
+        Some(c)
+    }
+
+    /// Depth-first below `bound` steps from `st` at depth `g` (distances `cost` so far), the
     /// last move by object `last` (`u8::MAX`: none). In the step phase it stops at the first
     /// plan; in the distance phase it keeps the plan of least distance.
-    fn dfs(&mut self, st: &mut State, g: usize, dist: f64, last: u8, bound: usize) -> bool {
-        let hv = self.estimate(st);
+    fn dfs(
+        &mut self,
+        st: &mut State,
+        g: usize,
+        cost: Cost,
+        last: u8,
+        bound: usize,
+        hint: Option<usize>,
+    ) -> bool {
+        let hv = match hint {
+            Some(h) => {
+                debug_assert_eq!(h, self.h.estimate(st), "the exact estimate after a move");
+                h
+            }
+            None => self.estimate(st),
+        };
         if self.stopped || g + hv > bound {
             return false;
         }
         if self.by_distance
             && let Some((_, best)) = &self.found
-            && dist + distance_lower_bound(&self.h, st) >= *best - 1e-9
+            && cost
+                .plus(&distance_lower_bound(&self.h, st))
+                .cannot_beat(best)
         {
             return false;
         }
         if hv == 0 && st.at_goal.count_ones() as usize == self.h.n {
-            let better = self.found.as_ref().is_none_or(|(_, d)| dist < *d - 1e-9);
+            let better = self.found.as_ref().is_none_or(|(_, d)| cost.better_than(d));
             if better {
-                self.found = Some((self.path.clone(), dist));
+                self.found = Some((self.path.clone(), cost));
             }
             return !self.by_distance;
         }
         let key = st.slot;
-        if let Some(&(g0, d0)) = self.table.get(&key)
+        if let Some(&(g0, c0)) = self.table.get(&key)
             && g0 as usize <= g
-            && (!self.by_distance || d0 <= dist + 1e-9)
+            && (!self.by_distance
+                || (c0.executed <= cost.executed + COST_EPS
+                    && c0.relocation <= cost.relocation + COST_EPS))
         {
             return false;
         }
         if self.table.len() < TABLE_ENTRIES || self.table.contains_key(&key) {
-            self.table.insert(key, (g as u16, dist));
+            self.table.insert(key, (g as u16, cost));
         }
         if !self.tick() {
             return false;
         }
         let n = self.h.n;
         let parts = self.h.parts(st);
+        let mut memo: Vec<((u64, u64), bool)> = Vec::new();
         // Goal moves first, then the others.
         for pass in 0..2 {
             for i in 0..n {
                 if i as u8 == last || !self.h.can_pick(st, i) {
                     continue;
                 }
-                if pass == 1 && g + 1 + self.h.after_leaving(&parts, i) > bound {
-                    continue;
-                }
+                let leaving = if pass == 1 {
+                    let l = self.h.leaving(&parts, i);
+                    if g + 1 + l.bound() > bound {
+                        continue;
+                    }
+                    Some(l)
+                } else {
+                    None
+                };
+                memo.clear();
+                let refused = self.h.refused_by_buffers(st, i);
                 let from = st.slot[i];
                 let home = self.h.home >> i & 1 == 1;
                 let targets: Box<dyn Iterator<Item = u16>> = if pass == 0 {
@@ -801,13 +1226,51 @@ impl Search<'_> {
                     )
                 };
                 for to in targets {
-                    if to == from || !self.h.can_place(st, i, to) {
+                    if to == from {
                         continue;
                     }
-                    let step = (self.h.slot(i, to).point - self.h.slot(i, from).point).length();
+                    let lb = leaving.as_ref().map(|l| (l, self.h.after_move(&parts, i, l, to)));
+                    if lb.is_some_and(|(_, b)| g + 1 + b > bound)
+                        || bit_of(&refused, to)
+                        || !self.h.can_place_fixed(st, i, to)
+                    {
+                        continue;
+                    }
                     st.set(i, to);
+                    // Away from the goal, the estimate afterwards is the bound or one more:
+                    // settled here with one feedback-vertex-set test per distinct set of
+                    // edges of `i` (many targets share them).
+                    let hint = lb.map(|(l, b)| {
+                        let edges = self.h.edges_of(st, i);
+                        let grows = match memo.iter().find(|m| m.0 == edges) {
+                            Some(m) => m.1,
+                            None => {
+                                let grows = fvs_grows(&parts, i, edges, l.fvs);
+                                memo.push((edges, grows));
+                                grows
+                            }
+                        };
+                        b + usize::from(grows)
+                    });
+                    if hint.is_some_and(|h| g + 1 + h > bound) {
+                        st.set(i, from);
+                        continue;
+                    }
+                    let step = if self.by_distance {
+                        match self.move_cost(st, i, from, to, &cost) {
+                            Some(c) => c,
+                            None => {
+                                st.set(i, from);
+                                continue;
+                            }
+                        }
+                    } else {
+                        Cost::default()
+                    };
                     self.path.push((i as u8, from, to));
-                    let done = self.dfs(st, g + 1, dist + step, i as u8, bound);
+                    self.arrangement[i] = self.h.slot(i, to).point;
+                    let done = self.dfs(st, g + 1, cost.plus(&step), i as u8, bound, hint);
+                    self.arrangement[i] = self.h.slot(i, from).point;
                     self.path.pop();
                     st.set(i, from);
                     if done {
@@ -858,9 +1321,10 @@ pub struct SearchResult {
 pub fn search(
     scene: &Scene,
     cand: &Candidates,
-    upper: Option<(usize, f64)>,
+    upper: Option<PlanCost>,
     options: &PlanOptions,
     deadline: Option<Instant>,
+    tie_break: bool,
 ) -> SearchResult {
     let h = Heuristic::new(scene, cand);
     let mut s = Search {
@@ -873,23 +1337,35 @@ pub fn search(
         hcache: KeyMap::with_capacity_and_hasher(TABLE_ENTRIES, Default::default()),
         path: Vec::new(),
         found: None,
+        arrangement: scene.starts.clone(),
         stopped: false,
         by_distance: false,
     };
     let mut st = State::start(scene);
     let root = s.estimate(&st);
-    let (ub, ub_distance) = upper.unwrap_or((usize::MAX, f64::INFINITY));
+    let (ub, ub_cost) = upper.map_or(
+        (
+            usize::MAX,
+            Cost {
+                executed: f64::INFINITY,
+                relocation: f64::INFINITY,
+            },
+        ),
+        |u| (u.steps, u.cost),
+    );
     let mut lower = root;
-    let mut best: Option<(Vec<Move>, f64)> = None;
+    let mut best: Option<(Vec<Move>, Cost)> = None;
     let mut settled = false;
     // Steps: every bound from the root estimate up, each exhausted before the next.
     let mut bound = root;
     while bound < ub {
         s.table.clear();
         s.found = None;
-        s.dfs(&mut st, 0, 0.0, u8::MAX, bound);
-        if let Some(f) = s.found.take() {
-            best = Some(f);
+        s.dfs(&mut st, 0, Cost::default(), u8::MAX, bound, None);
+        if let Some((m, _)) = s.found.take() {
+            // The step phase does not add up distances: the plan's own.
+            let c = plan_cost(scene, &actions_of(cand, &m)).cost;
+            best = Some((m, c));
             // Every shorter length was exhausted before this one.
             lower = bound;
             settled = true;
@@ -906,21 +1382,21 @@ pub fn search(
     }
     // Distance at the fewest steps.
     let mut distance_settled = false;
-    if settled && !s.stopped {
+    if tie_break && settled && !s.stopped {
         let steps = lower;
         let incumbent = match &best {
             Some((m, d)) => Some((m.clone(), *d)),
-            None if steps == ub => Some((Vec::new(), ub_distance)),
+            None if steps == ub => Some((Vec::new(), ub_cost)),
             None => None,
         };
         s.by_distance = true;
         s.table.clear();
         s.found = incumbent;
-        s.dfs(&mut st, 0, 0.0, u8::MAX, steps);
+        s.dfs(&mut st, 0, Cost::default(), u8::MAX, steps, None);
         distance_settled = !s.stopped;
         if let Some((m, d)) = s.found.take()
             && (!m.is_empty() || steps == 0)
-            && best.as_ref().is_none_or(|(_, bd)| d < *bd - 1e-9)
+            && best.as_ref().is_none_or(|(_, bd)| d.better_than(bd))
         {
             best = Some((m, d));
         }
@@ -969,7 +1445,7 @@ impl Planner for Optimal {
             stats.optimality = Some(cert);
             Ok(Planned { actions, stats })
         };
-        let upper_cost = upper.as_ref().map(|p| plan_cost(&p.actions));
+        let upper_cost = upper.as_ref().map(|p| plan_cost(scene, &p.actions));
         if scene.len() > MAX_SEARCH_OBJECTS {
             let Some(p) = upper else {
                 return Err(PlanFailure::Budget("no plan found".into()));
@@ -992,7 +1468,7 @@ impl Planner for Optimal {
         let search_deadline = options
             .time_limit
             .map(|t| started + t.mul_f64(0.98).saturating_sub(Duration::from_millis(5)));
-        let result = search(scene, &cand, upper_cost, options, search_deadline);
+        let result = search(scene, &cand, upper_cost, options, search_deadline, true);
         stats.iterations += result.nodes;
         let plan = match (result.actions, upper) {
             (Some(a), _) => a,
@@ -1106,6 +1582,7 @@ mod tests {
         let params = OptimalParams {
             spacing: 7.0,
             per_class: 1,
+            ..OptimalParams::default()
         };
         let mut above_tight = 0;
         let mut checked = 0;
@@ -1148,7 +1625,7 @@ mod tests {
                     anytime: false,
                     cancel: None,
                 };
-                let result = search(&scene, &cand, None, &options, None);
+                let result = search(&scene, &cand, None, &options, None, true);
                 let actions = result.actions.expect("a plan over the candidates");
                 assert_eq!(actions.len(), optimum, "n={n} index={index}");
                 assert!(result.steps_settled && result.distance_settled);
