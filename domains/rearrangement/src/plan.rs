@@ -141,6 +141,10 @@ pub struct PlanFile {
     /// the end: `"proven-on-candidates"` or `"best-found"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimality_distance: Option<String>,
+    /// The candidate set the certificate refers to: `"coarse"` or `"fine"` (docs/MODEL.md,
+    /// *The planners*, `optimal`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimality_candidates: Option<String>,
 }
 
 impl PlanFile {
@@ -199,6 +203,7 @@ impl PlanFile {
             optimality: None,
             optimality_bound: None,
             optimality_distance: None,
+            optimality_candidates: None,
         }
     }
 
@@ -225,6 +230,7 @@ impl PlanFile {
                 }
                 .to_string(),
             );
+            self.optimality_candidates = Some(c.candidates.to_string());
         }
         self
     }
@@ -254,6 +260,7 @@ impl PlanFile {
             optimality: None,
             optimality_bound: None,
             optimality_distance: None,
+            optimality_candidates: None,
         }
     }
 }

@@ -95,6 +95,9 @@ pub struct Certificate {
     /// Whether, among plans of the fewest steps over the candidate set, the plan's distance was
     /// proven least too (the tie-break was searched to the end).
     pub distance_settled: bool,
+    /// The candidate set `bound` and `distance_settled` refer to (a planner's own name for it,
+    /// such as `optimal`'s `"coarse"` and `"fine"`).
+    pub candidates: &'static str,
 }
 
 /// A plan found by a planner.

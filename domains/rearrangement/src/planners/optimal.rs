@@ -162,14 +162,37 @@ impl Default for OptimalParams {
 pub struct Optimal {
     name: String,
     params: OptimalParams,
+    fine: Option<OptimalParams>,
 }
 
 impl Optimal {
-    /// The planner with the given candidate layout.
+    /// The planner with the given (coarse) candidate layout, and the fine layout
+    /// [`OptimalParams::fine`] for the second search.
     pub fn new(name: impl Into<String>, params: OptimalParams) -> Self {
         Optimal {
             name: name.into(),
             params,
+            fine: Some(OptimalParams::fine()),
+        }
+    }
+
+    /// The same planner with another layout for the second search (`None`: no second search).
+    pub fn with_fine(mut self, fine: Option<OptimalParams>) -> Self {
+        self.fine = fine;
+        self
+    }
+}
+
+impl OptimalParams {
+    /// The fine layout: the coarse grid with four representatives per class, a second grid
+    /// shifted by half a step, and the contact points. The fine candidate set is the coarse set
+    /// with this layout's buffers added ([`Candidates::extended`]).
+    pub fn fine() -> Self {
+        OptimalParams {
+            spacing: 0.5,
+            per_class: 4,
+            offset_grid: true,
+            contacts: true,
         }
     }
 }
@@ -1064,6 +1087,8 @@ struct Search<'a> {
     nodes: u64,
     /// Heuristic evaluations (the clock is read every 512).
     estimates: u64,
+    /// Executed lengths computed (the clock is read every 64).
+    executions: u64,
     table: KeyMap<(u16, Cost)>,
     hcache: KeyMap<u16>,
     path: Vec<Move>,
@@ -1118,7 +1143,14 @@ impl Search<'_> {
     /// it cannot beat the best found (`so_far`: the distances up to here): first with
     /// [`move_lower_bound`], then with the executed length itself (the free reach in this
     /// arrangement, as [`execute`] computes it for the plan).
-    fn move_cost(&self, st: &State, i: usize, from: u16, to: u16, so_far: &Cost) -> Option<Cost> {
+    fn move_cost(
+        &mut self,
+        st: &State,
+        i: usize,
+        from: u16,
+        to: u16,
+        so_far: &Cost,
+    ) -> Option<Cost> {
         let (a, b) = (self.h.slot(i, from).point, self.h.slot(i, to).point);
         let relocation = (b - a).length();
         let rest = distance_lower_bound(&self.h, st);
@@ -1136,6 +1168,11 @@ impl Search<'_> {
             to: b,
         };
         c.executed = execute_action(self.h.scene, &self.arrangement, &action).length;
+        // Executions cost up to a few tens of microseconds each: the clock is read every 64.
+        self.executions += 1;
+        if self.executions % 64 == 0 && !self.stopped && self.out_of_time() {
+            self.stopped = true;
+        }
         if best.is_some_and(|best| so_far.plus(&c).plus(&rest).cannot_beat(&best)) {
             return None;
         }
@@ -1298,6 +1335,17 @@ fn actions_of(cand: &Candidates, moves: &[Move]) -> Vec<Action> {
         .collect()
 }
 
+/// What [`search`] does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Only the fewest steps (below the upper bound).
+    Steps,
+    /// The fewest steps, then the tie-break at that depth.
+    StepsThenTieBreak,
+    /// Only the tie-break at the upper bound's steps (known to be the fewest over the set).
+    TieBreak,
+}
+
 /// What a search over the candidate set found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SearchResult {
@@ -1324,7 +1372,7 @@ pub fn search(
     upper: Option<PlanCost>,
     options: &PlanOptions,
     deadline: Option<Instant>,
-    tie_break: bool,
+    mode: Mode,
 ) -> SearchResult {
     let h = Heuristic::new(scene, cand);
     let mut s = Search {
@@ -1333,6 +1381,7 @@ pub fn search(
         deadline,
         nodes: 0,
         estimates: 0,
+        executions: 0,
         table: KeyMap::with_capacity_and_hasher(TABLE_ENTRIES, Default::default()),
         hcache: KeyMap::with_capacity_and_hasher(TABLE_ENTRIES, Default::default()),
         path: Vec::new(),
@@ -1356,9 +1405,14 @@ pub fn search(
     let mut lower = root;
     let mut best: Option<(Vec<Move>, Cost)> = None;
     let mut settled = false;
+    if mode == Mode::TieBreak {
+        // The fewest steps are `ub`, settled by an earlier search over this set.
+        lower = ub;
+        settled = ub != usize::MAX;
+    }
     // Steps: every bound from the root estimate up, each exhausted before the next.
     let mut bound = root;
-    while bound < ub {
+    while mode != Mode::TieBreak && bound < ub {
         s.table.clear();
         s.found = None;
         s.dfs(&mut st, 0, Cost::default(), u8::MAX, bound, None);
@@ -1382,7 +1436,7 @@ pub fn search(
     }
     // Distance at the fewest steps.
     let mut distance_settled = false;
-    if tie_break && settled && !s.stopped {
+    if mode != Mode::Steps && settled && !s.stopped {
         let steps = lower;
         let incumbent = match &best {
             Some((m, d)) => Some((m.clone(), *d)),
@@ -1460,17 +1514,33 @@ impl Planner for Optimal {
                 level,
                 bound: tight,
                 distance_settled: false,
+                candidates: "coarse",
             };
             return finish(p.actions, cert, stats);
         }
-        let cand = Candidates::new(scene, &self.params);
-        // The search stops a little before the deadline, to leave time to answer.
+        // The searches stop a little before the deadline, to leave time to answer.
         let search_deadline = options
             .time_limit
             .map(|t| started + t.mul_f64(0.98).saturating_sub(Duration::from_millis(5)));
-        let result = search(scene, &cand, upper_cost, options, search_deadline, true);
-        stats.iterations += result.nodes;
-        let plan = match (result.actions, upper) {
+        let mut nodes = 0u64;
+        // The node budget is shared by the searches.
+        let budget = |nodes: u64| PlanOptions {
+            iterations: options.iterations.map(|n| n.saturating_sub(nodes)),
+            ..options.clone()
+        };
+        let spent = |nodes: u64| {
+            options.cancelled()
+                || options.iterations.is_some_and(|n| nodes >= n)
+                || search_deadline.is_some_and(|d| Instant::now() >= d)
+        };
+        // 1. The fewest steps over the coarse set.
+        let mut cand = Candidates::new(scene, &self.params);
+        let mut set = "coarse";
+        let result = search(scene, &cand, upper_cost, options, search_deadline, Mode::Steps);
+        nodes += result.nodes;
+        let all_plans = tight.max(result.root);
+        let (mut lower, mut settled) = (result.lower, result.steps_settled);
+        let mut plan = match (result.actions, upper) {
             (Some(a), _) => a,
             (None, Some(p)) => p.actions,
             (None, None) => {
@@ -1480,23 +1550,71 @@ impl Planner for Optimal {
                 )));
             }
         };
+        // 2. Not proven for every plan: again below the same length over the fine set (a
+        // superset), when the budget allows. Its certificate replaces the coarse one only when
+        // that search ends (it then settles the fewest steps over the fine set).
+        if plan.len() > all_plans
+            && settled
+            && !spent(nodes)
+            && let Some(fine) = &self.fine
+        {
+            let more = Candidates::new(scene, &self.params).extended(Candidates::new(scene, fine));
+            let known = plan_cost(scene, &plan);
+            let r = search(
+                scene,
+                &more,
+                Some(known),
+                &budget(nodes),
+                search_deadline,
+                Mode::Steps,
+            );
+            nodes += r.nodes;
+            if r.steps_settled {
+                if let Some(a) = r.actions {
+                    plan = a;
+                }
+                lower = r.lower;
+                cand = more;
+                set = "fine";
+            }
+        }
+        // 3. The tie-break at the fewest steps, over the set that settled them.
+        let mut distance_settled = false;
+        if settled && !spent(nodes) {
+            let known = plan_cost(scene, &plan);
+            let r = search(
+                scene,
+                &cand,
+                Some(known),
+                &budget(nodes),
+                search_deadline,
+                Mode::TieBreak,
+            );
+            nodes += r.nodes;
+            distance_settled = r.distance_settled;
+            if let Some(a) = r.actions {
+                plan = a;
+            }
+        }
+        settled = settled && lower >= plan.len();
+        stats.iterations += nodes;
         let steps = plan.len();
-        let all_plans = tight.max(result.root);
         let level = if steps <= all_plans {
             Optimality::Proven
-        } else if result.steps_settled && result.lower >= steps {
+        } else if settled {
             Optimality::ProvenOnCandidates
         } else {
             Optimality::BestFound
         };
         let bound = match level {
             Optimality::Proven => all_plans,
-            _ => result.lower.max(all_plans).min(steps),
+            _ => lower.max(all_plans).min(steps),
         };
         let cert = Certificate {
             level,
             bound,
-            distance_settled: result.distance_settled,
+            distance_settled,
+            candidates: set,
         };
         finish(plan, cert, stats)
     }
@@ -1506,7 +1624,7 @@ impl Planner for Optimal {
 mod tests {
     use super::*;
     use crate::test_scenes::{SWAP, paper_floor};
-    use crate::validate::{lower_bounds, min_feedback_vertex_set, validate};
+    use crate::validate::{lower_bounds, min_feedback_vertex_set, off_goal, validate};
 
     #[test]
     fn min_fvs_agrees_with_the_validator_on_small_graphs() {
@@ -1625,7 +1743,7 @@ mod tests {
                     anytime: false,
                     cancel: None,
                 };
-                let result = search(&scene, &cand, None, &options, None, true);
+                let result = search(&scene, &cand, None, &options, None, Mode::StepsThenTieBreak);
                 let actions = result.actions.expect("a plan over the candidates");
                 assert_eq!(actions.len(), optimum, "n={n} index={index}");
                 assert!(result.steps_settled && result.distance_settled);
@@ -1641,6 +1759,136 @@ mod tests {
         assert!(checked >= 8, "only {checked} scenes had a plan");
         // Not all trivial: on some the candidates force more than the tight bound.
         let _ = above_tight;
+    }
+
+    /// The search's shortcuts agree with the plain rules on every arrangement a breadth-first
+    /// search reaches: the slot-pair rows with the geometric predicates, and, after every move
+    /// away from the goal, the bound [`Heuristic::after_move`] (plus one when [`fvs_grows`]
+    /// says so) with the estimate computed from scratch.
+    #[test]
+    fn the_search_shortcuts_agree_with_the_rules() {
+        let params = OptimalParams {
+            spacing: 7.0,
+            per_class: 1,
+            ..OptimalParams::default()
+        };
+        let mut moves = 0;
+        for index in 0..4 {
+            let scene = crate::generate::paper_instance(4, 11, index);
+            let cand = Candidates::new(&scene, &params);
+            let h = Heuristic::new(&scene, &cand);
+            for i in 0..4 {
+                for j in (0..4).filter(|&j| j != i) {
+                    for p in 0..cand.len(i) as u16 {
+                        for q in 0..cand.len(j) as u16 {
+                            assert_eq!(h.rel(BLOCKS, i, p, j, q), h.blocks(i, p, j, q));
+                            assert_eq!(h.rel(BLOCKED, i, p, j, q), h.blocks(j, q, i, p));
+                            assert_eq!(h.rel(OVERLAPS, i, p, j, q), h.overlaps(i, p, j, q));
+                        }
+                    }
+                }
+            }
+            let reached = bfs(&h, &State::start(&scene));
+            for (_, st) in reached.values().take(300) {
+                let parts = h.parts(st);
+                for (next, (i, _, to)) in successors(&h, st) {
+                    if to == GOAL {
+                        continue;
+                    }
+                    let i = i as usize;
+                    let l = h.leaving(&parts, i);
+                    let b = h.after_move(&parts, i, &l, to);
+                    let exact = h.estimate(&next);
+                    assert!(l.bound() <= b && b <= exact, "{b} above {exact}");
+                    let grows = fvs_grows(&parts, i, h.edges_of(&next, i), l.fvs);
+                    assert_eq!(b + usize::from(grows), exact);
+                    moves += 1;
+                }
+            }
+        }
+        assert!(moves > 100, "only {moves} moves checked");
+    }
+
+    /// Among the plans of the fewest steps over the candidate set, the search returns one of
+    /// least executed distance (minimal retrieval, as `execute` computes it), then least
+    /// relocation: every shortest plan is enumerated along the breadth-first distances to the
+    /// goal and ranked by [`plan_cost`]. On some of these scenes the plan of least relocation
+    /// is not the one of least executed distance, so ranking by relocation fails this test.
+    #[test]
+    fn the_tie_break_is_the_least_executed_distance_over_all_shortest_plans() {
+        let params = OptimalParams {
+            spacing: 7.0,
+            per_class: 1,
+            ..OptimalParams::default()
+        };
+        let options = PlanOptions {
+            time_limit: None,
+            iterations: None,
+            anytime: false,
+            cancel: None,
+        };
+        let mut differ = 0;
+        let mut checked = 0;
+        for (n, count) in [(3usize, 8usize), (4, 3)] {
+            for index in 0..count {
+                let scene = crate::generate::paper_instance(n, 11, index);
+                let cand = Candidates::new(&scene, &params);
+                let h = Heuristic::new(&scene, &cand);
+                let start = State::start(&scene);
+                let mut goal = start.clone();
+                for i in 0..n {
+                    goal.set(i, GOAL);
+                }
+                let to_goal = bfs(&h, &goal);
+                let Some(&(optimum, _)) = to_goal.get(&start.slot) else {
+                    continue;
+                };
+                // Every plan of `optimum` steps: each move one closer to the goal.
+                let mut plans: Vec<Vec<Action>> = Vec::new();
+                let mut stack = vec![(start.clone(), Vec::<Move>::new())];
+                while let Some((st, path)) = stack.pop() {
+                    let d = to_goal[&st.slot].0;
+                    if d == 0 {
+                        plans.push(actions_of(&cand, &path));
+                        continue;
+                    }
+                    for (next, m) in successors(&h, &st) {
+                        if to_goal.get(&next.slot).is_some_and(|&(e, _)| e + 1 == d) {
+                            let mut p = path.clone();
+                            p.push(m);
+                            stack.push((next, p));
+                        }
+                    }
+                }
+                assert!(plans.len() < 200_000, "too many plans to enumerate");
+                let rank = |a: &[Action]| plan_cost(&scene, a).cost;
+                let best = plans
+                    .iter()
+                    .map(|p| rank(p))
+                    .reduce(|a, b| if b.better_than(&a) { b } else { a })
+                    .expect("a shortest plan");
+                let least_relocation = plans
+                    .iter()
+                    .min_by(|a, b| rank(a).relocation.total_cmp(&rank(b).relocation))
+                    .expect("a shortest plan");
+                if rank(least_relocation).executed > best.executed + 1e-6 {
+                    differ += 1;
+                }
+                let result = search(&scene, &cand, None, &options, None, Mode::StepsThenTieBreak);
+                let actions = result.actions.expect("a plan");
+                validate(&scene, &actions).expect("a valid plan");
+                assert_eq!(actions.len(), optimum);
+                assert!(result.distance_settled);
+                let got = rank(&actions);
+                assert!(
+                    !best.better_than(&got),
+                    "n={n} index={index}: {got:?}, but a shortest plan has {best:?}"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked >= 8, "only {checked} scenes had a plan");
+        assert!(differ > 0, "no scene where the two rankings differ");
     }
 
     /// An object at its goal in the way of another object's goal tunnel must leave and come
@@ -1700,6 +1948,62 @@ mod tests {
             .plan(&s, &PlanOptions::default(), 0)
             .unwrap();
         assert_eq!(validate(&s, &p.actions).unwrap().steps, 1);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 64, ..Default::default() })]
+
+        /// [`move_lower_bound`] is never above the executed length of an action, whatever the
+        /// arrangement: random scenes of the paper's suite, random plans of moves between
+        /// random floor points and the objects' starts and goals (valid or not: execution is
+        /// defined for any plan), every action's length from `execute`.
+        #[test]
+        fn the_move_bound_is_below_every_executed_length(
+            n in 2usize..9, index in 0usize..50, seed in 0u64..1000, len in 1usize..12
+        ) {
+            use rand::RngExt;
+            use rand_chacha::rand_core::SeedableRng;
+            let scene = crate::generate::paper_instance(n, seed, index);
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ index as u64);
+            let mut at = scene.starts.clone();
+            let mut actions = Vec::new();
+            for _ in 0..len {
+                let object = rng.random_range(0..n);
+                let to = match rng.random_range(0..3) {
+                    0 => scene.goals[object],
+                    1 => scene.starts[rng.random_range(0..n)],
+                    _ => Point::new(
+                        rng.random_range(0.0..scene.width),
+                        rng.random_range(0.0..scene.depth),
+                    ),
+                };
+                actions.push(Action { object, from: at[object], to });
+                at[object] = to;
+            }
+            let mut tight = 0;
+            for (a, e) in actions.iter().zip(execute(&scene, &actions)) {
+                let lb = move_lower_bound(&scene, a.from, a.to);
+                proptest::prop_assert!(lb <= e.length, "{lb} above {}", e.length);
+                tight += usize::from(lb == e.length);
+            }
+            let _ = tight;
+            // The remaining-distance bound of the start arrangement is below the plan's too
+            // when the plan ends with every object at its goal.
+            let mut done = actions.clone();
+            let mut at = at;
+            for (i, p) in at.iter_mut().enumerate() {
+                if !crate::geometry::same_position(*p, scene.goals[i], 0.0) {
+                    done.push(Action { object: i, from: *p, to: scene.goals[i] });
+                    *p = scene.goals[i];
+                }
+            }
+            let total = totals(&execute(&scene, &done)).executed;
+            let bound: f64 = (0..n)
+                .filter(|&i| off_goal(&scene, i))
+                .map(|i| move_lower_bound(&scene, scene.starts[i], scene.goals[i]))
+                .sum();
+            proptest::prop_assert!(bound <= total + 1e-9, "{bound} above {total}");
+        }
     }
 
     #[test]
