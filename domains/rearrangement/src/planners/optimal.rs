@@ -271,9 +271,8 @@ impl Candidates {
                 }
             }
             if params.offset_grid {
-                let half = |v: &[f64]| -> Vec<f64> {
-                    v.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
-                };
+                let half =
+                    |v: &[f64]| -> Vec<f64> { v.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect() };
                 let (hx, hy) = (half(&xs), half(&ys));
                 for &y in &hy {
                     for &x in &hx {
@@ -1266,7 +1265,9 @@ impl Search<'_> {
                     if to == from {
                         continue;
                     }
-                    let lb = leaving.as_ref().map(|l| (l, self.h.after_move(&parts, i, l, to)));
+                    let lb = leaving
+                        .as_ref()
+                        .map(|l| (l, self.h.after_move(&parts, i, l, to)));
                     if lb.is_some_and(|(_, b)| g + 1 + b > bound)
                         || bit_of(&refused, to)
                         || !self.h.can_place_fixed(st, i, to)
@@ -1536,7 +1537,14 @@ impl Planner for Optimal {
         // 1. The fewest steps over the coarse set.
         let mut cand = Candidates::new(scene, &self.params);
         let mut set = "coarse";
-        let result = search(scene, &cand, upper_cost, options, search_deadline, Mode::Steps);
+        let result = search(
+            scene,
+            &cand,
+            upper_cost,
+            options,
+            search_deadline,
+            Mode::Steps,
+        );
         nodes += result.nodes;
         let all_plans = tight.max(result.root);
         let (mut lower, mut settled) = (result.lower, result.steps_settled);
@@ -1889,6 +1897,59 @@ mod tests {
         }
         assert!(checked >= 8, "only {checked} scenes had a plan");
         assert!(differ > 0, "no scene where the two rankings differ");
+    }
+
+    /// The second search over a finer set: never more steps than the coarse set alone, fewer
+    /// on some scenes (the 7-object scene 7 of seed 5: 10 steps instead of 11), and then the
+    /// certificate names the fine set. (A deliberately sparse coarse layout, four grid points,
+    /// so that small scenes show the difference.)
+    #[test]
+    fn the_fine_set_shortens_plans_the_coarse_set_cannot() {
+        let coarse = OptimalParams {
+            spacing: 40.0,
+            per_class: 1,
+            ..OptimalParams::default()
+        };
+        // A budget the searches never reach (`ms-mcts-fvs` needs one).
+        let options = PlanOptions {
+            time_limit: Some(Duration::from_secs(120)),
+            iterations: None,
+            anytime: false,
+            cancel: None,
+        };
+        let mut shorter = 0;
+        for (n, seed, index) in [(7, 5, 7), (7, 5, 5), (5, 3, 3), (5, 3, 0)] {
+            let scene = crate::generate::paper_instance(n, seed, index);
+            let alone = Optimal::new("optimal", coarse)
+                .with_fine(None)
+                .plan(&scene, &options, 0)
+                .unwrap();
+            let both = Optimal::new("optimal", coarse)
+                .with_fine(Some(OptimalParams::default()))
+                .plan(&scene, &options, 0)
+                .unwrap();
+            validate(&scene, &alone.actions).unwrap();
+            validate(&scene, &both.actions).unwrap();
+            let (a, b) = (alone.actions.len(), both.actions.len());
+            assert!(
+                b <= a,
+                "index {index}: {b} steps with the fine set, {a} without"
+            );
+            let (ca, cb) = (
+                alone.stats.optimality.unwrap(),
+                both.stats.optimality.unwrap(),
+            );
+            assert_eq!(ca.candidates, "coarse");
+            assert_ne!(cb.level, Optimality::BestFound);
+            assert!(cb.bound <= b && ca.bound <= a);
+            if b < a {
+                shorter += 1;
+                assert_eq!(cb.candidates, "fine");
+                // The coarse search had ruled out every shorter plan on its own set only.
+                assert_eq!(ca.level, Optimality::ProvenOnCandidates);
+            }
+        }
+        assert!(shorter > 0, "the fine set never helped");
     }
 
     /// An object at its goal in the way of another object's goal tunnel must leave and come
