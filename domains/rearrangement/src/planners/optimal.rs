@@ -18,11 +18,18 @@
 //!   docs/MODEL.md, *Metrics and lower bounds*, with the current positions in place of the
 //!   starts), plus two for every object that stands at its goal but is in the way of a move
 //!   that must still happen. The proofs are at [`Heuristic::estimate`].
-//! - **Duplicate detection.** A transposition table on (arrangement, last object moved) keeps
-//!   the smallest depth at which each was expanded in the current iteration.
-//! - **Tie-break.** Among plans with the fewest steps, the smaller [`plan_cost`] (relocation
-//!   today) wins: once the step count is settled, a branch and bound at that depth enumerates
-//!   the plans with an admissible relocation bound.
+//! - **Duplicate detection.** A transposition table on arrangements keeps the smallest depth at
+//!   which each was expanded in the current iteration (a later visit at no smaller depth is cut:
+//!   a continuation it would need that starts with the object the first visit had just moved
+//!   merges with that move into a shorter path, which the first visit's parent tried).
+//! - **Stages.** The fewest steps over the coarse candidate set; when that plan does not meet a
+//!   bound for every plan, again over the fine set ([`OptimalParams::fine`], a superset); then
+//!   the tie-break over the set that settled the steps.
+//! - **Tie-break.** Among plans with the fewest steps, the smaller [`plan_cost`] wins (executed
+//!   distance, then relocation): once the step count is settled, a branch and bound at that
+//!   depth adds up each action's executed length and prunes by admissible bounds on both
+//!   distances ([`distance_lower_bound`], [`move_lower_bound`]). When it ends, the order is
+//!   proven over the candidate set; when the budget ends first, the best plan seen is kept.
 //!
 //! The certificate ([`Optimality`]): `proven` when the plan meets a lower bound that holds for
 //! every plan (the tight bound, or the root value of the heuristic); `proven-on-candidates` when
@@ -2041,17 +2048,13 @@ mod tests {
                 actions.push(Action { object, from: at[object], to });
                 at[object] = to;
             }
-            let mut tight = 0;
             for (a, e) in actions.iter().zip(execute(&scene, &actions)) {
                 let lb = move_lower_bound(&scene, a.from, a.to);
                 proptest::prop_assert!(lb <= e.length, "{lb} above {}", e.length);
-                tight += usize::from(lb == e.length);
             }
-            let _ = tight;
             // The remaining-distance bound of the start arrangement is below the plan's too
             // when the plan ends with every object at its goal.
             let mut done = actions.clone();
-            let mut at = at;
             for (i, p) in at.iter_mut().enumerate() {
                 if !crate::geometry::same_position(*p, scene.goals[i], 0.0) {
                     done.push(Action { object: i, from: *p, to: scene.goals[i] });
