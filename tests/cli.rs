@@ -340,6 +340,8 @@ fn optimal_plan_carries_its_certificate() {
     assert_eq!(plan["planner"], json!("optimal"));
     assert_eq!(plan["optimality"], json!("proven"), "{plan}");
     assert_eq!(plan["optimality_bound"], json!(3), "{plan}");
+    // Proven for every plan on the first search: the certificate names the coarse set.
+    assert_eq!(plan["optimality_candidates"], json!("coarse"), "{plan}");
     assert_eq!(plan["metrics"]["steps"], json!(3));
     let plan_path = write(&dir, "plan.json", &stdout(&out));
     let out = msmcts(["validate".as_ref(), inst.as_os_str(), plan_path.as_os_str()]);
@@ -357,6 +359,7 @@ fn optimal_plan_carries_its_certificate() {
     let plan = stdout_json(&out);
     assert!(plan.get("optimality").is_none(), "{plan}");
     assert!(plan.get("optimality_bound").is_none(), "{plan}");
+    assert!(plan.get("optimality_candidates").is_none(), "{plan}");
 }
 
 #[test]
