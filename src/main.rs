@@ -51,8 +51,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Print the JSON Schema (draft 2020-12) of an instance file or a plan file.
     Schema(schema::SchemaArgs),
-    /// Convert the MS-MCTS authors' test cases (RAW_DIR/test_<i>.txt) into instance files
-    /// OUT_DIR/test_<i>.json.
+    /// Convert the MS-MCTS authors' test cases (RAW_DIR/test_N.txt) into instance files
+    /// OUT_DIR/test_N.json.
     ImportAuthors(import::ImportArgs),
 }
 

@@ -13,11 +13,11 @@
 //! - **Validity.** The same rules as the judge, through the shared geometric predicates:
 //!   [`TOL`] between positions the instance fixes (starts, goals), [`BUFFER_TOL`] wherever a
 //!   candidate buffer is involved.
-//! - **Heuristic** ([`Heuristic`]): from the current arrangement, objects off their goal, plus
+//! - **Heuristic** (`Heuristic`): from the current arrangement, objects off their goal, plus
 //!   the minimum feedback vertex set of the precedence graph among them (the tight bound of
 //!   docs/MODEL.md, *Metrics and lower bounds*, with the current positions in place of the
 //!   starts), plus two for every object that stands at its goal but is in the way of a move
-//!   that must still happen. The proofs are at [`Heuristic::estimate`].
+//!   that must still happen. The proofs are at `Heuristic::estimate`.
 //! - **Duplicate detection.** A transposition table on arrangements keeps the smallest depth at
 //!   which each was expanded in the current iteration (a later visit at no smaller depth is cut:
 //!   a continuation it would need that starts with the object the first visit had just moved
@@ -28,7 +28,7 @@
 //! - **Tie-break.** Among plans with the fewest steps, the smaller [`plan_cost`] wins (executed
 //!   distance, then relocation): once the step count is settled, a branch and bound at that
 //!   depth adds up each action's executed length and prunes by admissible bounds on both
-//!   distances ([`distance_lower_bound`], [`move_lower_bound`]). When it ends, the order is
+//!   distances (`distance_lower_bound`, [`move_lower_bound`]). When it ends, the order is
 //!   proven over the candidate set; when the budget ends first, the best plan seen is kept.
 //!
 //! The certificate ([`Optimality`]): `proven` when the plan meets a lower bound that holds for
@@ -56,7 +56,7 @@ pub const MAX_SEARCH_OBJECTS: usize = 16;
 /// The cost plans are ranked by: fewer steps first, then the smaller executed distance
 /// (docs/MODEL.md, *Execution*: minimal retrieval, as [`crate::execution::execute`] computes
 /// it), then the smaller relocation distance. This is the one place the ranking is defined; the
-/// search prunes by [`Cost::lower_bound`] and [`move_lower_bound`], which bound both distances
+/// search prunes by `Cost::lower_bound` and [`move_lower_bound`], which bound both distances
 /// from below.
 pub fn plan_cost(scene: &Scene, actions: &[Action]) -> PlanCost {
     let executed = totals(&execute(scene, actions)).executed;
@@ -146,7 +146,7 @@ pub struct OptimalParams {
     /// A second grid, shifted by half a step along both axes.
     pub offset_grid: bool,
     /// Points that just clear (by twice the buffer margin) another object's start or goal, a
-    /// tunnel to one, or have a tunnel that just clears one ([`contact_points`]).
+    /// tunnel to one, or have a tunnel that just clears one (`contact_points`).
     pub contacts: bool,
 }
 
@@ -242,7 +242,7 @@ impl Slot {
 /// Every object's slots: start (0), goal (1), then its candidate buffers.
 ///
 /// The candidate buffers of object `i`: the points of a grid over the floor of spacing at most
-/// `spacing * r_i` (coarsened to at most [`MAX_AXIS`] points a side; from wall to wall, each end kept twice the buffer margin inside, so that
+/// `spacing * r_i` (coarsened to at most `MAX_AXIS` points a side; from wall to wall, each end kept twice the buffer margin inside, so that
 /// buffers against a wall are candidates too) whose disc lies inside the floor and whose tunnel
 /// may be used, grouped into classes of points with the same relations to every start and goal
 /// (the six masks of a slot: which starts and goals the disc overlaps, which of their tunnels
