@@ -5,7 +5,7 @@
 //! Timing fidelity: each instance is planned and timed on one thread; `--jobs N` runs instances
 //! in parallel on `N` worker threads, and the table says when timings were taken under that
 //! load. `--threads T` gives every plan of the MS-MCTS family `T` search threads of its own
-//! (a rayon pool per plan call); when `N * T` exceeds the cores, a warning says that the
+//! (scoped threads per stage search); when `N * T` exceeds the cores, a warning says that the
 //! timings are taken under load, and the benchmark runs anyway (the plans do not depend on
 //! it). Each instance's planner seed derives from `--seed` and the instance's index only, so
 //! results do not depend on `--jobs`; they do depend on `--threads`.
@@ -283,9 +283,8 @@ pub fn oversubscription(jobs: usize, threads: usize, cores: usize) -> Option<Str
     })
 }
 
-/// Runs every (planner, case) pair on `jobs` worker threads (plain threads, not a rayon pool:
-/// a rayon worker waiting for a plan's own pool of search threads would run other cases
-/// meanwhile and spoil the timing), with a progress bar.
+/// Runs every (planner, case) pair on `jobs` worker threads (plain threads), with a progress
+/// bar.
 fn run_all(
     planners: &[Box<dyn Planner>],
     cases: &[Case],

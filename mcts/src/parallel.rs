@@ -1,11 +1,15 @@
-//! Root-parallel search: `k` independent trees on rayon, the best result wins.
+//! Root-parallel search: `k` independent trees, the best result wins.
 //!
 //! Two modes: [`ParallelSearch::run`] runs every tree to its own budget and compares them at the
 //! end; [`ParallelSearch::run_until_goal`] advances the trees in lockstep rounds of a fixed
 //! number of iterations and ends after the first round in which a tree reached a goal node, so
-//! that a first-goal search ([`StopMode::FirstGoal`](crate::StopMode::FirstGoal)) gets faster
-//! with more trees, while staying deterministic.
+//! that a first-goal search ([`StopMode::FirstGoal`](crate::StopMode::FirstGoal)) can end
+//! sooner with more trees, while staying deterministic. `run` uses the current rayon pool;
+//! `run_until_goal` runs tree 0 on the calling thread and every other tree on a scoped thread
+//! of its own, synchronised by a spinning barrier (rounds are too short to wake pool threads
+//! for each).
 
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
@@ -238,7 +242,8 @@ where
 
     /// Runs the trees in lockstep rounds until one reaches a goal node: in every round each tree
     /// runs up to `round` more iterations of its own search (at least 1), the trees in parallel
-    /// on the current rayon pool; after the round, the search ends if some tree stopped at a
+    /// (tree 0 on the calling thread, each other tree on a scoped thread of its own, whatever
+    /// the rayon pool; a spinning barrier between rounds); after the round, the search ends if some tree stopped at a
     /// goal ([`StopReason::Goal`]), if every tree is finished (exhausted, out of iterations or
     /// at its node budget), or on the time limit or a stop request. The winner is then chosen
     /// among all trees as in [`ParallelSearch::run`]: the best solution return (a rollout's goal
@@ -281,50 +286,26 @@ where
                 last: None,
             })
             .collect();
-        let mut rounds = 0u64;
-        while !lanes.iter().all(Lane::done) {
-            rounds += 1;
-            let round_budget = Budget {
-                iterations: None,
+        let rounds = lockstep(&mut lanes, |lane: &mut Lane<D, S, R, B>| {
+            if lane.done() {
+                return;
+            }
+            let mut config = self.config.clone();
+            config.budget = Budget {
+                iterations: Some(lane.left.map_or(round, |l| l.min(round))),
                 time: deadline.map(|d| d.saturating_duration_since(Instant::now())),
                 nodes: budget.nodes,
                 cancel: budget.cancel.clone(),
             };
-            lanes.par_iter_mut().for_each(|lane| {
-                if lane.done() {
-                    return;
-                }
-                let mut config = self.config.clone();
-                config.budget = Budget {
-                    iterations: Some(lane.left.map_or(round, |l| l.min(round))),
-                    ..round_budget.clone()
-                };
-                lane.search.set_config(config);
-                let r = lane.search.run();
-                lane.iterations += r.stats.iterations;
-                lane.elapsed += r.stats.elapsed;
-                if let Some(left) = lane.left.as_mut() {
-                    *left = left.saturating_sub(r.stats.iterations);
-                }
-                lane.last = Some(r);
-            });
-            let reasons = || {
-                lanes
-                    .iter()
-                    .filter_map(|l| l.last.as_ref().map(|r| r.stats.stop_reason))
-            };
-            if reasons().any(|r| {
-                matches!(
-                    r,
-                    StopReason::Goal
-                        | StopReason::RootTerminal
-                        | StopReason::Time
-                        | StopReason::Cancelled
-                )
-            }) {
-                break;
+            lane.search.set_config(config);
+            let r = lane.search.run();
+            lane.iterations += r.stats.iterations;
+            lane.elapsed += r.stats.elapsed;
+            if let Some(left) = lane.left.as_mut() {
+                *left = left.saturating_sub(r.stats.iterations);
             }
-        }
+            lane.last = Some(r);
+        });
         // A tree whose share was 0 never ran: its (empty) result.
         for lane in &mut lanes {
             if lane.last.is_none() {
@@ -351,6 +332,133 @@ where
         }
         let reason = lockstep_reason(&results, &per_tree, budget);
         combine(results, per_tree, elapsed, Some(reason), rounds)
+    }
+}
+
+/// Whether a round that ended with `reason` ends the lockstep search for every tree.
+fn ends_rounds(reason: StopReason) -> bool {
+    matches!(
+        reason,
+        StopReason::Goal | StopReason::RootTerminal | StopReason::Time | StopReason::Cancelled
+    )
+}
+
+/// Runs `round` on every lane in lockstep: lane 0 on the calling thread, every other lane on a
+/// scoped thread of its own, a barrier after every round. The rounds end after the first in
+/// which a lane's search ended at a goal, at the root, on the time limit or on a stop request,
+/// or once every lane is done; every thread takes that decision from the same published
+/// statuses, so all stop after the same round. Returns the number of rounds.
+///
+/// Dedicated threads and a spinning barrier, not rayon tasks: a round is a few iterations
+/// (tens of microseconds), and waking a parked pool thread for each would cost as much as the
+/// round itself.
+fn lockstep<L, F>(lanes: &mut [L], round: F) -> u64
+where
+    F: Fn(&mut L) + Sync,
+    L: LaneStatus + Send,
+{
+    let n = lanes.len();
+    if n == 0 {
+        return 0;
+    }
+    if n == 1 || lanes.iter().all(LaneStatus::done) {
+        let lane = &mut lanes[0];
+        let mut rounds = 0;
+        while !lane.done() {
+            rounds += 1;
+            round(lane);
+            if lane.ends_rounds() {
+                break;
+            }
+        }
+        return rounds;
+    }
+    // Statuses of the round, double-buffered by the round's parity: a thread writes the next
+    // round's slot only after the barrier that every thread passes after reading this one.
+    let ended: Vec<[AtomicBool; 2]> = (0..n).map(|_| Default::default()).collect();
+    let done: Vec<[AtomicBool; 2]> = (0..n).map(|_| Default::default()).collect();
+    let barrier = SpinBarrier::new(n);
+    let worker = |i: usize, lane: &mut L| -> u64 {
+        let mut rounds = 0u64;
+        let mut parity = 0usize;
+        loop {
+            rounds += 1;
+            if !lane.done() {
+                round(lane);
+            }
+            ended[i][parity].store(lane.ends_rounds(), Ordering::Relaxed);
+            done[i][parity].store(lane.done(), Ordering::Relaxed);
+            barrier.wait();
+            let stop = ended.iter().any(|e| e[parity].load(Ordering::Relaxed))
+                || done.iter().all(|d| d[parity].load(Ordering::Relaxed));
+            if stop {
+                return rounds;
+            }
+            parity ^= 1;
+        }
+    };
+    std::thread::scope(|scope| {
+        let (first, rest) = lanes.split_first_mut().expect("at least one lane");
+        for (k, lane) in rest.iter_mut().enumerate() {
+            let worker = &worker;
+            scope.spawn(move || worker(k + 1, lane));
+        }
+        worker(0, first)
+    })
+}
+
+/// What [`lockstep`] needs to know of a lane after a round.
+trait LaneStatus {
+    /// The lane has nothing left to run.
+    fn done(&self) -> bool;
+    /// The lane's last round ends the lockstep search for every lane.
+    fn ends_rounds(&self) -> bool;
+}
+
+impl<D: Domain, S, R, B> LaneStatus for Lane<D, S, R, B> {
+    fn done(&self) -> bool {
+        Lane::done(self)
+    }
+    fn ends_rounds(&self) -> bool {
+        self.last
+            .as_ref()
+            .is_some_and(|r| ends_rounds(r.stats.stop_reason))
+    }
+}
+
+/// A reusable barrier for `n` threads that spins (then yields) instead of parking: the last
+/// thread to arrive resets the count and bumps the generation the others wait on.
+struct SpinBarrier {
+    n: usize,
+    count: AtomicUsize,
+    generation: AtomicUsize,
+}
+
+impl SpinBarrier {
+    fn new(n: usize) -> Self {
+        SpinBarrier {
+            n,
+            count: AtomicUsize::new(0),
+            generation: AtomicUsize::new(0),
+        }
+    }
+
+    fn wait(&self) {
+        let generation = self.generation.load(Ordering::Acquire);
+        if self.count.fetch_add(1, Ordering::AcqRel) + 1 == self.n {
+            self.count.store(0, Ordering::Relaxed);
+            self.generation.fetch_add(1, Ordering::Release);
+            return;
+        }
+        let mut spins = 0u32;
+        while self.generation.load(Ordering::Acquire) == generation {
+            if spins < 1 << 12 {
+                std::hint::spin_loop();
+                spins += 1;
+            } else {
+                std::thread::yield_now();
+            }
+        }
     }
 }
 

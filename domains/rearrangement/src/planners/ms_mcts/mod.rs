@@ -189,14 +189,12 @@ impl MsMcts {
     }
 
     /// The same planner searching every stage with `threads` trees on as many threads (clamped
-    /// to `1..=`[`MAX_THREADS`]; 1: the serial search). Each plan call that searches builds one
-    /// rayon pool of `threads` threads for all its stages. The plan for a seed and an
-    /// iteration budget is the same on every machine for a given `threads`, but differs
-    /// between thread counts: the trees' seeds, their shares of the budget and the choice among
-    /// them all depend on it.
-    ///
-    /// Call it from a thread outside any rayon pool: a rayon worker that waits for another pool
-    /// runs other jobs of its own pool meanwhile, which delays the plan (not its result).
+    /// to `1..=`[`MAX_THREADS`]; 1: the serial search). Each stage search runs its trees in
+    /// lockstep on the calling thread and `threads - 1` scoped threads of its own
+    /// ([`mcts::ParallelSearch::run_until_goal`]), whatever rayon pool the caller is in. The
+    /// plan for a seed and an iteration budget is the same on every machine for a given
+    /// `threads`, but differs between thread counts: the trees' seeds, their shares of the
+    /// budget and the choice among them all depend on it.
     pub fn with_threads(mut self, threads: usize) -> Self {
         self.threads = threads.clamp(1, MAX_THREADS);
         self
@@ -238,35 +236,16 @@ struct Allowance {
     workers: Workers,
 }
 
-/// The rayon pool of a plan call's stage searches, built at the first search that needs it.
+/// The number of trees (and threads) of a plan call's stage searches.
 struct Workers {
     threads: usize,
-    pool: Option<rayon::ThreadPool>,
 }
 
 impl Workers {
     fn new(threads: usize) -> Self {
         Workers {
             threads: threads.max(1),
-            pool: None,
         }
-    }
-
-    fn pool(&mut self) -> Result<&rayon::ThreadPool, PlanFailure> {
-        if self.pool.is_none() {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(self.threads)
-                .thread_name(|i| format!("ms-mcts stage search {i}"))
-                .build()
-                .map_err(|e| {
-                    PlanFailure::Unsupported(format!(
-                        "cannot start {} search threads: {e}",
-                        self.threads
-                    ))
-                })?;
-            self.pool = Some(pool);
-        }
-        Ok(self.pool.as_ref().expect("built above"))
     }
 }
 
@@ -401,10 +380,7 @@ impl MsMcts {
                     search_seed,
                     allowance.workers.threads,
                 );
-                let parallel = allowance
-                    .workers
-                    .pool()?
-                    .install(|| search.run_until_goal(cfg.stage_round));
+                let parallel = search.run_until_goal(cfg.stage_round);
                 let critical = parallel
                     .per_tree
                     .iter()
