@@ -2,8 +2,11 @@
 //! exit statuses, outputs, and one message naming the file, the field and the problem for every
 //! kind of bad input.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::{code, msmcts, scratch, stderr, stdout, stdout_json, write, write_json};
+
+use std::process::Output;
 use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
@@ -47,58 +50,6 @@ fn cyclic_instance() -> Value {
             {"id": "b", "start": [17.0, 15.0], "goal": [11.9, 6.7]}
         ]
     })
-}
-
-/// A fresh directory for one test.
-fn scratch(test: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("cli")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch directory");
-    dir
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let path = dir.join(name);
-    std::fs::write(&path, text).expect("write fixture");
-    path
-}
-
-fn write_json(dir: &Path, name: &str, value: &Value) -> PathBuf {
-    write(
-        dir,
-        name,
-        &serde_json::to_string_pretty(value).expect("json"),
-    )
-}
-
-fn msmcts<I, S>(args: I) -> Output
-where
-    I: IntoIterator<Item = S>,
-    S: AsRef<std::ffi::OsStr>,
-{
-    Command::new(env!("CARGO_BIN_EXE_msmcts"))
-        .args(args)
-        .output()
-        .expect("run msmcts")
-}
-
-fn code(out: &Output) -> i32 {
-    out.status.code().expect("exit status")
-}
-
-fn stdout(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn stdout_json(out: &Output) -> Value {
-    serde_json::from_slice(&out.stdout)
-        .unwrap_or_else(|e| panic!("stdout is not JSON ({e}): {}", stdout(out)))
 }
 
 /// Exit 2, nothing on stdout, one `error:` line on stderr that mentions every `needle`.

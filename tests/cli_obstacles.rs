@@ -3,8 +3,10 @@
 //! obstacles make unsolvable exits 1 at once with a reason naming the object and what blocks it,
 //! plans avoid the obstacles, and `generate --obstacles` writes the named files.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::{code, msmcts, scratch, stderr, write_json};
+
 use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
@@ -24,40 +26,6 @@ fn instance() -> Value {
             {"id": "crate", "shape": "box", "center": [16.5, 19.0], "half_extents": [2.5, 0.8]}
         ]
     })
-}
-
-fn scratch(test: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("cli_obstacles")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch directory");
-    dir
-}
-
-fn write_json(dir: &Path, name: &str, value: &Value) -> PathBuf {
-    let path = dir.join(name);
-    std::fs::write(&path, serde_json::to_string_pretty(value).expect("json")).expect("write");
-    path
-}
-
-fn msmcts<I, S>(args: I) -> Output
-where
-    I: IntoIterator<Item = S>,
-    S: AsRef<std::ffi::OsStr>,
-{
-    Command::new(env!("CARGO_BIN_EXE_msmcts"))
-        .args(args)
-        .output()
-        .expect("run msmcts")
-}
-
-fn code(out: &Output) -> i32 {
-    out.status.code().expect("exit status")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
 /// Plans the instance after `edit` and expects exit 2 with one `error:` line on stderr naming

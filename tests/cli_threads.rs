@@ -3,41 +3,17 @@
 //! reproducible for a seed and `N`, bad values and single-threaded planners refused with exit 2,
 //! a warning when `--jobs` times `--threads` exceeds the cores.
 
+mod common;
+
+use common::{code, msmcts, scratch, stderr, stdout};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use rearrangement::generate::paper_instance;
 use rearrangement::plan::PlanFile;
 use rearrangement::scene::Scene;
 use rearrangement::validate::validate_plan_file;
-
-fn scratch(test: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("cli-threads")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch directory");
-    dir
-}
-
-fn msmcts(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_msmcts"))
-        .args(args)
-        .output()
-        .expect("run msmcts")
-}
-
-fn code(out: &Output) -> i32 {
-    out.status.code().expect("exit status")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn stdout(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
 
 /// A hard instance of the paper's suite, written to `dir/scene.json`.
 fn hard_scene(dir: &Path) -> (Scene, PathBuf) {
@@ -63,7 +39,7 @@ fn plan_with_two_threads_is_valid_and_the_same_for_the_same_seed() {
     let (scene, path) = hard_scene(&dir);
     let path = path.to_str().unwrap();
     let run = |planner: &str, threads: &str, seed: &str| {
-        let out = msmcts(&[
+        let out = msmcts([
             "plan",
             path,
             "--planner",
@@ -90,7 +66,7 @@ fn plan_with_two_threads_is_valid_and_the_same_for_the_same_seed() {
         }
     }
     // One thread is the serial planner, and `--threads 1` its default.
-    let out = msmcts(&[
+    let out = msmcts([
         "plan",
         path,
         "--planner",
@@ -109,17 +85,17 @@ fn bad_thread_counts_and_single_threaded_planners_exit_2() {
     let path = path.to_str().unwrap();
     for bad in ["0", "65"] {
         assert_usage_error(
-            &msmcts(&["plan", path, "--threads", bad]),
+            &msmcts(["plan", path, "--threads", bad]),
             &format!("--threads: must be between 1 and 64, got {bad}"),
         );
     }
     assert_usage_error(
-        &msmcts(&["plan", path, "--threads", "2", "--planner", "birrt-mrs"]),
+        &msmcts(["plan", path, "--threads", "2", "--planner", "birrt-mrs"]),
         "--threads: birrt-mrs plans on one thread; more than one thread applies to the MS-MCTS \
          family only",
     );
     // One thread is every planner's.
-    let out = msmcts(&[
+    let out = msmcts([
         "plan",
         path,
         "--threads",
@@ -131,7 +107,7 @@ fn bad_thread_counts_and_single_threaded_planners_exit_2() {
     ]);
     assert_ne!(code(&out), 2, "stderr: {}", stderr(&out));
     assert_usage_error(
-        &msmcts(&[
+        &msmcts([
             "bench",
             "--planners",
             "ms-mcts,optimal",
@@ -143,7 +119,7 @@ fn bad_thread_counts_and_single_threaded_planners_exit_2() {
         "--threads: optimal plans on one thread",
     );
     assert_usage_error(
-        &msmcts(&["bench", "--threads", "0", "--per-count", "1"]),
+        &msmcts(["bench", "--threads", "0", "--per-count", "1"]),
         "--threads: must be between 1 and 64, got 0",
     );
 }
@@ -152,7 +128,7 @@ fn bad_thread_counts_and_single_threaded_planners_exit_2() {
 fn bench_with_threads_warns_when_jobs_times_threads_exceed_the_cores() {
     let dir = scratch("bench");
     let run = |jobs: &str| {
-        msmcts(&[
+        msmcts([
             "bench",
             "--planners",
             "ms-mcts",

@@ -2,8 +2,11 @@
 //! instance and plan the project reads or writes is valid, what the parser rejects as malformed
 //! the schema rejects too, and `msmcts schema` prints exactly the files.
 
+mod common;
+
+use common::{msmcts, scratch, stdout_json};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use jsonschema::Validator;
 use rearrangement::generate::{SuiteParams, instance, paper_instance};
@@ -44,35 +47,6 @@ fn assert_valid(v: &Validator, value: &Value, what: &str) {
         errs.is_empty(),
         "{what} breaks the schema: {errs:?}\n{value}"
     );
-}
-
-fn msmcts<I, S>(args: I) -> Output
-where
-    I: IntoIterator<Item = S>,
-    S: AsRef<std::ffi::OsStr>,
-{
-    Command::new(env!("CARGO_BIN_EXE_msmcts"))
-        .args(args)
-        .output()
-        .expect("run msmcts")
-}
-
-fn stdout_json(out: &Output) -> Value {
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!(
-            "stdout is not JSON ({e}): {}",
-            String::from_utf8_lossy(&out.stdout)
-        )
-    })
-}
-
-fn scratch(test: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("schema")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch directory");
-    dir
 }
 
 /// The example of docs/MODEL.md, *File formats*: two objects, one with its own radius.
