@@ -216,19 +216,22 @@ where
     pub fn run_all(&self) -> Vec<SearchResult<D::Action>> {
         (0..self.trees)
             .into_par_iter()
-            .map(|i| {
-                Search::new(
-                    self.domain.clone(),
-                    self.root.clone(),
-                    self.config.clone(),
-                    tree_seed(self.seed, i),
-                )
-                .with_selection(self.selection.clone())
-                .with_rollout(self.rollout.clone())
-                .with_backup(self.backup.clone())
-                .run()
-            })
+            .map(|i| self.tree(i).run())
             .collect()
+    }
+
+    /// The search of tree `i`: its own clone of the domain, the root and the policies, seeded
+    /// with [`tree_seed`]`(seed, i)`.
+    fn tree(&self, i: usize) -> Search<D, S, R, B> {
+        Search::new(
+            self.domain.clone(),
+            self.root.clone(),
+            self.config.clone(),
+            tree_seed(self.seed, i),
+        )
+        .with_selection(self.selection.clone())
+        .with_rollout(self.rollout.clone())
+        .with_backup(self.backup.clone())
     }
 
     /// Runs all trees and picks the winner (see [`ParallelSearch`]).
@@ -271,15 +274,7 @@ where
         let deadline = budget.time.map(|t| start + t);
         let mut lanes: Vec<Lane<D, S, R, B>> = (0..self.trees)
             .map(|i| Lane {
-                search: Search::new(
-                    self.domain.clone(),
-                    self.root.clone(),
-                    self.config.clone(),
-                    tree_seed(self.seed, i),
-                )
-                .with_selection(self.selection.clone())
-                .with_rollout(self.rollout.clone())
-                .with_backup(self.backup.clone()),
+                search: self.tree(i),
                 left: budget.iterations.map(|t| iteration_share(t, self.trees, i)),
                 iterations: 0,
                 elapsed: Duration::ZERO,
