@@ -125,6 +125,20 @@ impl<D: Domain, S, R, B> Lane<D, S, R, B> {
                 .as_ref()
                 .is_some_and(|r| finished(r.stats.stop_reason))
     }
+
+    /// Whether the lane's last round ends the lockstep search for every lane: it stopped at a
+    /// goal, at the root, on the time limit or on a stop request.
+    fn ends_rounds(&self) -> bool {
+        self.last.as_ref().is_some_and(|r| {
+            matches!(
+                r.stats.stop_reason,
+                StopReason::Goal
+                    | StopReason::RootTerminal
+                    | StopReason::Time
+                    | StopReason::Cancelled
+            )
+        })
+    }
 }
 
 /// Root-parallel MCTS: `trees` independent searches from the same root, tree `i` seeded with
@@ -330,14 +344,6 @@ where
     }
 }
 
-/// Whether a round that ended with `reason` ends the lockstep search for every tree.
-fn ends_rounds(reason: StopReason) -> bool {
-    matches!(
-        reason,
-        StopReason::Goal | StopReason::RootTerminal | StopReason::Time | StopReason::Cancelled
-    )
-}
-
 /// Runs `round` on every lane in lockstep: lane 0 on the calling thread, every other lane on a
 /// scoped thread of its own, a barrier after every round. The rounds end after the first in
 /// which a lane's search ended at a goal, at the root, on the time limit or on a stop request,
@@ -347,33 +353,21 @@ fn ends_rounds(reason: StopReason) -> bool {
 /// Dedicated threads and a spinning barrier, not rayon tasks: a round is a few iterations
 /// (tens of microseconds), and waking a parked pool thread for each would cost as much as the
 /// round itself.
-fn lockstep<L, F>(lanes: &mut [L], round: F) -> u64
+fn lockstep<D: Domain, S, R, B, F>(lanes: &mut [Lane<D, S, R, B>], round: F) -> u64
 where
-    F: Fn(&mut L) + Sync,
-    L: LaneStatus + Send,
+    F: Fn(&mut Lane<D, S, R, B>) + Sync,
+    Lane<D, S, R, B>: Send,
 {
-    let n = lanes.len();
-    if n == 0 {
+    if lanes.iter().all(Lane::done) {
         return 0;
     }
-    if n == 1 || lanes.iter().all(LaneStatus::done) {
-        let lane = &mut lanes[0];
-        let mut rounds = 0;
-        while !lane.done() {
-            rounds += 1;
-            round(lane);
-            if lane.ends_rounds() {
-                break;
-            }
-        }
-        return rounds;
-    }
+    let n = lanes.len();
     // Statuses of the round, double-buffered by the round's parity: a thread writes the next
     // round's slot only after the barrier that every thread passes after reading this one.
     let ended: Vec<[AtomicBool; 2]> = (0..n).map(|_| Default::default()).collect();
     let done: Vec<[AtomicBool; 2]> = (0..n).map(|_| Default::default()).collect();
     let barrier = SpinBarrier::new(n);
-    let worker = |i: usize, lane: &mut L| -> u64 {
+    let worker = |i: usize, lane: &mut Lane<D, S, R, B>| -> u64 {
         let mut rounds = 0u64;
         let mut parity = 0usize;
         loop {
@@ -400,25 +394,6 @@ where
         }
         worker(0, first)
     })
-}
-
-/// What [`lockstep`] needs to know of a lane after a round.
-trait LaneStatus {
-    /// The lane has nothing left to run.
-    fn done(&self) -> bool;
-    /// The lane's last round ends the lockstep search for every lane.
-    fn ends_rounds(&self) -> bool;
-}
-
-impl<D: Domain, S, R, B> LaneStatus for Lane<D, S, R, B> {
-    fn done(&self) -> bool {
-        Lane::done(self)
-    }
-    fn ends_rounds(&self) -> bool {
-        self.last
-            .as_ref()
-            .is_some_and(|r| ends_rounds(r.stats.stop_reason))
-    }
 }
 
 /// A reusable barrier for `n` threads that spins (then yields) instead of parking: the last
