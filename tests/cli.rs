@@ -4,26 +4,14 @@
 
 mod common;
 
-use common::{code, msmcts, scratch, stderr, stdout, stdout_json, write, write_json};
+use common::{
+    assert_bad_input, assert_bad_instance, code, cyclic_instance, msmcts, scratch, spec_instance,
+    stderr, stdout, stdout_json, write, write_json,
+};
 
-use std::process::Output;
 use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
-
-/// The two-disc swap of docs/MODEL.md, *File formats*: `a` and `b` each block the other's goal
-/// tunnel from the start.
-fn spec_instance() -> Value {
-    json!({
-        "workspace": {"width": 20.0, "depth": 20.0},
-        "robot": {"home": [10.0, -2.0], "path_width": 4.0},
-        "object_radius": 1.0,
-        "objects": [
-            {"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},
-            {"id": "b", "start": [15.0, 5.0], "goal": [5.0, 15.0], "radius": 0.9}
-        ]
-    })
-}
 
 /// `c` stands in front of `d`: `d` cannot be picked first.
 fn line_instance() -> Value {
@@ -38,49 +26,12 @@ fn line_instance() -> Value {
     })
 }
 
-/// A cyclic goal dependency: `a` at its goal blocks the goal tunnel of `b` and vice versa, so
-/// whichever is placed last cannot be placed. No plan exists.
-fn cyclic_instance() -> Value {
-    json!({
-        "workspace": {"width": 20.0, "depth": 20.0},
-        "robot": {"home": [10.0, -2.0], "path_width": 4.0},
-        "object_radius": 1.0,
-        "objects": [
-            {"id": "a", "start": [3.0, 15.0], "goal": [10.0, 6.0]},
-            {"id": "b", "start": [17.0, 15.0], "goal": [11.9, 6.7]}
-        ]
-    })
-}
-
-/// Exit 2, nothing on stdout, one `error:` line on stderr that mentions every `needle`.
-fn assert_bad_input(out: &Output, needles: &[&str]) {
-    assert_eq!(code(out), 2, "stderr: {}", stderr(out));
-    assert!(out.stdout.is_empty(), "stdout not empty: {}", stdout(out));
-    let err = stderr(out);
-    assert!(err.starts_with("error: "), "stderr: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "one message: {err}");
-    for n in needles {
-        assert!(err.contains(n), "stderr {err:?} lacks {n:?}");
-    }
-}
-
-/// Plans `instance` with the given instance edit and expects bad input naming `needles`.
+/// Plans the swap with the given instance edit and expects bad input naming `needles`.
 fn bad_instance(test: &str, edit: impl FnOnce(&mut Value), needles: &[&str]) {
-    let dir = scratch(test);
     let mut inst = spec_instance();
     edit(&mut inst);
-    let path = write_json(&dir, "scene.json", &inst);
-    let out = msmcts([
-        "plan".as_ref(),
-        path.as_os_str(),
-        "--time-limit".as_ref(),
-        "2".as_ref(),
-    ]);
-    let mut all = vec!["scene.json"];
-    all.extend_from_slice(needles);
-    assert_bad_input(&out, &all);
+    assert_bad_instance(test, &inst, needles);
 }
-
 // ---- exit 0 -------------------------------------------------------------------------------
 
 #[test]

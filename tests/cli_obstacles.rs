@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{code, msmcts, scratch, stderr, write_json};
+use common::{assert_bad_instance, code, msmcts, scratch, stderr, write_json};
 
 use std::time::{Duration, Instant};
 
@@ -31,26 +31,10 @@ fn instance() -> Value {
 /// Plans the instance after `edit` and expects exit 2 with one `error:` line on stderr naming
 /// the file and every needle.
 fn bad(test: &str, edit: impl FnOnce(&mut Value), needles: &[&str]) {
-    let dir = scratch(test);
     let mut inst = instance();
     edit(&mut inst);
-    let path = write_json(&dir, "scene.json", &inst);
-    let out = msmcts([
-        "plan".as_ref(),
-        path.as_os_str(),
-        "--time-limit".as_ref(),
-        "2".as_ref(),
-    ]);
-    assert_eq!(code(&out), 2, "stderr: {}", stderr(&out));
-    assert!(out.stdout.is_empty());
-    let err = stderr(&out);
-    assert!(err.starts_with("error: "), "{err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
-    for n in ["scene.json"].iter().chain(needles) {
-        assert!(err.contains(n), "stderr {err:?} lacks {n:?}");
-    }
+    assert_bad_instance(test, &inst, needles);
 }
-
 #[test]
 fn obstacle_outside_the_floor() {
     bad(

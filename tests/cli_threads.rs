@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{code, msmcts, scratch, stderr, stdout};
+use common::{assert_bad_input, code, msmcts, scratch, stderr, stdout};
 
 use std::path::{Path, PathBuf};
 use std::process::Output;
@@ -21,16 +21,6 @@ fn hard_scene(dir: &Path) -> (Scene, PathBuf) {
     let path = dir.join("scene.json");
     std::fs::write(&path, scene.to_instance().to_json()).expect("write the scene");
     (scene, path)
-}
-
-/// Exit 2, nothing on stdout, one `error:` line that contains `needle`.
-fn assert_usage_error(out: &Output, needle: &str) {
-    assert_eq!(code(out), 2, "stderr: {}", stderr(out));
-    assert!(out.stdout.is_empty(), "stdout: {}", stdout(out));
-    let err = stderr(out);
-    assert!(err.starts_with("error: "), "{err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-    assert!(err.contains(needle), "{err:?} lacks {needle:?}");
 }
 
 #[test]
@@ -84,15 +74,17 @@ fn bad_thread_counts_and_single_threaded_planners_exit_2() {
     let (_, path) = hard_scene(&dir);
     let path = path.to_str().unwrap();
     for bad in ["0", "65"] {
-        assert_usage_error(
+        assert_bad_input(
             &msmcts(["plan", path, "--threads", bad]),
-            &format!("--threads: must be between 1 and 64, got {bad}"),
+            &[&format!("--threads: must be between 1 and 64, got {bad}")],
         );
     }
-    assert_usage_error(
+    assert_bad_input(
         &msmcts(["plan", path, "--threads", "2", "--planner", "birrt-mrs"]),
-        "--threads: birrt-mrs plans on one thread; more than one thread applies to the MS-MCTS \
+        &[
+            "--threads: birrt-mrs plans on one thread; more than one thread applies to the MS-MCTS \
          family only",
+        ],
     );
     // One thread is every planner's.
     let out = msmcts([
@@ -106,7 +98,7 @@ fn bad_thread_counts_and_single_threaded_planners_exit_2() {
         "0.5",
     ]);
     assert_ne!(code(&out), 2, "stderr: {}", stderr(&out));
-    assert_usage_error(
+    assert_bad_input(
         &msmcts([
             "bench",
             "--planners",
@@ -116,11 +108,11 @@ fn bad_thread_counts_and_single_threaded_planners_exit_2() {
             "--per-count",
             "1",
         ]),
-        "--threads: optimal plans on one thread",
+        &["--threads: optimal plans on one thread"],
     );
-    assert_usage_error(
+    assert_bad_input(
         &msmcts(["bench", "--threads", "0", "--per-count", "1"]),
-        "--threads: must be between 1 and 64, got 0",
+        &["--threads: must be between 1 and 64, got 0"],
     );
 }
 

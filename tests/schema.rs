@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{msmcts, scratch, stdout_json};
+use common::{cyclic_instance, msmcts, scratch, spec_instance, stdout_json};
 
 use std::path::{Path, PathBuf};
 
@@ -47,32 +47,6 @@ fn assert_valid(v: &Validator, value: &Value, what: &str) {
         errs.is_empty(),
         "{what} breaks the schema: {errs:?}\n{value}"
     );
-}
-
-/// The example of docs/MODEL.md, *File formats*: two objects, one with its own radius.
-fn two_objects() -> Value {
-    json!({
-        "workspace": {"width": 20.0, "depth": 20.0},
-        "robot": {"home": [10.0, -2.0], "path_width": 4.0},
-        "object_radius": 1.0,
-        "objects": [
-            {"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},
-            {"id": "b", "start": [15.0, 5.0], "goal": [5.0, 15.0], "radius": 0.9}
-        ]
-    })
-}
-
-/// A cyclic goal dependency: no plan exists, so `plan` writes `"solved": false`.
-fn cyclic() -> Value {
-    json!({
-        "workspace": {"width": 20.0, "depth": 20.0},
-        "robot": {"home": [10.0, -2.0], "path_width": 4.0},
-        "object_radius": 1.0,
-        "objects": [
-            {"id": "a", "start": [3.0, 15.0], "goal": [10.0, 6.0]},
-            {"id": "b", "start": [17.0, 15.0], "goal": [11.9, 6.7]}
-        ]
-    })
 }
 
 #[test]
@@ -121,8 +95,8 @@ fn the_demo_the_examples_and_generated_instances_are_valid() {
             }
         }
     }
-    assert_valid(&v, &two_objects(), "the two-object example");
-    let mut empty = two_objects();
+    assert_valid(&v, &spec_instance(), "the two-object example");
+    let mut empty = spec_instance();
     empty["objects"] = json!([]);
     assert_valid(&v, &empty, "the empty instance");
     for (n, seed, i) in [(1, 0, 0), (4, 0, 0), (6, 3, 1), (8, 7, 2)] {
@@ -176,7 +150,7 @@ fn plans_written_by_the_cli_are_valid() {
     assert_valid(&v, &unsolved, "an unsolved plan of the demo");
 
     let path = dir.join("cyclic.json");
-    std::fs::write(&path, cyclic().to_string()).expect("write");
+    std::fs::write(&path, cyclic_instance().to_string()).expect("write");
     let out = msmcts([
         "plan".as_ref(),
         path.as_os_str(),
@@ -188,7 +162,7 @@ fn plans_written_by_the_cli_are_valid() {
     assert_eq!(unsolved["solved"], json!(false));
     assert_valid(&v, &unsolved, "the plan of an unsolvable instance");
 
-    let mut empty = two_objects();
+    let mut empty = spec_instance();
     empty["objects"] = json!([]);
     let path = dir.join("empty.json");
     std::fs::write(&path, empty.to_string()).expect("write");
@@ -200,7 +174,7 @@ fn plans_written_by_the_cli_are_valid() {
 /// Edits of the two-object instance that the parser rejects as malformed.
 fn malformed() -> Vec<(&'static str, Value)> {
     let edit = |f: &dyn Fn(&mut Value)| {
-        let mut v = two_objects();
+        let mut v = spec_instance();
         f(&mut v);
         v
     };
@@ -343,8 +317,8 @@ fn malformed() -> Vec<(&'static str, Value)> {
 #[test]
 fn what_the_parser_rejects_as_malformed_the_schema_rejects() {
     let v = validator("instance");
-    assert_valid(&v, &two_objects(), "the unedited instance");
-    Scene::from_json(&two_objects().to_string()).expect("the unedited instance parses");
+    assert_valid(&v, &spec_instance(), "the unedited instance");
+    Scene::from_json(&spec_instance().to_string()).expect("the unedited instance parses");
     for (case, value) in malformed() {
         let text = value.to_string();
         assert!(
@@ -363,13 +337,13 @@ fn what_the_schema_cannot_say_the_parser_still_rejects() {
     // Rules between fields, which the schema's description names: the schema accepts these,
     // the parser does not.
     let v = validator("instance");
-    let mut duplicate = two_objects();
+    let mut duplicate = spec_instance();
     duplicate["objects"][1]["id"] = json!("a");
-    let mut overlap = two_objects();
+    let mut overlap = spec_instance();
     overlap["objects"][1]["start"] = json!([6.0, 5.0]);
-    let mut outside = two_objects();
+    let mut outside = spec_instance();
     outside["objects"][0]["goal"] = json!([19.5, 15.0]);
-    let mut narrow = two_objects();
+    let mut narrow = spec_instance();
     narrow["robot"]["path_width"] = json!(1.5);
     for (case, value) in [
         ("duplicate id", duplicate),
