@@ -147,12 +147,7 @@ fn stage(c: &mut Criterion) {
 /// (d) One whole plan per level (easy: 4 objects, medium: 6, hard: 8) for `ms-mcts` and the
 /// default planner, with a machine-independent budget of 100,000 iterations.
 fn whole_plans(c: &mut Criterion) {
-    let options = PlanOptions {
-        time_limit: None,
-        iterations: Some(100_000),
-        anytime: false,
-        cancel: None,
-    };
+    let options = PlanOptions::iterations(100_000);
     let mut names = vec!["ms-mcts"];
     if DEFAULT_PLANNER != "ms-mcts" {
         names.push(DEFAULT_PLANNER);

@@ -19,15 +19,6 @@ use rearrangement::scene::Scene;
 use rearrangement::validate::{lower_bounds, validate};
 
 /// An iteration budget only: deterministic on every machine.
-fn iterations(n: u64) -> PlanOptions {
-    PlanOptions {
-        time_limit: None,
-        iterations: Some(n),
-        anytime: false,
-        cancel: None,
-    }
-}
-
 /// Plans `scene` with the planner called `name`.
 fn plan(
     name: &str,
@@ -154,7 +145,7 @@ proptest! {
     ) {
         let scene = paper_instance(objects, suite_seed, index);
         let what = format!("paper_instance({objects}, {suite_seed}, {index})");
-        let options = iterations(3000);
+        let options = PlanOptions::iterations(3000);
         for &name in PLANNER_NAMES {
             if BASELINE_PLANNERS.contains(&name) {
                 continue;
@@ -179,7 +170,7 @@ proptest! {
         let scene = paper_instance(objects, suite_seed, index);
         let what = format!("paper_instance({objects}, {suite_seed}, {index})");
         for &name in BASELINE_PLANNERS {
-            valid_and_deterministic(name, &scene, &what, &iterations(300), seed)?;
+            valid_and_deterministic(name, &scene, &what, &PlanOptions::iterations(300), seed)?;
         }
     }
 }
@@ -220,7 +211,7 @@ proptest! {
             names.push("ms-mcts");
         }
         for name in names {
-            match plan(name, &scene, &iterations(3000), seed) {
+            match plan(name, &scene, &PlanOptions::iterations(3000), seed) {
                 Ok(p) => {
                     assert_valid(name, &what, &scene, seed, &p.actions);
                 }
@@ -238,7 +229,7 @@ fn ms_mcts_solves_paper_suite_seed_0() {
         for i in 0..6 {
             let scene = paper_instance(n, 0, i);
             let what = format!("paper_instance({n}, 0, {i})");
-            match plan("ms-mcts", &scene, &iterations(20_000), 0) {
+            match plan("ms-mcts", &scene, &PlanOptions::iterations(20_000), 0) {
                 Ok(p) => {
                     assert_valid("ms-mcts", &what, &scene, 0, &p.actions);
                 }
@@ -258,7 +249,7 @@ fn swap_instance_solved() {
         if name == "ms-mcts-random-permutation" {
             continue;
         }
-        let p = plan(name, &scene, &iterations(20_000), 1)
+        let p = plan(name, &scene, &PlanOptions::iterations(20_000), 1)
             .unwrap_or_else(|e| panic!("{name} failed on the swap instance: {e}"));
         let steps = assert_valid(name, "the swap instance", &scene, 1, &p.actions);
         if name == "ms-mcts-fvs" {
@@ -276,7 +267,7 @@ fn cyclic_goal_dependency_is_unsolvable() {
         {"id": "right", "start": [17.0, 3.0], "goal": [11.5, 10.0]},
     ]));
     for name in ["ms-mcts", DEFAULT_PLANNER] {
-        match plan(name, &scene, &iterations(3000), 0) {
+        match plan(name, &scene, &PlanOptions::iterations(3000), 0) {
             Err(PlanFailure::Unsolvable(msg)) => {
                 assert!(
                     msg.contains("left") && msg.contains("right"),
@@ -297,7 +288,7 @@ fn empty_instance_gives_empty_plan() {
     let scene = paper_floor(serde_json::json!([]));
     assert!(scene.is_empty());
     for &name in PLANNER_NAMES {
-        let p = plan(name, &scene, &iterations(3000), 0)
+        let p = plan(name, &scene, &PlanOptions::iterations(3000), 0)
             .unwrap_or_else(|e| panic!("{name} on the empty instance: {e}"));
         assert!(p.actions.is_empty(), "{name}: {:?}", p.actions);
         assert_valid(name, "the empty instance", &scene, 0, &p.actions);
@@ -315,7 +306,7 @@ fn everything_at_goal_gives_empty_plan() {
     ]));
     assert_eq!(lower_bounds(&scene).steps, 0);
     for &name in PLANNER_NAMES {
-        let p = plan(name, &scene, &iterations(3000), 0)
+        let p = plan(name, &scene, &PlanOptions::iterations(3000), 0)
             .unwrap_or_else(|e| panic!("{name} on the solved instance: {e}"));
         assert!(p.actions.is_empty(), "{name}: {:?}", p.actions);
     }
@@ -362,7 +353,7 @@ fn tiny_time_limit_is_honoured() {
 /// of the same seed.
 #[test]
 fn anytime_never_worse_in_steps() {
-    let first = iterations(20_000);
+    let first = PlanOptions::iterations(20_000);
     let anytime = PlanOptions {
         anytime: true,
         cancel: None,
@@ -493,7 +484,7 @@ fn a_goal_behind_a_placed_object_is_reported_stuck() {
         match plan(
             "ms-mcts-random-permutation",
             &scene,
-            &iterations(3000),
+            &PlanOptions::iterations(3000),
             seed,
         ) {
             Ok(p) => {
@@ -515,8 +506,13 @@ fn a_goal_behind_a_placed_object_is_reported_stuck() {
     assert!(stuck > 0, "no seed drew the order that breaks the graph");
     // The graph-respecting random order never gets stuck.
     for seed in 0..16 {
-        let p = plan("ms-mcts-random-order", &scene, &iterations(3000), seed)
-            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        let p = plan(
+            "ms-mcts-random-order",
+            &scene,
+            &PlanOptions::iterations(3000),
+            seed,
+        )
+        .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
         assert_valid(
             "ms-mcts-random-order",
             "the column",
@@ -544,7 +540,7 @@ fn too_many_objects_is_unsupported() {
     ))
     .unwrap();
     for name in PLANNER_NAMES {
-        match plan(name, &scene, &iterations(100), 0) {
+        match plan(name, &scene, &PlanOptions::iterations(100), 0) {
             Err(PlanFailure::Unsupported(reason)) => assert!(reason.contains("65"), "{reason}"),
             other => panic!("{name}: expected Unsupported, got {other:?}"),
         }
@@ -566,7 +562,7 @@ proptest! {
         use rearrangement::planners::ms_mcts::postopt::post_optimise;
         let scene = paper_instance(objects, suite_seed, index);
         let what = format!("paper_instance({objects}, {suite_seed}, {index})");
-        let raw = plan("ms-mcts-no-postopt", &scene, &iterations(20_000), seed)
+        let raw = plan("ms-mcts-no-postopt", &scene, &PlanOptions::iterations(20_000), seed)
             .unwrap_or_else(|e| panic!("{what}: {e}"));
         let before = validate(&scene, &raw.actions).expect("the raw plan is valid");
         let optimised = post_optimise(&scene, &raw.actions, &|| false);
@@ -589,8 +585,20 @@ fn fvs_exec_never_worse_than_fvs() {
     for (n, i, seed) in [(8, 0, 0), (8, 1, 5), (7, 2, 11), (8, 3, 42), (6, 4, 1)] {
         let scene = paper_instance(n, 0, i);
         let what = format!("paper_instance({n}, 0, {i})");
-        let a = plan("ms-mcts-fvs", &scene, &iterations(20_000), seed).expect("fvs");
-        let b = plan("ms-mcts-fvs-exec", &scene, &iterations(20_000), seed).expect("fvs-exec");
+        let a = plan(
+            "ms-mcts-fvs",
+            &scene,
+            &PlanOptions::iterations(20_000),
+            seed,
+        )
+        .expect("fvs");
+        let b = plan(
+            "ms-mcts-fvs-exec",
+            &scene,
+            &PlanOptions::iterations(20_000),
+            seed,
+        )
+        .expect("fvs-exec");
         let sa = assert_valid("ms-mcts-fvs", &what, &scene, seed, &a.actions);
         let sb = assert_valid("ms-mcts-fvs-exec", &what, &scene, seed, &b.actions);
         let (ea, eb) = (execute(&scene, &a.actions), execute(&scene, &b.actions));

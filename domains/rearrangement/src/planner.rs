@@ -28,6 +28,17 @@ pub struct PlanOptions {
 }
 
 impl PlanOptions {
+    /// A budget of `n` search iterations only (no time limit, the first plan, no stop flag): a
+    /// machine-independent budget, so with a fixed seed the plan is the same on every machine.
+    pub fn iterations(n: u64) -> Self {
+        PlanOptions {
+            time_limit: None,
+            iterations: Some(n),
+            anytime: false,
+            cancel: None,
+        }
+    }
+
     /// Whether a stop was requested through [`PlanOptions::cancel`].
     pub fn cancelled(&self) -> bool {
         self.cancel

@@ -386,21 +386,12 @@ mod tests {
     use crate::test_scenes::{MONOTONE, NESTED_SWAP, SWAP, authors_floor, paper_floor};
     use crate::validate::validate;
 
-    fn samples(n: u64) -> PlanOptions {
-        PlanOptions {
-            time_limit: None,
-            iterations: Some(n),
-            anytime: false,
-            cancel: None,
-        }
-    }
-
     /// Plans with seeds `0..seeds`; every plan is validated. Returns the step counts.
     fn steps(scene: &Scene, seeds: u64) -> Vec<usize> {
         (0..seeds)
             .map(|seed| {
                 let p = BirrtMrs
-                    .plan(scene, &samples(20_000), seed)
+                    .plan(scene, &PlanOptions::iterations(20_000), seed)
                     .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
                 let m = validate(scene, &p.actions)
                     .unwrap_or_else(|v| panic!("seed {seed}: invalid plan: {v:?}"));
@@ -412,7 +403,7 @@ mod tests {
     #[test]
     fn mrs_searches_in_reverse_time() {
         let scene = authors_floor(MONOTONE);
-        let options = samples(1);
+        let options = PlanOptions::iterations(1);
         let mut clock = Clock::new(&options);
         let mut memo = Memo::new();
         let c = Conflicts::new(&scene, &scene.starts, &scene.goals);
@@ -433,7 +424,7 @@ mod tests {
     #[test]
     fn mono_fails_on_the_swap_and_succeeds_through_a_free_arrangement() {
         let scene = paper_floor(SWAP);
-        let options = samples(1);
+        let options = PlanOptions::iterations(1);
         let mut clock = Clock::new(&options);
         let mut memo = Memo::new();
         let c = Conflicts::new(&scene, &scene.starts, &scene.goals);
@@ -465,7 +456,7 @@ mod tests {
     fn monotone_takes_four_moves_unless_the_first_sample_snaps() {
         let scene = authors_floor(MONOTONE);
         for seed in 0..20 {
-            let options = samples(20_000);
+            let options = PlanOptions::iterations(20_000);
             let found = search(&scene, &options, seed, &mut Clock::new(&options)).unwrap();
             validate(&scene, &found.actions).unwrap();
             let snapped = found.edges == [2, 0];
@@ -487,7 +478,7 @@ mod tests {
             let scene = paper_instance(4, 0, i);
             let n = scene.len();
             for seed in 0..4 {
-                let options = samples(50_000);
+                let options = PlanOptions::iterations(50_000);
                 let found = search(&scene, &options, seed, &mut Clock::new(&options))
                     .unwrap_or_else(|e| panic!("paper_instance(4, 0, {i}), seed {seed}: {e}"));
                 validate(&scene, &found.actions).unwrap();
@@ -508,7 +499,7 @@ mod tests {
     fn budgets_end_the_search() {
         // The swap with one sample: not enough.
         let scene = paper_floor(SWAP);
-        match BirrtMrs.plan(&scene, &samples(1), 0) {
+        match BirrtMrs.plan(&scene, &PlanOptions::iterations(1), 0) {
             Err(PlanFailure::Budget(reason)) => {
                 assert!(reason.contains("1 samples drawn"), "{reason}")
             }
@@ -517,7 +508,7 @@ mod tests {
         let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
         let options = PlanOptions {
             cancel: Some(cancel),
-            ..samples(1_000_000)
+            ..PlanOptions::iterations(1_000_000)
         };
         match BirrtMrs.plan(&scene, &options, 0) {
             Err(PlanFailure::Budget(reason)) => assert!(reason.contains("cancelled"), "{reason}"),
@@ -528,8 +519,12 @@ mod tests {
     #[test]
     fn same_seed_same_plan() {
         let scene = paper_instance(5, 0, 3);
-        let a = BirrtMrs.plan(&scene, &samples(20_000), 9).unwrap();
-        let b = BirrtMrs.plan(&scene, &samples(20_000), 9).unwrap();
+        let a = BirrtMrs
+            .plan(&scene, &PlanOptions::iterations(20_000), 9)
+            .unwrap();
+        let b = BirrtMrs
+            .plan(&scene, &PlanOptions::iterations(20_000), 9)
+            .unwrap();
         assert_eq!(a.actions, b.actions);
         assert_eq!(a.stats.iterations, b.stats.iterations);
     }

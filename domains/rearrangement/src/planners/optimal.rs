@@ -1983,12 +1983,7 @@ mod tests {
     #[test]
     fn a_node_budget_ends_the_search_with_the_best_plan() {
         let s = crate::generate::paper_instance(8, 0, 3);
-        let options = PlanOptions {
-            time_limit: None,
-            iterations: Some(5),
-            anytime: false,
-            cancel: None,
-        };
+        let options = PlanOptions::iterations(5);
         let p = Optimal::new("optimal", OptimalParams::default())
             .plan(&s, &options, 0)
             .unwrap();

@@ -388,21 +388,12 @@ mod tests {
     use crate::test_scenes::{MONOTONE, NESTED_SWAP, SWAP, authors_floor, paper_floor};
     use crate::validate::validate;
 
-    fn rounds(n: u64) -> PlanOptions {
-        PlanOptions {
-            time_limit: None,
-            iterations: Some(n),
-            anytime: false,
-            cancel: None,
-        }
-    }
-
     /// Plans with seeds `0..seeds`; every plan is validated. Returns the step counts.
     fn steps(scene: &Scene, seeds: u64) -> Vec<usize> {
         (0..seeds)
             .map(|seed| {
                 let p = PertsCirs
-                    .plan(scene, &rounds(20_000), seed)
+                    .plan(scene, &PlanOptions::iterations(20_000), seed)
                     .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
                 validate(scene, &p.actions)
                     .unwrap_or_else(|v| panic!("seed {seed}: invalid plan: {v:?}"))
@@ -432,7 +423,9 @@ mod tests {
     fn monotone_is_solved_by_the_first_cirs() {
         let scene = authors_floor(MONOTONE);
         for seed in 0..5 {
-            let p = PertsCirs.plan(&scene, &rounds(10), seed).unwrap();
+            let p = PertsCirs
+                .plan(&scene, &PlanOptions::iterations(10), seed)
+                .unwrap();
             let order: Vec<usize> = p.actions.iter().map(|a| a.object).collect();
             assert_eq!(order, [0, 1], "[r, g]");
             assert_eq!(p.stats.iterations, 0, "no perturbation");
@@ -452,7 +445,7 @@ mod tests {
                {"id": "a", "start": [5.0, 5.0], "goal": [15.0, 15.0]},
                {"id": "c", "start": [15.0, 5.0], "goal": [5.0, 15.0]}"#,
         );
-        match PertsCirs.plan(&scene, &rounds(300), 4) {
+        match PertsCirs.plan(&scene, &PlanOptions::iterations(300), 4) {
             Err(PlanFailure::Budget(reason)) => {
                 assert!(reason.contains("300 perturbation rounds"), "{reason}")
             }
@@ -470,7 +463,7 @@ mod tests {
         }
         let planned = crate::registry::planner_by_name("ms-mcts")
             .unwrap()
-            .plan(&scene, &rounds(20_000), 0)
+            .plan(&scene, &PlanOptions::iterations(20_000), 0)
             .expect("solvable");
         validate(&scene, &planned.actions).unwrap();
     }
@@ -523,8 +516,12 @@ mod tests {
     #[test]
     fn same_seed_same_plan() {
         let scene = paper_floor(SWAP);
-        let a = PertsCirs.plan(&scene, &rounds(20_000), 5).unwrap();
-        let b = PertsCirs.plan(&scene, &rounds(20_000), 5).unwrap();
+        let a = PertsCirs
+            .plan(&scene, &PlanOptions::iterations(20_000), 5)
+            .unwrap();
+        let b = PertsCirs
+            .plan(&scene, &PlanOptions::iterations(20_000), 5)
+            .unwrap();
         assert_eq!(a.actions, b.actions);
     }
 }

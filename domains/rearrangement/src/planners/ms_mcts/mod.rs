@@ -713,15 +713,6 @@ mod tests {
         }
     }
 
-    fn iterations(n: u64) -> PlanOptions {
-        PlanOptions {
-            time_limit: None,
-            iterations: Some(n),
-            anytime: false,
-            cancel: None,
-        }
-    }
-
     proptest! {
         #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 
@@ -741,9 +732,9 @@ mod tests {
             let name = if paper { "ms-mcts" } else { "ms-mcts-no-postopt" };
             let config = crate::registry::ms_mcts_config(name).unwrap();
             let planner = MsMcts::new(name, config).with_threads(threads);
-            let a = planner.plan(&scene, &iterations(100_000), seed).unwrap();
+            let a = planner.plan(&scene, &PlanOptions::iterations(100_000), seed).unwrap();
             validate(&scene, &a.actions).map_err(|v| TestCaseError::fail(v.to_string()))?;
-            let b = planner.plan(&scene, &iterations(100_000), seed).unwrap();
+            let b = planner.plan(&scene, &PlanOptions::iterations(100_000), seed).unwrap();
             prop_assert_eq!(a.actions, b.actions);
             prop_assert_eq!(a.stats.iterations, b.stats.iterations);
         }
@@ -753,11 +744,11 @@ mod tests {
     fn one_thread_is_the_serial_planner_and_more_threads_share_the_budget() {
         let scene = paper_instance(8, 3, 5);
         let serial = MsMcts::paper()
-            .plan(&scene, &iterations(50_000), 4)
+            .plan(&scene, &PlanOptions::iterations(50_000), 4)
             .unwrap();
         let one = MsMcts::paper()
             .with_threads(1)
-            .plan(&scene, &iterations(50_000), 4)
+            .plan(&scene, &PlanOptions::iterations(50_000), 4)
             .unwrap();
         assert_eq!(serial.actions, one.actions);
         assert_eq!(serial.stats.iterations, one.stats.iterations);
@@ -766,16 +757,22 @@ mod tests {
         // A budget too small for a plan is spent exactly, over all trees of every search.
         for threads in [2, 3] {
             let planner = MsMcts::paper().with_threads(threads);
-            let result = planner.plan(&scene, &iterations(7), 4);
+            let result = planner.plan(&scene, &PlanOptions::iterations(7), 4);
             assert!(matches!(result, Err(PlanFailure::Budget(_))), "{result:?}");
         }
         // The same seed with 2 threads, from two different calling threads: the same plan.
         let planner = MsMcts::paper().with_threads(2);
-        let a = planner.plan(&scene, &iterations(50_000), 4).unwrap();
+        let a = planner
+            .plan(&scene, &PlanOptions::iterations(50_000), 4)
+            .unwrap();
         let b = std::thread::scope(|s| {
-            s.spawn(|| planner.plan(&scene, &iterations(50_000), 4).unwrap())
-                .join()
-                .unwrap()
+            s.spawn(|| {
+                planner
+                    .plan(&scene, &PlanOptions::iterations(50_000), 4)
+                    .unwrap()
+            })
+            .join()
+            .unwrap()
         });
         assert_eq!(a.actions, b.actions);
         assert_eq!(a.stats.iterations, b.stats.iterations);
@@ -920,16 +917,7 @@ mod tests {
         assert_eq!(stage_order(&scene).unwrap(), vec![1, 0]);
         for seed in 0..8 {
             let planned = MsMcts::paper()
-                .plan(
-                    &scene,
-                    &PlanOptions {
-                        time_limit: None,
-                        iterations: Some(20_000),
-                        anytime: false,
-                        cancel: None,
-                    },
-                    seed,
-                )
+                .plan(&scene, &PlanOptions::iterations(20_000), seed)
                 .unwrap();
             validate(&scene, &planned.actions)
                 .unwrap_or_else(|v| panic!("seed {seed}: {v}: {:?}", planned.actions));
