@@ -15,21 +15,11 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+use rearrangement::generate::case_seed;
 use rearrangement::planner::PlanOptions;
 use rearrangement::registry::planner_with_threads;
 use rearrangement::scene::Scene;
 use rearrangement::validate::validate;
-
-/// `msmcts bench`'s seed of instance `key` (SplitMix64 of the suite seed and the index).
-fn bench_seed(seed: u64, key: u64) -> u64 {
-    let mut z = seed
-        ^ key
-            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            .wrapping_add(0x632B_E59B_D9B4_E019);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
 
 fn list<T: std::str::FromStr>(text: &str) -> Result<Vec<T>, String> {
     text.split(',')
@@ -64,7 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (i, path) in paths.iter().enumerate() {
         let scene = Scene::from_json(&std::fs::read_to_string(path)?)?;
         if scene.len() >= min_objects {
-            cases.push((bench_seed(seed, i as u64), scene));
+            cases.push((case_seed(seed, i as u64), scene));
         }
     }
     let options = PlanOptions {

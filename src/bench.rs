@@ -22,7 +22,7 @@ use std::time::{Duration, Instant};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use rearrangement::execution::{Execution, execute, totals};
-use rearrangement::generate::{SuiteParams, level_of};
+use rearrangement::generate::{SuiteParams, case_seed, level_of};
 use rearrangement::planner::{PlanOptions, Planner};
 use rearrangement::registry::{BENCH_DEFAULT_PLANNERS, PLANNER_NAMES};
 use rearrangement::scene::Scene;
@@ -90,17 +90,6 @@ struct Case {
     seed: u64,
 }
 
-/// SplitMix64: a deterministic mix of the suite seed and an instance key.
-pub fn derive_seed(seed: u64, key: u64) -> u64 {
-    let mut z = seed
-        ^ key
-            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            .wrapping_add(0x632B_E59B_D9B4_E019);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
 fn level_name(objects: usize) -> String {
     level_of(objects).map_or_else(|| "other".to_string(), |l| l.as_str().to_string())
 }
@@ -135,7 +124,7 @@ fn load_dir(dir: &Path, seed: u64) -> Result<Vec<Case>, CliError> {
                     .map_or_else(String::new, |f| f.to_string_lossy().into_owned()),
                 level: level_name(scene.len()),
                 scene,
-                seed: derive_seed(seed, i as u64),
+                seed: case_seed(seed, i as u64),
             })
         })
         .collect()
@@ -182,7 +171,7 @@ fn generate_suite(
                 name,
                 scene,
                 level: level_name(n),
-                seed: derive_seed(seed, ((n as u64) << 32) | i as u64),
+                seed: case_seed(seed, ((n as u64) << 32) | i as u64),
             });
         }
     }
@@ -524,12 +513,5 @@ mod tests {
             )
         );
         assert!(oversubscription(usize::MAX, 2, 64).is_some());
-    }
-
-    #[test]
-    fn seeds_depend_on_seed_and_index_only() {
-        assert_eq!(derive_seed(7, 3), derive_seed(7, 3));
-        assert_ne!(derive_seed(7, 3), derive_seed(7, 4));
-        assert_ne!(derive_seed(7, 3), derive_seed(8, 3));
     }
 }

@@ -251,6 +251,20 @@ pub fn paper_instance(objects: usize, seed: u64, index: usize) -> Scene {
     instance(&SuiteParams::paper(), objects, seed, index)
 }
 
+/// The planner seed that `msmcts bench` gives the instance with key `key` (its index in a
+/// directory, or `objects << 32 | index` in a generated suite) of a benchmark run with seed
+/// `seed`: a SplitMix64 mix of the two, so that results depend on the seed and the instance only,
+/// not on `--jobs`. Examples that reproduce a bench run use it too.
+pub fn case_seed(seed: u64, key: u64) -> u64 {
+    let mut z = seed
+        ^ key
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .wrapping_add(0x632B_E59B_D9B4_E019);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
 /// The file stem of a generated instance: `paper-n{objects}-s{seed}-{index}`.
 pub fn instance_name(objects: usize, seed: u64, index: usize) -> String {
     format!("paper-n{objects}-s{seed}-{index}")
@@ -351,6 +365,13 @@ pub use crate::planners::ms_mcts::topology::{find_cycle, goal_dependency_graph};
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn case_seeds_depend_on_seed_and_key_only() {
+        assert_eq!(case_seed(7, 3), case_seed(7, 3));
+        assert_ne!(case_seed(7, 3), case_seed(7, 4));
+        assert_ne!(case_seed(7, 3), case_seed(8, 3));
+    }
 
     #[test]
     fn cycles_by_hand() {
