@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{assert_bad_instance, code, msmcts, scratch, stderr, write_json};
+use common::{assert_bad_instance, code, msmcts, scratch, stderr, stdout_json, write_json};
 
 use std::time::{Duration, Instant};
 
@@ -157,7 +157,7 @@ fn an_instance_the_obstacles_make_unsolvable_exits_1_at_once() {
         ]);
         assert!(t0.elapsed() < Duration::from_secs(5), "not at once");
         assert_eq!(code(&out), 1, "stderr: {}", stderr(&out));
-        let plan: Value = serde_json::from_slice(&out.stdout).expect("plan JSON");
+        let plan = stdout_json(&out);
         assert_eq!(plan["solved"], json!(false));
         let reason = plan["reason"].as_str().unwrap_or_default();
         assert!(
@@ -209,7 +209,7 @@ fn validate_names_the_obstacle_in_the_way() {
     );
     let out = msmcts(["validate".as_ref(), path.as_os_str(), plan.as_os_str()]);
     assert_eq!(code(&out), 1, "stderr: {}", stderr(&out));
-    let v: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let v = stdout_json(&out);
     assert_eq!(v["rule"], json!("place-tunnel"), "{v}");
     assert!(
         v["message"]
@@ -227,7 +227,7 @@ fn validate_names_the_obstacle_in_the_way() {
     );
     let out = msmcts(["validate".as_ref(), path.as_os_str(), plan.as_os_str()]);
     assert_eq!(code(&out), 1, "stderr: {}", stderr(&out));
-    let v: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let v = stdout_json(&out);
     assert_eq!(v["rule"], json!("to"), "{v}");
     assert!(
         v["message"]
