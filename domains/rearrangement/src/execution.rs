@@ -63,7 +63,7 @@
 
 use crate::geometry::{Point, TOL, Tunnel};
 use crate::obstacles::{Obstacle, ObstacleShape, obstacle_blocks_tunnel};
-use crate::plan::{Action, Motion};
+use crate::plan::{Action, Motion, PlanFile};
 use crate::scene::Scene;
 
 /// The margin the planner keeps on the reach: it writes a reach whose turn is free at a reach
@@ -538,6 +538,19 @@ impl Execution {
             reach: Some(self.reach),
             waypoints: Some(self.waypoints.to_vec()),
         }
+    }
+}
+
+/// Written here, above the plan format, which knows nothing of execution.
+impl PlanFile {
+    /// The plan with each action's execution written beside it (`retrieval_reach` and
+    /// `waypoints`; `executions` in the order of the actions).
+    pub fn with_executions(mut self, executions: &[Execution]) -> Self {
+        for (a, e) in self.actions.iter_mut().zip(executions) {
+            a.retrieval_reach = Some(e.reach);
+            a.waypoints = Some(e.waypoints.iter().map(|p| [p.x, p.y]).collect());
+        }
+        self
     }
 }
 

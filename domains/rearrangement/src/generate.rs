@@ -360,7 +360,7 @@ pub fn obstacle_instance_name(objects: usize, seed: u64, k: usize, index: usize)
     format!("paper-n{objects}-s{seed}-k{k}-{index}")
 }
 
-pub use crate::planners::ms_mcts::topology::{find_cycle, goal_dependency_graph};
+pub use crate::dependency::{find_cycle, goal_dependency_graph};
 
 #[cfg(test)]
 mod tests {

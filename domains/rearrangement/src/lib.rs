@@ -13,15 +13,18 @@
 //! - [`obstacles`]: static obstacles (discs, oriented boxes) and their collision tests
 //!   (fast paths tested against parry2d);
 //! - [`scene`]: instance files and the checked [`scene::Scene`];
-//! - [`plan`]: actions, metrics and plan files;
-//! - [`validate`]: the judge: rules, metrics, lower bounds (with the tight step bound);
+//! - [`plan`]: actions, metrics, certificates and plan files;
+//! - [`dependency`]: the goal dependency graph (which goals must be filled before which);
+//! - [`bounds`]: lower bounds on every plan (the precedence graph, its minimum feedback vertex
+//!   set and the tight step bound);
+//! - [`validate`]: the judge: rules and metrics, with the lower bounds;
 //! - [`execution`]: minimal retrieval: the swept volume of a turn, free and executed reach,
 //!   waypoints and length of every action's motion;
 //! - [`generate`]: the paper's benchmark suite, seeded;
 //! - [`planner`] and [`registry`]: the one [`planner::Planner`] interface and planners by name;
 //! - [`planners`]: every planner, one module each, all behind [`planner::Planner`]:
 //!   - [`planners::ms_mcts`]: the paper's Multi-Stage MCTS, its ablations and variants, with
-//!     [`planners::ms_mcts::topology`] (goal dependency graph and stage order, paper IV-B),
+//!     [`planners::ms_mcts::topology`] (stage order, paper IV-B),
 //!     [`planners::ms_mcts::buffers`] (buffer proposal, Algorithm 1),
 //!     [`planners::ms_mcts::stage`] (the single-stage search as an engine domain, Algorithm 2,
 //!     IV-C) and [`planners::ms_mcts::postopt`] (post-optimisation, IV-D);
@@ -65,6 +68,8 @@
 
 #![warn(missing_docs)]
 
+pub mod bounds;
+pub mod dependency;
 pub mod execution;
 pub mod generate;
 pub mod geometry;

@@ -134,7 +134,7 @@ pub struct PlanFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimality: Option<String>,
     /// The lower bound on steps the certificate reached (see
-    /// [`Certificate::bound`](crate::planner::Certificate::bound)).
+    /// [`Certificate::bound`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimality_bound: Option<usize>,
     /// Whether the tie-break among plans of the fewest steps (least distance) was searched to
@@ -145,6 +145,44 @@ pub struct PlanFile {
     /// *The planners*, `optimal`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimality_candidates: Option<String>,
+}
+
+/// How far a plan's step count is proven minimal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Optimality {
+    /// The plan meets a lower bound that holds for every plan: no plan has fewer steps.
+    Proven,
+    /// No plan with fewer steps exists over the planner's finite candidate set of buffers.
+    ProvenOnCandidates,
+    /// The budget ended before the planner could prove either.
+    BestFound,
+}
+
+impl Optimality {
+    /// The name written in plan files and the benchmark's tables.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Optimality::Proven => "proven",
+            Optimality::ProvenOnCandidates => "proven-on-candidates",
+            Optimality::BestFound => "best-found",
+        }
+    }
+}
+
+/// A certifying planner's statement about its plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Certificate {
+    /// How far the step count is proven minimal.
+    pub level: Optimality,
+    /// The lower bound on steps reached: for every plan when `Proven`, over the candidate set
+    /// otherwise (for `BestFound`, every shorter length that was ruled out).
+    pub bound: usize,
+    /// Whether, among plans of the fewest steps over the candidate set, the plan's distance was
+    /// proven least too (the tie-break was searched to the end).
+    pub distance_settled: bool,
+    /// The candidate set `bound` and `distance_settled` refer to (a planner's own name for it,
+    /// such as `optimal`'s `"coarse"` and `"fine"`).
+    pub candidates: &'static str,
 }
 
 impl PlanFile {
@@ -207,18 +245,8 @@ impl PlanFile {
         }
     }
 
-    /// The plan with each action's execution written beside it (`retrieval_reach` and
-    /// `waypoints`; `executions` in the order of the actions).
-    pub fn with_executions(mut self, executions: &[crate::execution::Execution]) -> Self {
-        for (a, e) in self.actions.iter_mut().zip(executions) {
-            a.retrieval_reach = Some(e.reach);
-            a.waypoints = Some(e.waypoints.iter().map(|p| [p.x, p.y]).collect());
-        }
-        self
-    }
-
     /// This plan file with a certifying planner's statement (nothing changes for `None`).
-    pub fn with_certificate(mut self, certificate: Option<crate::planner::Certificate>) -> Self {
+    pub fn with_certificate(mut self, certificate: Option<Certificate>) -> Self {
         if let Some(c) = certificate {
             self.optimality = Some(c.level.as_str().to_string());
             self.optimality_bound = Some(c.bound);

@@ -6,6 +6,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use crate::plan::Action;
+/// A certifying planner's statement is part of a plan ([`crate::plan`]); these paths stay.
+pub use crate::plan::{Certificate, Optimality};
 use crate::scene::Scene;
 
 /// What a planner may spend, and whether it should keep improving after its first plan.
@@ -78,44 +80,6 @@ pub struct PlanStats {
     /// What the planner proved about its plan's steps (only certifying planners, such as
     /// `optimal`, say anything).
     pub optimality: Option<Certificate>,
-}
-
-/// How far a plan's step count is proven minimal.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Optimality {
-    /// The plan meets a lower bound that holds for every plan: no plan has fewer steps.
-    Proven,
-    /// No plan with fewer steps exists over the planner's finite candidate set of buffers.
-    ProvenOnCandidates,
-    /// The budget ended before the planner could prove either.
-    BestFound,
-}
-
-impl Optimality {
-    /// The name written in plan files and the benchmark's tables.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Optimality::Proven => "proven",
-            Optimality::ProvenOnCandidates => "proven-on-candidates",
-            Optimality::BestFound => "best-found",
-        }
-    }
-}
-
-/// A certifying planner's statement about its plan.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Certificate {
-    /// How far the step count is proven minimal.
-    pub level: Optimality,
-    /// The lower bound on steps reached: for every plan when `Proven`, over the candidate set
-    /// otherwise (for `BestFound`, every shorter length that was ruled out).
-    pub bound: usize,
-    /// Whether, among plans of the fewest steps over the candidate set, the plan's distance was
-    /// proven least too (the tie-break was searched to the end).
-    pub distance_settled: bool,
-    /// The candidate set `bound` and `distance_settled` refer to (a planner's own name for it,
-    /// such as `optimal`'s `"coarse"` and `"fine"`).
-    pub candidates: &'static str,
 }
 
 /// A plan found by a planner.

@@ -87,10 +87,7 @@ pub fn ms_mcts_config(name: &str) -> Option<MsMctsConfig> {
             cap_penalty: true,
             ..paper
         },
-        "ms-mcts-fvs" => MsMctsConfig {
-            tight_first: true,
-            ..paper
-        },
+        "ms-mcts-fvs" => MsMctsConfig::fvs(),
         "ms-mcts-fvs-exec" => MsMctsConfig {
             tight_first: true,
             exec_candidates: 8,

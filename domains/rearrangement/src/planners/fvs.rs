@@ -19,16 +19,16 @@ use rand::Rng;
 
 use smallvec::SmallVec;
 
+use crate::bounds::{
+    TIGHT_BOUND_SEARCH_NODES, feedback_vertex_bounds, min_feedback_vertex_set, off_goal,
+    precedence_graph,
+};
+use crate::dependency::find_cycle;
 use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap};
 use crate::plan::Action;
 use crate::planners::check::action_ok;
 use crate::planners::ms_mcts::buffers::{BufferParams, jittered_grid};
-use crate::planners::ms_mcts::topology::find_cycle;
 use crate::scene::Scene;
-use crate::validate::{
-    TIGHT_BOUND_SEARCH_NODES, feedback_vertex_bounds, min_feedback_vertex_set, off_goal,
-    precedence_graph,
-};
 
 /// What an event does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -902,8 +902,9 @@ impl Orders<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bounds::lower_bounds;
     use crate::test_scenes::{SWAP, paper_floor};
-    use crate::validate::{check_action, lower_bounds, validate};
+    use crate::validate::{check_action, validate};
     use rand_chacha::ChaCha8Rng;
     use rand_chacha::rand_core::SeedableRng;
 

@@ -40,15 +40,15 @@
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
+use crate::bounds::{lower_bounds, off_goal};
 use crate::execution::{execute, execute_action, motion_length, totals, turn_angle};
 use crate::geometry::{BUFFER_MARGIN, BUFFER_TOL, Point, TOL, Tunnel, discs_overlap};
 use crate::plan::Action;
 use crate::planner::{
     Certificate, Optimality, PlanFailure, PlanOptions, PlanStats, Planned, Planner,
 };
-use crate::registry::planner_by_name;
+use crate::planners::ms_mcts::{MsMcts, MsMctsConfig};
 use crate::scene::Scene;
-use crate::validate::{lower_bounds, off_goal};
 
 /// Objects the search handles; larger scenes get the `ms-mcts-fvs` plan.
 pub const MAX_SEARCH_OBJECTS: usize = 16;
@@ -1485,8 +1485,7 @@ impl Planner for Optimal {
         seed: u64,
     ) -> Result<Planned, PlanFailure> {
         let started = Instant::now();
-        let fvs = planner_by_name("ms-mcts-fvs")
-            .ok_or_else(|| PlanFailure::Unsupported("ms-mcts-fvs is not registered".into()))?;
+        let fvs = MsMcts::new("ms-mcts-fvs", MsMctsConfig::fvs());
         let first = PlanOptions {
             anytime: false,
             ..options.clone()
@@ -1639,7 +1638,8 @@ impl Planner for Optimal {
 mod tests {
     use super::*;
     use crate::test_scenes::{SWAP, paper_floor};
-    use crate::validate::{lower_bounds, min_feedback_vertex_set, off_goal, validate};
+    use crate::bounds::{lower_bounds, min_feedback_vertex_set, off_goal};
+    use crate::validate::validate;
 
     #[test]
     fn min_fvs_agrees_with_the_validator_on_small_graphs() {

@@ -162,6 +162,15 @@ impl MsMctsConfig {
             stage_round: 4,
         }
     }
+
+    /// The variant `ms-mcts-fvs`: the paper's algorithm, after first trying the constructive
+    /// plan of [`crate::planners::fvs`] ([`MsMctsConfig::tight_first`]).
+    pub fn fvs() -> Self {
+        MsMctsConfig {
+            tight_first: true,
+            ..MsMctsConfig::paper()
+        }
+    }
 }
 
 impl Default for MsMctsConfig {

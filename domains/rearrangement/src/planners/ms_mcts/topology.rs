@@ -1,72 +1,13 @@
-//! Object stage topology (paper section IV-B; docs/MODEL.md, *The planners*): the goal dependency
-//! graph and its topological sort with the longitude heuristic (or, for the
+//! Object stage topology (paper section IV-B; docs/MODEL.md, *The planners*): the topological
+//! sort of the goal dependency graph ([`crate::dependency`]) with the longitude heuristic (or, for the
 //! `ms-mcts-random-order` ablation, with the next object drawn at random among the ready ones).
 
 use rand::Rng;
 
-use crate::geometry::TOL;
 use crate::scene::Scene;
 
-/// The goal dependency graph: `graph[j]` lists every `i` such that `o_i` standing at its goal
-/// blocks the placing tunnel `T(goal_j)`, so `o_j` must be placed before `o_i`.
-pub fn goal_dependency_graph(scene: &Scene) -> Vec<Vec<usize>> {
-    let n = scene.len();
-    (0..n)
-        .map(|j| {
-            let t = scene.tunnel(scene.goals[j], j);
-            (0..n)
-                .filter(|&i| i != j && scene.blocks(&t, i, scene.goals[i], TOL))
-                .collect()
-        })
-        .collect()
-}
-
-/// A directed cycle of `graph` (its nodes in order, each with an edge to the next and the last
-/// to the first), or `None` when the graph is acyclic. Edges to nodes outside the graph are
-/// ignored.
-pub fn find_cycle(graph: &[Vec<usize>]) -> Option<Vec<usize>> {
-    // Iterative depth-first search with colours: 0 = new, 1 = on the stack, 2 = done.
-    let n = graph.len();
-    let mut colour = vec![0u8; n];
-    let mut parent = vec![usize::MAX; n];
-    for root in 0..n {
-        if colour[root] != 0 {
-            continue;
-        }
-        let mut stack = vec![(root, 0usize)];
-        colour[root] = 1;
-        while let Some(&mut (v, ref mut next)) = stack.last_mut() {
-            if let Some(&w) = graph[v].get(*next) {
-                *next += 1;
-                if w >= n {
-                    continue;
-                }
-                match colour[w] {
-                    0 => {
-                        colour[w] = 1;
-                        parent[w] = v;
-                        stack.push((w, 0));
-                    }
-                    1 => {
-                        let mut cycle = vec![v];
-                        let mut u = v;
-                        while u != w {
-                            u = parent[u];
-                            cycle.push(u);
-                        }
-                        cycle.reverse();
-                        return Some(cycle);
-                    }
-                    _ => {}
-                }
-            } else {
-                colour[v] = 2;
-                stack.pop();
-            }
-        }
-    }
-    None
-}
+/// The goal dependency graph is part of the model ([`crate::dependency`]); these paths stay.
+pub use crate::dependency::{find_cycle, goal_dependency_graph};
 
 /// Why a scene has no stage order.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -197,16 +138,5 @@ mod tests {
     fn independent_goals_follow_longitude() {
         let s = scene(&[(3.0, 5.0), (17.0, 15.0), (10.0, 10.0)]);
         assert_eq!(stage_order(&s).unwrap(), vec![1, 2, 0]);
-    }
-
-    #[test]
-    fn cycle_is_named() {
-        let g = vec![vec![1], vec![2], vec![0], vec![]];
-        let c = find_cycle(&g).unwrap();
-        assert_eq!(c.len(), 3);
-        for k in 0..3 {
-            assert!(g[c[k]].contains(&c[(k + 1) % 3]));
-        }
-        assert_eq!(find_cycle(&[vec![1], vec![], vec![0, 1]]), None);
     }
 }
