@@ -7,7 +7,7 @@
 //! the rules of actions and plans, metrics and lower bounds, file formats, exit statuses, the
 //! benchmark suite, the planners and the command line); this crate's docs cite it by section name.
 //!
-//! Data flows down this list, one module per idea:
+//! Data flows down this list, one module per idea (a module uses only those above it):
 //! - [`geometry`]: tunnels and the tolerance predicates (hand-written fast path, tested
 //!   against parry2d);
 //! - [`obstacles`]: static obstacles (discs, oriented boxes) and their collision tests
@@ -17,11 +17,11 @@
 //! - [`dependency`]: the goal dependency graph (which goals must be filled before which);
 //! - [`bounds`]: lower bounds on every plan (the precedence graph, its minimum feedback vertex
 //!   set and the tight step bound);
-//! - [`validate`]: the judge: rules and metrics, with the lower bounds;
 //! - [`execution`]: minimal retrieval: the swept volume of a turn, free and executed reach,
 //!   waypoints and length of every action's motion;
+//! - [`validate`]: the judge: rules and metrics, with the lower bounds;
 //! - [`generate`]: the paper's benchmark suite, seeded;
-//! - [`planner`] and [`registry`]: the one [`planner::Planner`] interface and planners by name;
+//! - [`planner`]: the one [`planner::Planner`] interface;
 //! - [`planners`]: every planner, one module each, all behind [`planner::Planner`]:
 //!   - [`planners::ms_mcts`]: the paper's Multi-Stage MCTS, its ablations and variants, with
 //!     [`planners::ms_mcts::topology`] (stage order, paper IV-B),
@@ -29,6 +29,8 @@
 //!     [`planners::ms_mcts::stage`] (the single-stage search as an engine domain, Algorithm 2,
 //!     IV-C) and [`planners::ms_mcts::postopt`] (post-optimisation, IV-D);
 //!   - [`planners::fvs`]: the constructive plan behind the variant `ms-mcts-fvs`;
+//!   - [`planners::optimal`]: the certified planner `optimal` (IDA* over a candidate set);
+//! - [`registry`]: planners by name, on top of every planner;
 //! - [`run`]: a planner in a worker thread under a deadline, its plan checked and written;
 //! - [`render`]: SVG scenes and storyboards.
 //!

@@ -1,0 +1,250 @@
+//! The certified planner `optimal`: an iterative-deepening A* (IDA*) over arrangements that
+//! proves its plans have the fewest steps, on a finite candidate set of buffer positions, or
+//! over all plans when the plan meets a lower bound that holds for every plan.
+//!
+//! - **Upper bound.** The plan of `ms-mcts-fvs` (the constructive plan of [`super::fvs`]) is
+//!   computed first; the search looks only for strictly shorter plans, so the answer is never
+//!   worse than that plan.
+//! - **Moves.** One object to its goal, to its start, or to a buffer of its candidate set
+//!   ([`Candidates`]); an object is never moved twice in a row (two consecutive moves of one
+//!   object merge into one valid move, so a shortest plan never needs them). A buffer may be
+//!   used any number of times: the search space is the whole graph of arrangements over the
+//!   candidate set, so the certificate covers every plan whose positions lie in it.
+//! - **Validity.** The same rules as the judge, through the shared geometric predicates:
+//!   [`TOL`] between positions the instance fixes (starts, goals), [`BUFFER_TOL`] wherever a
+//!   candidate buffer is involved.
+//! - **Heuristic** (`Heuristic`): from the current arrangement, objects off their goal, plus
+//!   the minimum feedback vertex set of the precedence graph among them (the tight bound of
+//!   docs/MODEL.md, *Metrics and lower bounds*, with the current positions in place of the
+//!   starts), plus two for every object that stands at its goal but is in the way of a move
+//!   that must still happen. The proofs are at `Heuristic::estimate`.
+//! - **Duplicate detection.** A transposition table on arrangements keeps the smallest depth at
+//!   which each was expanded in the current iteration (a later visit at no smaller depth is cut:
+//!   a continuation it would need that starts with the object the first visit had just moved
+//!   merges with that move into a shorter path, which the first visit's parent tried).
+//! - **Stages.** The fewest steps over the coarse candidate set; when that plan does not meet a
+//!   bound for every plan, again over the fine set ([`OptimalParams::fine`], a superset); then
+//!   the tie-break over the set that settled the steps.
+//! - **Tie-break.** Among plans with the fewest steps, the smaller [`plan_cost`] wins (executed
+//!   distance, then relocation): once the step count is settled, a branch and bound at that
+//!   depth adds up each action's executed length and prunes by admissible bounds on both
+//!   distances (`distance_lower_bound`, [`move_lower_bound`]). When it ends, the order is
+//!   proven over the candidate set; when the budget ends first, the best plan seen is kept.
+//!
+//! The certificate ([`Optimality`]): `proven` when the plan meets a lower bound that holds for
+//! every plan (the tight bound, or the root value of the heuristic); `proven-on-candidates` when
+//! every shorter plan over the candidate set was ruled out; `best-found` when the budget ended
+//! first. Scenes of more than [`MAX_SEARCH_OBJECTS`] objects get the `ms-mcts-fvs` plan with its
+//! certificate (`proven` when it meets the bound, else `best-found`).
+
+use std::time::{Duration, Instant};
+
+use crate::bounds::lower_bounds;
+use crate::plan::Action;
+use crate::planner::{
+    Certificate, Optimality, PlanFailure, PlanOptions, PlanStats, Planned, Planner,
+};
+use crate::planners::ms_mcts::{MsMcts, MsMctsConfig};
+use crate::scene::Scene;
+
+mod candidates;
+mod cost;
+mod feedback;
+mod heuristic;
+mod rules;
+mod search;
+#[cfg(test)]
+mod tests;
+
+pub use candidates::{Candidates, OptimalParams};
+pub use cost::{Cost, PlanCost, move_lower_bound, plan_cost};
+pub use feedback::min_fvs;
+pub use rules::{Key, MAX_SEARCH_OBJECTS};
+pub use search::{Mode, SearchResult, search};
+
+/// The planner `optimal`.
+#[derive(Debug, Clone)]
+pub struct Optimal {
+    name: String,
+    params: OptimalParams,
+    fine: Option<OptimalParams>,
+}
+
+impl Optimal {
+    /// The planner with the given (coarse) candidate layout, and the fine layout
+    /// [`OptimalParams::fine`] for the second search.
+    pub fn new(name: impl Into<String>, params: OptimalParams) -> Self {
+        Optimal {
+            name: name.into(),
+            params,
+            fine: Some(OptimalParams::fine()),
+        }
+    }
+
+    /// The same planner with another layout for the second search (`None`: no second search).
+    pub fn with_fine(mut self, fine: Option<OptimalParams>) -> Self {
+        self.fine = fine;
+        self
+    }
+}
+
+impl Planner for Optimal {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn plan(
+        &self,
+        scene: &Scene,
+        options: &PlanOptions,
+        seed: u64,
+    ) -> Result<Planned, PlanFailure> {
+        let started = Instant::now();
+        let fvs = MsMcts::new("ms-mcts-fvs", MsMctsConfig::fvs());
+        let first = PlanOptions {
+            anytime: false,
+            ..options.clone()
+        };
+        let upper = match fvs.plan(scene, &first, seed) {
+            Ok(p) => Some(p),
+            Err(PlanFailure::Budget(_)) => None,
+            Err(e) => return Err(e),
+        };
+        let tight = lower_bounds(scene).steps_tight;
+        let mut stats = PlanStats::default();
+        if let Some(p) = &upper {
+            stats.iterations = p.stats.iterations;
+            stats.searches = p.stats.searches;
+        }
+        let finish = |actions: Vec<Action>, cert: Certificate, mut stats: PlanStats| {
+            stats.elapsed = started.elapsed();
+            stats.optimality = Some(cert);
+            Ok(Planned { actions, stats })
+        };
+        let upper_cost = upper.as_ref().map(|p| plan_cost(scene, &p.actions));
+        if scene.len() > MAX_SEARCH_OBJECTS {
+            let Some(p) = upper else {
+                return Err(PlanFailure::Budget("no plan found".into()));
+            };
+            let steps = p.actions.len();
+            let level = if steps <= tight {
+                Optimality::Proven
+            } else {
+                Optimality::BestFound
+            };
+            let cert = Certificate {
+                level,
+                bound: tight,
+                distance_settled: false,
+                candidates: "coarse",
+            };
+            return finish(p.actions, cert, stats);
+        }
+        // The searches stop a little before the deadline, to leave time to answer.
+        let search_deadline = options
+            .time_limit
+            .map(|t| started + t.mul_f64(0.98).saturating_sub(Duration::from_millis(5)));
+        let mut nodes = 0u64;
+        // The node budget is shared by the searches.
+        let budget = |nodes: u64| PlanOptions {
+            iterations: options.iterations.map(|n| n.saturating_sub(nodes)),
+            ..options.clone()
+        };
+        let spent = |nodes: u64| {
+            options.cancelled()
+                || options.iterations.is_some_and(|n| nodes >= n)
+                || search_deadline.is_some_and(|d| Instant::now() >= d)
+        };
+        // 1. The fewest steps over the coarse set.
+        let mut cand = Candidates::new(scene, &self.params);
+        let mut set = "coarse";
+        let result = search(
+            scene,
+            &cand,
+            upper_cost,
+            options,
+            search_deadline,
+            Mode::Steps,
+        );
+        nodes += result.nodes;
+        let all_plans = tight.max(result.root);
+        let (mut lower, mut settled) = (result.lower, result.steps_settled);
+        let mut plan = match (result.actions, upper) {
+            (Some(a), _) => a,
+            (None, Some(p)) => p.actions,
+            (None, None) => {
+                return Err(PlanFailure::Budget(format!(
+                    "no plan found; none has fewer than {} steps",
+                    result.lower
+                )));
+            }
+        };
+        // 2. Not proven for every plan: again below the same length over the fine set (a
+        // superset), when the budget allows. Its certificate replaces the coarse one only when
+        // that search ends (it then settles the fewest steps over the fine set).
+        if plan.len() > all_plans
+            && settled
+            && !spent(nodes)
+            && let Some(fine) = &self.fine
+        {
+            let more = Candidates::new(scene, &self.params).extended(Candidates::new(scene, fine));
+            let known = plan_cost(scene, &plan);
+            let r = search(
+                scene,
+                &more,
+                Some(known),
+                &budget(nodes),
+                search_deadline,
+                Mode::Steps,
+            );
+            nodes += r.nodes;
+            if r.steps_settled {
+                if let Some(a) = r.actions {
+                    plan = a;
+                }
+                lower = r.lower;
+                cand = more;
+                set = "fine";
+            }
+        }
+        // 3. The tie-break at the fewest steps, over the set that settled them.
+        let mut distance_settled = false;
+        if settled && !spent(nodes) {
+            let known = plan_cost(scene, &plan);
+            let r = search(
+                scene,
+                &cand,
+                Some(known),
+                &budget(nodes),
+                search_deadline,
+                Mode::TieBreak,
+            );
+            nodes += r.nodes;
+            distance_settled = r.distance_settled;
+            if let Some(a) = r.actions {
+                plan = a;
+            }
+        }
+        settled = settled && lower >= plan.len();
+        stats.iterations += nodes;
+        let steps = plan.len();
+        let level = if steps <= all_plans {
+            Optimality::Proven
+        } else if settled {
+            Optimality::ProvenOnCandidates
+        } else {
+            Optimality::BestFound
+        };
+        let bound = match level {
+            Optimality::Proven => all_plans,
+            _ => lower.max(all_plans).min(steps),
+        };
+        let cert = Certificate {
+            level,
+            bound,
+            distance_settled,
+            candidates: set,
+        };
+        finish(plan, cert, stats)
+    }
+}
