@@ -199,6 +199,74 @@ fn the_search_shortcuts_agree_with_the_rules() {
     assert!(moves > 100, "only {moves} moves checked");
 }
 
+/// The estimate the search hands down to a child instead of evaluating it (`dfs`'s hint after
+/// a move away from the goal: [`Heuristic::after_move`] from the parent's terms, plus one when
+/// [`fvs_grows`] says so) equals the estimate of the child computed from scratch. 200 seeded
+/// scenes (2 to 7 objects of the paper's suite, candidate layouts of random spacing), a random
+/// walk of 12 moves over the search's moves in each, and at every arrangement of the walk every
+/// move away from the goal checked: from a start, a buffer and a goal, with and without a
+/// growing feedback vertex set.
+#[test]
+fn the_incremental_child_estimate_is_the_estimate_from_scratch() {
+    use rand::RngExt;
+    use rand_chacha::rand_core::SeedableRng;
+    let (mut checked, mut from_goal, mut from_buffer, mut grew) = (0usize, 0, 0, 0);
+    for case in 0..200u64 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(case);
+        let n = rng.random_range(2..8usize);
+        let scene = crate::generate::paper_instance(n, 1000 + case, 0);
+        let params = OptimalParams {
+            spacing: rng.random_range(2.0..6.0),
+            per_class: rng.random_range(1..3usize),
+            ..OptimalParams::default()
+        };
+        let cand = Candidates::new(&scene, &params);
+        let h = Heuristic::new(&scene, &cand);
+        let mut st = State::start(&scene);
+        for _ in 0..12 {
+            let parts = h.parts(&st);
+            let moves = successors(&h, &st);
+            for (child, (i, _, to)) in &moves {
+                if *to == GOAL {
+                    continue;
+                }
+                let i = *i as usize;
+                let l = h.leaving(&parts, i);
+                let b = h.after_move(&parts, i, &l, *to);
+                let grows = fvs_grows(&parts, i, h.edges_of(child, i), l.fvs);
+                let exact = h.estimate(child);
+                assert!(l.bound() <= b, "case {case}: {} above {b}", l.bound());
+                assert_eq!(
+                    b + usize::from(grows),
+                    exact,
+                    "case {case}: object {i} to slot {to} from {:?}",
+                    &st.slot[..n]
+                );
+                checked += 1;
+                from_goal += usize::from(st.at_goal >> i & 1 == 1);
+                from_buffer += usize::from(st.in_buffer >> i & 1 == 1);
+                grew += usize::from(grows);
+            }
+            // Half the walk's moves place an object at its goal when one can go there (a move
+            // drawn among all would seldom be one), so that later arrangements have objects at
+            // their goal in the way.
+            let to_goal: Vec<&(State, Move)> = moves.iter().filter(|m| m.1.2 == GOAL).collect();
+            st = if !to_goal.is_empty() && rng.random_range(0..2) == 0 {
+                to_goal[rng.random_range(0..to_goal.len())].0.clone()
+            } else if !moves.is_empty() {
+                moves[rng.random_range(0..moves.len())].0.clone()
+            } else {
+                break;
+            };
+        }
+    }
+    assert!(checked > 20_000, "only {checked} moves checked");
+    assert!(
+        from_goal > 100 && from_buffer > 100 && grew > 100,
+        "{from_goal} moves from a goal, {from_buffer} from a buffer, {grew} with a growing set"
+    );
+}
+
 /// Among the plans of the fewest steps over the candidate set, the search returns one of
 /// least executed distance (minimal retrieval, as `execute` computes it), then least
 /// relocation: every shortest plan is enumerated along the breadth-first distances to the
