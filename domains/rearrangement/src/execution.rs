@@ -571,13 +571,16 @@ pub fn execute_action(scene: &Scene, arrangement: &[Point], action: &Action) -> 
 
 /// The execution of every action of a plan, replaying the arrangement from the start: the
 /// annotation every planner's plan gets after planning (the planners themselves are untouched).
-/// Actions naming an object the scene does not have get reach 0 and do not move anything.
+/// Each action is executed as the judge reads it ([`Action::judged`]: from where the object
+/// stands, to its goal exactly when the written `to` lies within `tol` of it). Actions naming
+/// an object the scene does not have get reach 0 and do not move anything.
 pub fn execute(scene: &Scene, actions: &[Action]) -> Vec<Execution> {
     let mut arrangement = scene.starts.clone();
     actions
         .iter()
         .map(|a| {
-            let e = execute_action(scene, &arrangement, a);
+            let a = a.judged(scene, &arrangement);
+            let e = execute_action(scene, &arrangement, &a);
             if let Some(p) = arrangement.get_mut(a.object) {
                 *p = a.to;
             }

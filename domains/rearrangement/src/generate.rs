@@ -215,13 +215,15 @@ pub fn try_instance(
         path_width: params.path_width,
         ids: (0..objects).map(|i| format!("o{i}")).collect(),
         radii: vec![params.radius; objects],
-        starts,
+        starts: starts.clone(),
         goals: Vec::new(),
         check_walls: false,
         obstacles: Vec::new(),
     };
     for _ in 0..GOAL_DRAWS {
         scene.goals = arrangement(params, objects, &mut rng)?;
+        scene.starts.clone_from(&starts);
+        scene.snap_starts_to_goals();
         if find_cycle(&goal_dependency_graph(&scene)).is_none() {
             return Ok(scene);
         }

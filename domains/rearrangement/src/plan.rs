@@ -22,6 +22,39 @@ impl Action {
     pub fn distance(&self) -> f64 {
         (self.to - self.from).length()
     }
+
+    /// The action as the judge reads it at `arrangement` (docs/MODEL.md, *Actions and plans*:
+    /// the tolerance gives no shortcut): `from` is where the object stands in `arrangement`,
+    /// never the written one, and a `to` within `tol` of the object's own goal is that goal
+    /// exactly. An action naming an object the scene does not have is returned as written.
+    pub fn judged(&self, scene: &Scene, arrangement: &[Point]) -> Action {
+        let k = self.object;
+        if k >= scene.len() || k >= arrangement.len() {
+            return *self;
+        }
+        Action {
+            object: k,
+            from: arrangement[k],
+            to: scene.placed(k, self.to),
+        }
+    }
+}
+
+/// Every action of a plan as the judge reads it ([`Action::judged`]), replaying the arrangement
+/// from the start: what the rules, the metrics, the execution and the pictures are computed on.
+/// Actions naming an object the scene does not have are kept as written and move nothing.
+pub fn judged_actions(scene: &Scene, actions: &[Action]) -> Vec<Action> {
+    let mut arrangement = scene.starts.clone();
+    actions
+        .iter()
+        .map(|a| {
+            let j = a.judged(scene, &arrangement);
+            if let Some(p) = arrangement.get_mut(j.object) {
+                *p = j.to;
+            }
+            j
+        })
+        .collect()
 }
 
 /// An action as written in a plan file: the object by its id.

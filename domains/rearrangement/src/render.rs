@@ -356,10 +356,14 @@ pub fn storyboard_svg(scene: &Scene, actions: &[Action]) -> String {
 }
 
 /// [`storyboard_svg`] with the executed motion of action `i` drawn at `reaches[i]` (0 where
-/// missing), e.g. the reaches a plan file gives.
+/// missing), e.g. the reaches a plan file gives. Positions are those the judge reads
+/// ([`crate::plan::judged_actions`]), not the written ones.
 pub fn storyboard_svg_with_reaches(scene: &Scene, actions: &[Action], reaches: &[f64]) -> String {
     let v = View::new(scene, PANEL_SCALE);
-    let actions: Vec<(&Action, f64)> = actions
+    // Drawn as the judge reads the plan: each pick where the object stands, a place within
+    // `tol` of the object's goal at the goal.
+    let judged = crate::plan::judged_actions(scene, actions);
+    let actions: Vec<(&Action, f64)> = judged
         .iter()
         .enumerate()
         .filter(|(_, a)| a.object < scene.len())

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::geometry::{Point, TOL, Tunnel, discs_overlap, inside_floor};
 use crate::obstacles::{
-    Obstacle, ObstacleShape, obstacle_blocks_tunnel, obstacle_overlaps_disc, obstacles_overlap,
+    Obstacle, ObstacleShape, obstacle_blocks_tunnel, obstacle_overlaps_disc,
 };
 
 /// Largest magnitude a number of an instance may have (docs/MODEL.md, *File formats*).
@@ -294,6 +294,7 @@ impl Scene {
             }
         }
         scene.obstacles = check_obstacles(inst, &scene, &seen)?;
+        scene.snap_starts_to_goals();
         Ok(scene)
     }
 
@@ -382,6 +383,31 @@ impl Scene {
     }
 }
 
+impl Scene {
+    /// Puts every object whose start lies within [`TOL`] of its goal exactly at its goal
+    /// (docs/MODEL.md, *Tunnels and tolerances*: the tolerance gives no shortcut): such an
+    /// object is at its goal from the start, and it stands there, in everyone's way, not at the
+    /// written start. [`Scene::from_instance`] does it on loading; code that builds a scene by
+    /// hand calls it too (the generator does).
+    pub fn snap_starts_to_goals(&mut self) {
+        for (s, &g) in self.starts.iter_mut().zip(&self.goals) {
+            if crate::geometry::same_position(*s, g, TOL) {
+                *s = g;
+            }
+        }
+    }
+
+    /// Where object `i` stands when an action places it at `p`: its goal exactly when `p` lies
+    /// within [`TOL`] of it, else `p` (docs/MODEL.md, *Actions and plans*).
+    pub fn placed(&self, i: usize, p: Point) -> Point {
+        if crate::geometry::same_position(p, self.goals[i], TOL) {
+            self.goals[i]
+        } else {
+            p
+        }
+    }
+}
+
 /// The file form of an obstacle.
 fn obstacle_spec(o: &Obstacle) -> ObstacleSpec {
     let (radius, half_extents, angle) = match o.shape() {
@@ -403,7 +429,7 @@ fn obstacle_spec(o: &Obstacle) -> ObstacleSpec {
 
 /// Checks the obstacles of an instance against the objects already checked in `scene`
 /// (docs/MODEL.md, *Static obstacles*): ids, shapes and sizes, inside the floor, overlapping no
-/// start, no goal and no other obstacle.
+/// start and no goal (obstacles may overlap each other).
 fn check_obstacles(
     inst: &Instance,
     scene: &Scene,
@@ -506,12 +532,8 @@ fn check_obstacles(
                 ));
             }
         }
-        if let Some(j) = out.iter().position(|p| obstacles_overlap(&ob, p, TOL)) {
-            return Err(SceneError::new(
-                format!("{f}.center"),
-                format!("overlaps obstacles[{j}] ({:?})", out[j].id),
-            ));
-        }
+        // Obstacles may overlap each other (a fixture made of several shapes): each is judged
+        // on its own wherever obstacles are checked.
         out.push(ob);
     }
     Ok(out)

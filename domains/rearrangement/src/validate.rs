@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 
 use crate::execution::{Judge, TurnCase};
 use crate::geometry::{Point, TOL, discs_overlap, same_position};
-use crate::plan::{Action, Metrics, Motion, PlanFile};
+use crate::plan::{Action, Metrics, Motion, PlanFile, judged_actions};
 use crate::scene::Scene;
 
 /// The rule an action (or the plan as a whole) breaks (docs/MODEL.md, *Actions and plans*).
@@ -118,6 +118,11 @@ fn list_at(scene: &Scene, objs: &[usize], arrangement: &[Point]) -> String {
 
 /// Checks one action at `arrangement` (rules 1 to 4 of docs/MODEL.md, *Actions and plans*, in that
 /// order), reporting it as step `step`. The arrangement is not changed.
+///
+/// Rule 1 compares the written `from` with the object's position (within `tol`); rules 2 to 4
+/// then judge the action as [`Action::judged`] reads it: picked where the object stands in
+/// `arrangement`, placed at its goal exactly when the written `to` lies within `tol` of it. So
+/// the tolerance forgives rounding in a written position but never moves a tunnel.
 pub fn check_action(
     scene: &Scene,
     arrangement: &[Point],
@@ -150,6 +155,9 @@ pub fn check_action(
             ),
         });
     }
+    // Rules 2 to 4 at the positions the judge reads: where the object stands, and its goal
+    // exactly for a `to` within `tol` of it.
+    let action = &action.judged(scene, arrangement);
     // Rule 2: `to` is inside the floor and overlaps no other object.
     if !scene.inside(k, action.to, TOL) {
         return Err(Violation {
@@ -265,7 +273,8 @@ pub fn validate(scene: &Scene, actions: &[Action]) -> Result<Metrics, Violation>
 }
 
 /// Checks how one action is executed (docs/MODEL.md, *Execution*), after rules 1 to 4 held, at
-/// the arrangement before it: a reach outside `[0, min(d_f, d_t)]` (up to `tol`) is
+/// the arrangement before it and at the positions [`Action::judged`] reads (`from` where the
+/// object stands, a `to` within `tol` of its goal at the goal): a reach outside `[0, min(d_f, d_t)]` (up to `tol`) is
 /// [`Rule::ReachOutOfRange`]; a turn at that reach that is not free is [`Rule::RotationBlocked`]
 /// (reach 0 always passes; a reach within `tol` above the range is judged at its end); waypoints
 /// other than the six points of that reach (up to `tol` each; of reach 0 when no reach is given)
@@ -279,6 +288,8 @@ pub fn check_motion(
 ) -> Result<(), Violation> {
     let k = action.object;
     let id = &scene.ids[k];
+    // `d_f`, `d_t`, the turn and the waypoints at the positions the judge reads.
+    let action = &action.judged(scene, arrangement);
     let home = scene.home;
     let d_f = (action.from - home).length();
     let d_t = (action.to - home).length();
@@ -386,6 +397,7 @@ pub fn validate_with_motions(
 ) -> Result<Metrics, Violation> {
     check_plan_with_motions(scene, actions, motions)?;
     let mut m = metrics(scene, actions);
+    let actions = &judged_actions(scene, actions);
     let reaches: Option<Vec<f64>> = (0..actions.len())
         .map(|i| motions.get(i).and_then(|m| m.reach))
         .collect();
@@ -424,7 +436,7 @@ pub fn check_plan_with_motions(
         if let Some(m) = motions.get(step) {
             check_motion(scene, &arrangement, step, a, m)?;
         }
-        arrangement[a.object] = a.to;
+        arrangement[a.object] = scene.placed(a.object, a.to);
     }
     let off: Vec<usize> = (0..scene.len())
         .filter(|&i| !same_position(arrangement[i], scene.goals[i], TOL))
@@ -452,9 +464,11 @@ pub fn check_plan_with_motions(
 }
 
 /// The metrics of a plan (docs/MODEL.md, *Metrics and lower bounds*) with every lower bound,
-/// without checking it.
+/// without checking it. Distances are those of the plan as the judge reads it
+/// ([`judged_actions`]): from where each object stands to where it is placed.
 pub fn metrics(scene: &Scene, actions: &[Action]) -> Metrics {
     let lb = lower_bounds(scene);
+    let actions = &judged_actions(scene, actions);
     // Sums start at +0.0 (`f64`'s `Sum` starts at -0.0, which an empty plan would write as
     // `-0.0`).
     let relocation_distance = actions.iter().map(Action::distance).fold(0.0, |s, d| s + d);
