@@ -264,6 +264,60 @@ fn optimal_plan_carries_its_certificate() {
     assert!(plan.get("optimality_candidates").is_none(), "{plan}");
 }
 
+/// The tolerance gives no shortcut (docs/MODEL.md, *Tunnels and tolerances*): `b` starts
+/// `0.9e-4` off its goal, which reaches `1.5e-4` into the placing tunnel of `a`. `optimal`
+/// proves 3 steps, and `validate` rejects the one step of `a` alone (it used to accept it,
+/// judging `b` at its written start), also with the positions written up to `tol` off.
+#[test]
+fn validate_agrees_with_optimal_at_the_tolerance() {
+    let dir = scratch("tolerance_shortcut");
+    let inst = write_json(
+        &dir,
+        "scene.json",
+        &json!({
+            "workspace": {"width": 20.0, "depth": 20.0},
+            "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+            "object_radius": 1.0,
+            "objects": [
+                {"id": "a", "start": [4.0, 5.0], "goal": [10.0, 15.0]},
+                {"id": "b", "start": [12.99994, 8.0], "goal": [12.99985, 8.0]}
+            ]
+        }),
+    );
+    let out = msmcts([
+        "plan".as_ref(),
+        inst.as_os_str(),
+        "--planner".as_ref(),
+        "optimal".as_ref(),
+        "--iterations".as_ref(),
+        "20000".as_ref(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let plan = stdout_json(&out);
+    assert_eq!(plan["optimality"], json!("proven"), "{plan}");
+    assert_eq!(plan["metrics"]["steps"], json!(3), "{plan}");
+    let plan_path = write(&dir, "plan.json", &stdout(&out));
+    let out = msmcts(["validate".as_ref(), inst.as_os_str(), plan_path.as_os_str()]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    for (name, to) in [("exact", [10.0, 15.0]), ("off", [10.0 - 0.9e-4, 15.0])] {
+        let shortcut = write_json(
+            &dir,
+            &format!("shortcut-{name}.json"),
+            &json!({"solved": true, "actions": [
+                {"object": "a", "from": [4.0, 5.0], "to": to}
+            ]}),
+        );
+        let out = msmcts(["validate".as_ref(), inst.as_os_str(), shortcut.as_os_str()]);
+        assert_eq!(code(&out), 1, "{name}: stdout: {}", stdout(&out));
+        let v = stdout_json(&out);
+        assert_eq!(v["rule"], json!("place-tunnel"), "{v}");
+        assert!(
+            v["message"].as_str().is_some_and(|m| m.contains("\"b\"")),
+            "{v}"
+        );
+    }
+}
+
 #[test]
 fn plan_is_deterministic_with_an_iteration_budget() {
     let dir = scratch("plan_deterministic");

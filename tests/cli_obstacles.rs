@@ -129,12 +129,49 @@ fn obstacle_with_a_duplicate_id() {
     );
 }
 
+/// Obstacles may overlap each other (a fixture of several shapes): the instance is accepted,
+/// planned and validated, and each shape is judged on its own.
 #[test]
-fn obstacles_overlapping_each_other() {
-    bad(
-        "overlapping_obstacles",
-        |v| v["obstacles"][1]["center"] = json!([11.0, 17.5]),
-        &["obstacles[1].center", "obstacles[0]", "post"],
+fn obstacles_overlapping_each_other_are_accepted_and_judged_one_by_one() {
+    let dir = scratch("overlapping_obstacles");
+    let mut inst = instance();
+    // A second post overlapping the first (centres 1.2 apart, radii 0.8 and 0.6).
+    inst["obstacles"]
+        .as_array_mut()
+        .expect("obstacles")
+        .push(json!({"id": "post2", "shape": "disc", "center": [11.2, 17.0], "radius": 0.6}));
+    let path = write_json(&dir, "scene.json", &inst);
+    let plan = dir.join("plan.json");
+    let out = msmcts([
+        "plan".as_ref(),
+        path.as_os_str(),
+        "--planner".as_ref(),
+        "ms-mcts-fvs".as_ref(),
+        "--iterations".as_ref(),
+        "20000".as_ref(),
+        "--output".as_ref(),
+        plan.as_os_str(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let out = msmcts(["validate".as_ref(), path.as_os_str(), plan.as_os_str()]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    // The placing tunnel to (13, 16) passes 0.32 clear of "post" but 0.6 into "post2".
+    let plan = write_json(
+        &dir,
+        "through.json",
+        &json!({"solved": true, "actions": [
+            {"object": "a", "from": [5.0, 5.0], "to": [13.0, 16.0]}
+        ]}),
+    );
+    let out = msmcts(["validate".as_ref(), path.as_os_str(), plan.as_os_str()]);
+    assert_eq!(code(&out), 1, "stderr: {}", stderr(&out));
+    let v = stdout_json(&out);
+    assert_eq!(v["rule"], json!("place-tunnel"), "{v}");
+    assert!(
+        v["message"]
+            .as_str()
+            .is_some_and(|m| m.contains("obstacle \"post2\"")),
+        "{v}"
     );
 }
 

@@ -33,7 +33,8 @@ fn tol(chosen_a: bool, chosen_b: bool) -> f64 {
 /// `j` stands at a position the planner chose and `to_chosen` that `action.to` is one: the
 /// object is where the action says (rule 1); its disc at `to` lies inside the floor and
 /// overlaps no other object and no obstacle (rule 2); its picking tunnel `T(from)` and its
-/// placing tunnel `T(to)` cross no wall, no obstacle and no other object (rules 3 and 4).
+/// placing tunnel `T(to)` cross no wall, no obstacle and no other object (rules 3 and 4). Rules
+/// 2 to 4 are judged at the positions [`Action::judged`] reads, as the judge does.
 pub fn action_ok(
     scene: &Scene,
     pos: &[Point],
@@ -45,6 +46,9 @@ pub fn action_ok(
     if k >= scene.len() || k >= pos.len() || !same_position(pos[k], action.from, TOL) {
         return false;
     }
+    // The positions the judge reads (docs/MODEL.md, *Tunnels and tolerances*): picked where
+    // the object stands, placed at its goal exactly when `to` lies within `tol` of it.
+    let action = &action.judged(scene, pos);
     let rk = scene.radii[k];
     let to_tol = tol(to_chosen, false);
     if !scene.inside(k, action.to, to_tol) {
@@ -89,7 +93,7 @@ pub fn plan_ok(scene: &Scene, actions: &[Action]) -> bool {
         if !action_ok(scene, &pos, &chosen, a, to_chosen) {
             return false;
         }
-        pos[a.object] = a.to;
+        pos[a.object] = scene.placed(a.object, a.to);
         chosen[a.object] = to_chosen;
     }
     (0..n).all(|i| same_position(pos[i], scene.goals[i], TOL))
