@@ -316,6 +316,46 @@ fn validate_agrees_with_optimal_at_the_tolerance() {
             "{v}"
         );
     }
+    // The mirror image: b starts 1.5e-4 deep in the tunnel, its goal 0.9e-4 away only 0.6e-4
+    // deep. b is at its goal from the start, out of the way: one step, proven, and `validate`
+    // accepts it (`optimal` used to return an invalid one-step plan here, and `validate` to
+    // accept only the step written off the goal).
+    let inst = write_json(
+        &dir,
+        "mirror.json",
+        &json!({
+            "workspace": {"width": 20.0, "depth": 20.0},
+            "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+            "object_radius": 1.0,
+            "objects": [
+                {"id": "a", "start": [4.0, 5.0], "goal": [10.0, 15.0]},
+                {"id": "b", "start": [12.99985, 8.0], "goal": [12.99994, 8.0]}
+            ]
+        }),
+    );
+    let out = msmcts([
+        "plan".as_ref(),
+        inst.as_os_str(),
+        "--planner".as_ref(),
+        "optimal".as_ref(),
+        "--iterations".as_ref(),
+        "20000".as_ref(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let plan = stdout_json(&out);
+    assert_eq!(plan["optimality"], json!("proven"), "{plan}");
+    assert_eq!(plan["metrics"]["steps"], json!(1), "{plan}");
+    for (name, to) in [("exact", [10.0, 15.0]), ("off", [10.0 - 0.9e-4, 15.0])] {
+        let one = write_json(
+            &dir,
+            &format!("one-{name}.json"),
+            &json!({"solved": true, "actions": [
+                {"object": "a", "from": [4.0, 5.0], "to": to}
+            ]}),
+        );
+        let out = msmcts(["validate".as_ref(), inst.as_os_str(), one.as_os_str()]);
+        assert_eq!(code(&out), 0, "{name}: stdout: {}", stdout(&out));
+    }
 }
 
 #[test]

@@ -121,6 +121,26 @@ fn a_start_within_tol_of_its_goal_is_the_goal_and_stays_in_the_way() {
     assert_eq!(lower_bounds(&scene).steps, 1);
 }
 
+/// The mirror image: `b` starts `1.5e-4` deep in the placing tunnel of `a`, its goal `0.9e-4`
+/// away only `0.6e-4` deep. `b` is at its goal from the start and out of the way: `optimal`
+/// proves one step and the judge accepts it, written exactly or up to `tol` off (`optimal`
+/// used to return an invalid one-step plan here, and the judge to accept only the step written
+/// off the goal).
+#[test]
+fn a_start_within_tol_of_its_goal_is_out_of_the_way_when_the_goal_is() {
+    let ga = p(10.0, 15.0);
+    let gb = p(13.0 - 0.6e-4, 8.0);
+    let sb = gb - p(0.9e-4, 0.0);
+    let sa = p(4.0, 5.0);
+    let scene = two_objects(sa, ga, sb, gb).expect("a valid instance");
+    assert_eq!(scene.starts[1], gb);
+    let (plan, proven) = optimal(&scene).expect("optimal plans the scene");
+    assert!(proven);
+    assert_eq!(plan, vec![act(0, sa, ga)]);
+    validate(&scene, &plan).expect("valid");
+    validate(&scene, &[act(0, sa + p(0.0, SHIFT), ga - p(SHIFT, 0.0))]).expect("valid");
+}
+
 /// A `from` written `0.99 tol` across the picking tunnel, away from a disc reaching `tol + 1e-5`
 /// into it, used to slip past it: the picking tunnel is that of where the object stands.
 #[test]
@@ -159,12 +179,14 @@ fn a_goal_written_off_is_the_goal() {
     assert_eq!(judged[0].to, gb);
     let other_order = vec![act(0, sa, ga + p(0.0, SHIFT)), act(1, sb + p(SHIFT, 0.0), written)];
     let m = validate(&scene, &other_order).expect("a first, then b: valid");
-    let exact = validate(&scene, &[act(0, sa, ga), act(1, sb, gb)]).expect("valid");
+    let exact_order = [act(0, sa, ga), act(1, sb, gb)];
+    let exact = validate(&scene, &exact_order).expect("valid");
     assert_eq!(m, exact, "the same plan, written up to tol off, has the same metrics");
-    assert!(storyboard_svg(&scene, &other_order).contains(&format!(
-        "-&gt; ({:.2}, {:.2})",
-        gb.x, gb.y
-    )));
+    assert_eq!(
+        storyboard_svg(&scene, &other_order),
+        storyboard_svg(&scene, &exact_order),
+        "and the same pictures"
+    );
 }
 
 fn point_in_shelf() -> impl Strategy<Value = Point> {
