@@ -199,7 +199,8 @@ fn arrangement(
 /// Instance `index` of the suite for `objects` objects and `seed` (docs/MODEL.md, *The benchmark
 /// suite*), or why the parameters leave no room for one. Starts are drawn first, then goal
 /// arrangements until the goal dependency graph is acyclic; both are uniform with the spacing of
-/// `params`.
+/// `params`. A start drawn within `tol` of its goal is put exactly at the goal, as loading the
+/// instance from its file would ([`Scene::snap_starts_to_goals`]).
 pub fn try_instance(
     params: &SuiteParams,
     objects: usize,

@@ -274,8 +274,8 @@ pub fn validate(scene: &Scene, actions: &[Action]) -> Result<Metrics, Violation>
 
 /// Checks how one action is executed (docs/MODEL.md, *Execution*), after rules 1 to 4 held, at
 /// the arrangement before it and at the positions [`Action::judged`] reads (`from` where the
-/// object stands, a `to` within `tol` of its goal at the goal): a reach outside `[0, min(d_f, d_t)]` (up to `tol`) is
-/// [`Rule::ReachOutOfRange`]; a turn at that reach that is not free is [`Rule::RotationBlocked`]
+/// object stands, a `to` within `tol` of its goal at the goal): a reach outside
+/// `[0, min(d_f, d_t)]` (up to `tol`) is [`Rule::ReachOutOfRange`]; a turn at that reach that is not free is [`Rule::RotationBlocked`]
 /// (reach 0 always passes; a reach within `tol` above the range is judged at its end); waypoints
 /// other than the six points of that reach (up to `tol` each; of reach 0 when no reach is given)
 /// are [`Rule::WaypointsMismatch`].

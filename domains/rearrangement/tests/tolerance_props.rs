@@ -4,6 +4,8 @@
 //! `tol` of the object's goal as the goal, and a start within `tol` of its goal as the goal; so
 //! no plan it accepts is shorter than the tight lower bound or than `optimal`'s `proven` length.
 
+use std::f64::consts::TAU;
+
 use proptest::prelude::*;
 use rearrangement::geometry::{Point, TOL, Tunnel, same_position};
 use rearrangement::plan::{Action, judged_actions};
@@ -209,7 +211,7 @@ proptest! {
         side in prop_oneof![Just(-1.0), Just(1.0)],
         frac in 0.25f64..0.95,
         away in any::<bool>(),
-        angles in (0.0f64..std::f64::consts::TAU, 0.0f64..std::f64::consts::TAU, 0.0f64..std::f64::consts::TAU),
+        angles in (0.0f64..TAU, 0.0f64..TAU, 0.0f64..TAU),
     ) {
         prop_assume!((sa - ga).length() > 2.0);
         let target = if in_pick { sa } else { ga };
@@ -248,7 +250,7 @@ proptest! {
         side in prop_oneof![Just(-1.0), Just(1.0)],
         frac in 0.25f64..0.95,
         away in any::<bool>(),
-        angle in 0.0f64..std::f64::consts::TAU,
+        angle in 0.0f64..TAU,
     ) {
         prop_assume!((sa - ga).length() > 2.0 && (sb - sa).length() > 2.0);
         let target = if in_pick { sa } else { ga };
@@ -264,7 +266,10 @@ proptest! {
         let v = validate(&scene, &plan);
         prop_assert!(v.is_err(), "the judge accepted a goal written off as out of the way");
         let v = v.unwrap_err();
-        prop_assert!(v.step == 1 && matches!(v.rule, Rule::PickTunnel | Rule::PlaceTunnel), "{}", v);
+        prop_assert!(
+            v.step == 1 && matches!(v.rule, Rule::PickTunnel | Rule::PlaceTunnel),
+            "{}", v
+        );
         assert_no_shortcut(&scene, &[plan])?;
     }
 
@@ -278,7 +283,7 @@ proptest! {
         ga in point_in_shelf(),
         frac in 0.25f64..0.95,
         side in prop_oneof![Just(-1.0), Just(1.0)],
-        angle in 0.0f64..std::f64::consts::TAU,
+        angle in 0.0f64..TAU,
         deep in any::<bool>(),
     ) {
         prop_assume!((sa - ga).length() > 2.0);
@@ -295,7 +300,8 @@ proptest! {
                 continue;
             };
             let plan = planned.actions;
-            prop_assert!(validate(&scene, &plan).is_ok(), "{name}: {:?}", validate(&scene, &plan).err());
+            let verdict = validate(&scene, &plan);
+            prop_assert!(verdict.is_ok(), "{name}: {:?}", verdict.err());
             prop_assert!(plan.len() >= tight, "{name}: {} < {tight}", plan.len());
             let mut at = scene.starts.clone();
             for a in &plan {
