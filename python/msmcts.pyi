@@ -71,7 +71,10 @@ def validate(instance: _Source, plan: _Source) -> Dict[str, Any]:
     gives its ``retrieval_reach``), ``lower_bound_steps``, ``lower_bound_relocation``,
     ``lower_bound_steps_tight`` (and ``lower_bound_steps_tight_exact: False`` when that bound is
     not the exact one). Raises ``InvalidPlan`` for a plan that breaks a rule (static obstacles
-    and the three execution rules included), ``ValueError`` for bad input.
+    and the three execution rules included), ``ValueError`` for bad input. The tolerance gives
+    no shortcut (docs/MODEL.md, *Tunnels and tolerances*): each action is judged where its
+    object stands, a ``to`` within ``1e-4`` of the object's goal at the goal, and a start within
+    ``1e-4`` of its goal is the goal.
     """
 
 def lower_bounds(instance: _Source) -> Dict[str, Any]:
