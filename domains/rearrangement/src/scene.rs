@@ -8,9 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::{Point, TOL, Tunnel, discs_overlap, inside_floor};
-use crate::obstacles::{
-    Obstacle, ObstacleShape, obstacle_blocks_tunnel, obstacle_overlaps_disc,
-};
+use crate::obstacles::{Obstacle, ObstacleShape, obstacle_blocks_tunnel, obstacle_overlaps_disc};
 
 /// Largest magnitude a number of an instance may have (docs/MODEL.md, *File formats*).
 pub const MAX_MAGNITUDE: f64 = 1e6;

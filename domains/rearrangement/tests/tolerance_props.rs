@@ -93,9 +93,18 @@ fn assert_no_shortcut(scene: &Scene, accepted: &[Vec<Action>]) -> Result<(), Tes
     }
     for plan in accepted {
         if validate(scene, plan).is_ok() {
-            prop_assert!(plan.len() >= tight, "{} steps below the tight bound {tight}", plan.len());
+            prop_assert!(
+                plan.len() >= tight,
+                "{} steps below the tight bound {tight}",
+                plan.len()
+            );
             if let Some((o, true)) = &best {
-                prop_assert!(plan.len() >= o.len(), "{} steps below proven {}", plan.len(), o.len());
+                prop_assert!(
+                    plan.len() >= o.len(),
+                    "{} steps below proven {}",
+                    plan.len(),
+                    o.len()
+                );
             }
         }
     }
@@ -112,7 +121,10 @@ fn a_start_within_tol_of_its_goal_is_the_goal_and_stays_in_the_way() {
     let sb = gb + p(0.9e-4, 0.0);
     let sa = p(4.0, 5.0);
     let scene = two_objects(sa, ga, sb, gb).expect("a valid instance");
-    assert_eq!(scene.starts[1], gb, "the start within tol of the goal is the goal");
+    assert_eq!(
+        scene.starts[1], gb,
+        "the start within tol of the goal is the goal"
+    );
     let shortcut = vec![act(0, sa, ga)];
     let v = validate(&scene, &shortcut).expect_err("b stands in the placing tunnel");
     assert_eq!((v.step, v.rule), (0, Rule::PlaceTunnel), "{v}");
@@ -179,11 +191,17 @@ fn a_goal_written_off_is_the_goal() {
     // The metrics and the pictures read the plan the same way: b went exactly to its goal.
     let judged = judged_actions(&scene, &plan);
     assert_eq!(judged[0].to, gb);
-    let other_order = vec![act(0, sa, ga + p(0.0, SHIFT)), act(1, sb + p(SHIFT, 0.0), written)];
+    let other_order = vec![
+        act(0, sa, ga + p(0.0, SHIFT)),
+        act(1, sb + p(SHIFT, 0.0), written),
+    ];
     let m = validate(&scene, &other_order).expect("a first, then b: valid");
     let exact_order = [act(0, sa, ga), act(1, sb, gb)];
     let exact = validate(&scene, &exact_order).expect("valid");
-    assert_eq!(m, exact, "the same plan, written up to tol off, has the same metrics");
+    assert_eq!(
+        m, exact,
+        "the same plan, written up to tol off, has the same metrics"
+    );
     assert_eq!(
         storyboard_svg(&scene, &other_order),
         storyboard_svg(&scene, &exact_order),
