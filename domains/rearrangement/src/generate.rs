@@ -199,7 +199,8 @@ fn arrangement(
 /// Instance `index` of the suite for `objects` objects and `seed` (docs/MODEL.md, *The benchmark
 /// suite*), or why the parameters leave no room for one. Starts are drawn first, then goal
 /// arrangements until the goal dependency graph is acyclic; both are uniform with the spacing of
-/// `params`.
+/// `params`. A start drawn within `tol` of its goal is put exactly at the goal, as loading the
+/// instance from its file would ([`Scene::snap_starts_to_goals`]).
 pub fn try_instance(
     params: &SuiteParams,
     objects: usize,
@@ -215,13 +216,15 @@ pub fn try_instance(
         path_width: params.path_width,
         ids: (0..objects).map(|i| format!("o{i}")).collect(),
         radii: vec![params.radius; objects],
-        starts,
+        starts: starts.clone(),
         goals: Vec::new(),
         check_walls: false,
         obstacles: Vec::new(),
     };
     for _ in 0..GOAL_DRAWS {
         scene.goals = arrangement(params, objects, &mut rng)?;
+        scene.starts.clone_from(&starts);
+        scene.snap_starts_to_goals();
         if find_cycle(&goal_dependency_graph(&scene)).is_none() {
             return Ok(scene);
         }
