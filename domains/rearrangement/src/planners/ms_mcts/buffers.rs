@@ -75,7 +75,8 @@ pub fn jittered_grid<R: Rng + ?Sized>(
 pub const POOL: usize = 8;
 
 /// One candidate set `P` of Algorithm 1 for one object, with each point's placing tunnel
-/// (computed once per set, not once per check).
+/// when the set is pooled (computed once per set, not once per check; a fresh set is scanned
+/// once, so it computes the tunnels of the few candidates that reach that check instead).
 #[derive(Debug, Clone, Default)]
 struct CandidateSet {
     points: Vec<Point>,
@@ -89,12 +90,24 @@ impl CandidateSet {
         i: usize,
         params: &BufferParams,
         rng: &mut R,
+        with_tunnels: bool,
     ) {
         self.points.clear();
         jittered_grid(scene, i, params, rng, &mut self.points);
         self.tunnels.clear();
-        self.tunnels
-            .extend(self.points.iter().map(|&p| scene.tunnel(p, i)));
+        if with_tunnels {
+            self.tunnels
+                .extend(self.points.iter().map(|&p| scene.tunnel(p, i)));
+        }
+    }
+
+    /// The placing tunnel `T(p)` of candidate `idx` for object `i`.
+    #[inline]
+    fn tunnel(&self, scene: &Scene, i: usize, idx: usize) -> Tunnel {
+        match self.tunnels.get(idx) {
+            Some(t) => *t,
+            None => scene.tunnel(self.points[idx], i),
+        }
     }
 }
 
@@ -125,10 +138,12 @@ pub struct BufferProposer {
     fresh: CandidateSet,
     pool: Vec<Vec<CandidateSet>>,
     source: Source,
+    /// The active set's candidates with their cached checks, in the set's order.
     candidates: Vec<Candidate>,
-    rest: Vec<Candidate>,
-    sorted: usize,
-    block: usize,
+    /// Scratch of a scan: the nearest admissible candidates so far, nearest first.
+    best: Vec<Candidate>,
+    /// The squared distance limits of a scan's rounds but the last.
+    limits: [f64; 2],
     object: usize,
     positions: Vec<Point>,
     shadow: Vec<(Point, f64)>,
@@ -155,9 +170,8 @@ impl BufferProposer {
             pool: Vec::new(),
             source: Source::Fresh,
             candidates: Vec::new(),
-            rest: Vec::new(),
-            sorted: 0,
-            block: 64,
+            best: Vec::new(),
+            limits: [f64::INFINITY; 2],
             object: 0,
             positions: Vec::new(),
             shadow: Vec::new(),
@@ -205,9 +219,9 @@ impl BufferProposer {
         shadow: &[(Point, f64)],
         rng: &mut R,
     ) {
-        self.fresh.draw(scene, i, &self.params, rng);
+        self.fresh.draw(scene, i, &self.params, rng, false);
         self.source = Source::Fresh;
-        self.reset(positions, i, shadow);
+        self.reset(scene, positions, i, shadow);
     }
 
     /// Like [`BufferProposer::prepare`], but the candidate set is one of [`POOL`] sets drawn
@@ -227,16 +241,16 @@ impl BufferProposer {
         if self.pool[i].is_empty() {
             for _ in 0..POOL {
                 let mut set = CandidateSet::default();
-                set.draw(scene, i, &self.params, rng);
+                set.draw(scene, i, &self.params, rng, true);
                 self.pool[i].push(set);
             }
         }
         let pick = (rng.next_u64() % POOL as u64) as usize;
         self.source = Source::Pool(i, pick);
-        self.reset(positions, i, shadow);
+        self.reset(scene, positions, i, shadow);
     }
 
-    fn reset(&mut self, positions: &[Point], i: usize, shadow: &[(Point, f64)]) {
+    fn reset(&mut self, scene: &Scene, positions: &[Point], i: usize, shadow: &[(Point, f64)]) {
         let here = positions[i];
         let grid = &active(self.source, &self.fresh, &self.pool).points;
         self.candidates.clear();
@@ -248,8 +262,14 @@ impl BufferProposer {
                 base: UNCHECKED,
                 blocked_at: UNCHECKED,
             }));
-        self.sorted = 0;
-        self.block = 64;
+        // About 50, then 200 grid cells around the object.
+        let step = self.params.spacing * scene.radii[i];
+        let cell = step * step;
+        self.limits = if cell > 0.0 && cell.is_finite() {
+            [16.0 * cell, 64.0 * cell]
+        } else {
+            [f64::INFINITY; 2]
+        };
         self.object = i;
         self.positions.clear();
         self.positions.extend_from_slice(positions);
@@ -275,23 +295,18 @@ impl BufferProposer {
         len: usize,
         out: &mut Vec<Point>,
     ) {
-        // Candidates are needed nearest first only until `m` are admissible. The nearest block
-        // is sorted and scanned in order (usually enough); otherwise the rest, all farther, is
-        // checked unsorted and only the admissible ones are sorted. Ties are broken by
-        // position, so the result does not depend on the sorting algorithm.
+        // The result is the `m` nearest admissible candidates, nearest first (ties broken by
+        // position). Candidates are checked in up to three rounds: those nearer than a first
+        // squared-distance limit, then a second, then the rest; a candidate not nearer than the
+        // `m`-th nearest admissible one found so far is not checked at all. Once `m` are found
+        // at the end of a round, every candidate left is beyond its limit, so farther than
+        // them all.
         let m = self.params.max_candidates;
-        let start = out.len();
+        if m == 0 {
+            return;
+        }
         let set = active(self.source, &self.fresh, &self.pool);
         let points = &set.points;
-        let candidates = &mut self.candidates;
-        if self.sorted == 0 && !candidates.is_empty() {
-            let take = self.block.min(candidates.len());
-            if take < candidates.len() {
-                candidates.select_nth_unstable_by(take - 1, by_distance(points));
-            }
-            candidates[..take].sort_unstable_by(by_distance(points));
-            self.sorted = take;
-        }
         let mut check = Check {
             scene,
             set,
@@ -301,28 +316,42 @@ impl BufferProposer {
             keep_all,
             len,
         };
-        for c in &mut candidates[..self.sorted] {
-            if out.len() - start >= m {
-                return;
+        let best = &mut self.best;
+        best.clear();
+        let [first, second] = self.limits;
+        for (lo, hi) in [(0.0, first), (first, second), (second, f64::INFINITY)] {
+            for c in self.candidates.iter_mut() {
+                let d = f64::from_bits(c.dist2);
+                if lo <= d && (d < hi || hi == f64::INFINITY) {
+                    consider(&mut check, points, c, best, m);
+                }
             }
-            if check.passes(c) {
-                out.push(points[c.idx as usize]);
+            if best.len() == m {
+                break;
             }
         }
-        let rest = &mut self.rest;
-        rest.clear();
-        for c in &mut candidates[self.sorted..] {
-            if check.passes(c) {
-                rest.push(*c);
-            }
-        }
-        let need = m - (out.len() - start);
-        if rest.len() > need && need > 0 {
-            rest.select_nth_unstable_by(need - 1, by_distance(points));
-            rest.truncate(need);
-        }
-        rest.sort_unstable_by(by_distance(points));
-        out.extend(rest.iter().take(need).map(|c| points[c.idx as usize]));
+        out.extend(best.iter().map(|c| points[c.idx as usize]));
+    }
+}
+
+/// Checks candidate `c` unless `best` (the nearest admissible candidates so far, nearest first,
+/// at most `m`) is full and `c` is not nearer than its last; keeps it in `best` if admissible.
+#[inline]
+fn consider(
+    check: &mut Check<'_>,
+    points: &[Point],
+    c: &mut Candidate,
+    best: &mut Vec<Candidate>,
+    m: usize,
+) {
+    let cmp = by_distance(points);
+    if best.len() == m && cmp(c, &best[m - 1]) != std::cmp::Ordering::Less {
+        return;
+    }
+    if check.passes(c) {
+        let at = best.partition_point(|b| cmp(b, c) == std::cmp::Ordering::Less);
+        best.insert(at, *c);
+        best.truncate(m);
     }
 }
 
@@ -364,8 +393,8 @@ impl Check<'_> {
                 keep_free: &[],
                 shadow: self.shadow,
             };
-            let place = &self.set.tunnels[c.idx as usize];
-            let ok = admissible_with(scene, self.positions, i, p, place, none);
+            let place = self.set.tunnel(scene, i, c.idx as usize);
+            let ok = admissible_with(scene, self.positions, i, p, &place, none);
             c.base = if ok { ACCEPTED } else { REJECTED };
         }
         c.base == ACCEPTED
