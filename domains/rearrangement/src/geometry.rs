@@ -177,6 +177,54 @@ impl Tunnel {
     }
 }
 
+/// A tunnel with the radius `r` and tolerance `tol` of the discs to test against it applied:
+/// [`TunnelProbe::blocks`]`(q)` is [`Tunnel::blocked_by`]`(q, r, tol)`, the same expressions
+/// with the sums that do not depend on `q` done once (for testing many discs of one radius).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TunnelProbe {
+    tunnel: Tunnel,
+    /// `half_width + s`, `-s`, `length + s` and `s * s` for `s = r - tol`; `side` is minus
+    /// infinity when `s <= 0` (nothing blocks).
+    side: f64,
+    near: f64,
+    far: f64,
+    s2: f64,
+}
+
+impl TunnelProbe {
+    /// The probe of `tunnel` for discs of radius `r` judged with tolerance `tol`.
+    pub fn new(tunnel: &Tunnel, r: f64, tol: f64) -> Self {
+        let s = r - tol;
+        TunnelProbe {
+            tunnel: *tunnel,
+            side: if s <= 0.0 {
+                f64::NEG_INFINITY
+            } else {
+                tunnel.half_width + s
+            },
+            near: -s,
+            far: tunnel.length + s,
+            s2: s * s,
+        }
+    }
+
+    /// Whether a disc of the probe's radius at `q` blocks the tunnel.
+    #[inline]
+    pub fn blocks(&self, q: Point) -> bool {
+        let t = &self.tunnel;
+        let v = q - t.origin;
+        let perp = v.perp_dot(t.dir).abs();
+        if perp >= self.side {
+            return false;
+        }
+        let along = v.dot(t.dir);
+        if along <= self.near || along >= self.far {
+            return false;
+        }
+        t.distance_squared_in_frame(along, perp) < self.s2
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

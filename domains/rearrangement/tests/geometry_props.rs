@@ -1,7 +1,7 @@
 //! The tunnel predicates against brute force and against parry.
 
 use proptest::prelude::*;
-use rearrangement::geometry::{BUFFER_TOL, Point, TOL, Tunnel};
+use rearrangement::geometry::{BUFFER_TOL, Point, TOL, Tunnel, TunnelProbe};
 
 /// Whether `p` lies strictly inside the convex quadrilateral `c` (counter-clockwise).
 fn inside_quad(c: &[Point; 4], p: Point) -> bool {
@@ -104,6 +104,37 @@ proptest! {
         let parry = t.distance_parry(q);
         prop_assume!((parry - s).abs() >= 1e-9);
         prop_assert_eq!(t.blocked_by(q, r, tol), parry < s, "distance {} threshold {}", parry, s);
+    }
+
+    /// The probe (the predicate with the disc radius applied once) gives exactly the answer
+    /// of the predicate: anywhere near the tunnel, within 1e-12 of the threshold beside a long
+    /// side, beyond the far end or before the start, and for radii at or below the tolerance.
+    #[test]
+    fn probe_agrees_with_blocked_by(
+        t in tunnel_strategy(),
+        mode in 0..4u8,
+        a in 0.0..1.0f64,
+        b in -1.0..1.0f64,
+        eps in prop_oneof![Just(0.0), -1e-12..1e-12f64, -1e-3..1e-3f64],
+        r in prop_oneof![0.3..1.5f64, 0.0..2e-3f64],
+        buffer in proptest::bool::ANY,
+    ) {
+        let tol = if buffer { BUFFER_TOL } else { TOL };
+        let s = r - tol;
+        let (hw, len) = (t.half_width, t.length);
+        let (along, across) = match mode {
+            0 => (-4.0 + a * (len + 8.0), b * (hw + 4.0)),
+            1 => (a * len, b.signum() * (hw + s + eps)),
+            2 => (len + s + eps, b * hw),
+            _ => (-(s + eps), b * hw),
+        };
+        let n = Point::new(-t.dir.y, t.dir.x);
+        let q = t.origin + t.dir * along + n * across;
+        let probe = TunnelProbe::new(&t, r, tol);
+        prop_assert_eq!(probe.blocks(q), t.blocked_by(q, r, tol));
+        // Beside a corner, where both the along and the across distances count.
+        let corner = t.origin + t.dir * (len + a * s) + n * (hw + b.abs() * s + eps);
+        prop_assert_eq!(probe.blocks(corner), t.blocked_by(corner, r, tol));
     }
 
     #[test]

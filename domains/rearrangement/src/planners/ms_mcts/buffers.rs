@@ -10,7 +10,7 @@
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 
-use crate::geometry::{BUFFER_TOL, Point, Tunnel, discs_overlap};
+use crate::geometry::{BUFFER_TOL, Point, Tunnel, TunnelProbe, discs_overlap};
 use crate::scene::Scene;
 
 /// How candidates are laid out.
@@ -140,10 +140,17 @@ pub struct BufferProposer {
     source: Source,
     /// The active set's candidates with their cached checks, in the set's order.
     candidates: Vec<Candidate>,
-    /// Scratch of a scan: the nearest admissible candidates so far, nearest first.
+    /// Where the candidates of the second and the third round of a scan start in
+    /// `candidates` (grouped by round by [`BufferProposer::reset`]).
+    rounds: [usize; 2],
+    /// Scratch: the candidates of the later rounds while grouping, the nearest admissible
+    /// candidates so far during a scan (nearest first), and the tunnels to keep free with the
+    /// buffered object's radius applied.
+    later: [Vec<Candidate>; 2],
     best: Vec<Candidate>,
-    /// The squared distance limits of a scan's rounds but the last.
-    limits: [f64; 2],
+    probes: Vec<TunnelProbe>,
+    /// The other objects of the arrangement with the object's radius applied.
+    others: Vec<Other>,
     object: usize,
     positions: Vec<Point>,
     shadow: Vec<(Point, f64)>,
@@ -170,8 +177,11 @@ impl BufferProposer {
             pool: Vec::new(),
             source: Source::Fresh,
             candidates: Vec::new(),
+            rounds: [0; 2],
+            later: [Vec::new(), Vec::new()],
             best: Vec::new(),
-            limits: [f64::INFINITY; 2],
+            probes: Vec::new(),
+            others: Vec::new(),
             object: 0,
             positions: Vec::new(),
             shadow: Vec::new(),
@@ -253,23 +263,50 @@ impl BufferProposer {
     fn reset(&mut self, scene: &Scene, positions: &[Point], i: usize, shadow: &[(Point, f64)]) {
         let here = positions[i];
         let grid = &active(self.source, &self.fresh, &self.pool).points;
-        self.candidates.clear();
-        self.candidates
-            .extend(grid.iter().enumerate().map(|(idx, &p)| Candidate {
-                // A squared distance is never negative, so its bits order like its value.
-                dist2: (p - here).length_squared().to_bits(),
-                idx: idx as u32,
-                base: UNCHECKED,
-                blocked_at: UNCHECKED,
-            }));
-        // About 50, then 200 grid cells around the object.
+        // The rounds of a scan: nearer than about 50 grid cells around the object, than
+        // about 200, and the rest.
         let step = self.params.spacing * scene.radii[i];
         let cell = step * step;
-        self.limits = if cell > 0.0 && cell.is_finite() {
+        let [first, second] = if cell > 0.0 && cell.is_finite() {
             [16.0 * cell, 64.0 * cell]
         } else {
             [f64::INFINITY; 2]
         };
+        self.candidates.clear();
+        let [round2, round3] = &mut self.later;
+        round2.clear();
+        round3.clear();
+        for (idx, &p) in grid.iter().enumerate() {
+            let d = (p - here).length_squared();
+            let c = Candidate {
+                // A squared distance is never negative, so its bits order like its value.
+                dist2: d.to_bits(),
+                idx: idx as u32,
+                base: UNCHECKED,
+                blocked_at: UNCHECKED,
+            };
+            if d < first {
+                self.candidates.push(c);
+            } else if d < second {
+                round2.push(c);
+            } else {
+                round3.push(c);
+            }
+        }
+        let n1 = self.candidates.len();
+        self.rounds = [n1, n1 + round2.len()];
+        self.candidates.extend_from_slice(round2);
+        self.candidates.extend_from_slice(round3);
+        let r = scene.radii[i];
+        self.others.clear();
+        self.others.extend(
+            positions
+                .iter()
+                .zip(&scene.radii)
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, (&q, &rj))| Other::new(q, r, rj)),
+        );
         self.object = i;
         self.positions.clear();
         self.positions.extend_from_slice(positions);
@@ -307,24 +344,26 @@ impl BufferProposer {
         }
         let set = active(self.source, &self.fresh, &self.pool);
         let points = &set.points;
+        let r = scene.radii[self.object];
+        self.probes.clear();
+        self.probes
+            .extend(keep_all.iter().map(|t| TunnelProbe::new(t, r, BUFFER_TOL)));
         let mut check = Check {
             scene,
             set,
             object: self.object,
-            positions: &self.positions,
+            others: &self.others,
             shadow: &self.shadow,
-            keep_all,
+            probes: &self.probes,
             len,
         };
         let best = &mut self.best;
         best.clear();
-        let [first, second] = self.limits;
-        for (lo, hi) in [(0.0, first), (first, second), (second, f64::INFINITY)] {
-            for c in self.candidates.iter_mut() {
-                let d = f64::from_bits(c.dist2);
-                if lo <= d && (d < hi || hi == f64::INFINITY) {
-                    consider(&mut check, points, c, best, m);
-                }
+        let [a, b] = self.rounds;
+        let n = self.candidates.len();
+        for (lo, hi) in [(0, a), (a, b), (b, n)] {
+            for c in &mut self.candidates[lo..hi] {
+                consider(&mut check, points, c, best, m);
             }
             if best.len() == m {
                 break;
@@ -360,9 +399,9 @@ struct Check<'a> {
     scene: &'a Scene,
     set: &'a CandidateSet,
     object: usize,
-    positions: &'a [Point],
+    others: &'a [Other],
     shadow: &'a [(Point, f64)],
-    keep_all: &'a [Tunnel],
+    probes: &'a [TunnelProbe],
     len: usize,
 }
 
@@ -370,34 +409,79 @@ impl Check<'_> {
     /// Whether prepared candidate `c` is admissible with the first `len` tunnels of
     /// `keep_all` kept free, filling its caches.
     fn passes(&mut self, c: &mut Candidate) -> bool {
-        let scene = self.scene;
-        let i = self.object;
-        let r = scene.radii[i];
         if c.base == REJECTED {
             return false;
         }
         let p = self.set.points[c.idx as usize];
         if c.blocked_at == UNCHECKED {
             let first = self
-                .keep_all
+                .probes
                 .iter()
-                .position(|t| t.blocked_by(p, r, BUFFER_TOL))
-                .unwrap_or(self.keep_all.len());
+                .position(|t| t.blocks(p))
+                .unwrap_or(self.probes.len());
             c.blocked_at = first.min(usize::from(UNCHECKED) - 1) as u8;
         }
         if usize::from(c.blocked_at) < self.len {
             return false;
         }
         if c.base == UNCHECKED {
-            let none = Constraints {
-                keep_free: &[],
-                shadow: self.shadow,
-            };
-            let place = self.set.tunnel(scene, i, c.idx as usize);
-            let ok = admissible_with(scene, self.positions, i, p, &place, none);
+            let ok = self.base_admissible(p, c.idx as usize);
             c.base = if ok { ACCEPTED } else { REJECTED };
         }
         c.base == ACCEPTED
+    }
+
+    /// [`admissible_with`] with no tunnels to keep free, for candidate `idx` at `p` (inside the
+    /// floor: the candidate set keeps only such points), with the other objects prepared.
+    fn base_admissible(&self, p: Point, idx: usize) -> bool {
+        let scene = self.scene;
+        let i = self.object;
+        let r = scene.radii[i];
+        let place = self.set.tunnel(scene, i, idx);
+        if !scene.tunnel_clear_of_walls(&place, BUFFER_TOL)
+            || !scene.disc_clear_of_obstacles(p, r, BUFFER_TOL)
+            || !scene.tunnel_clear_of_obstacles(&place, BUFFER_TOL)
+        {
+            return false;
+        }
+        for o in self.others {
+            if o.overlaps(p) || place.blocked_by(o.centre, o.radius, BUFFER_TOL) {
+                return false;
+            }
+        }
+        !self
+            .shadow
+            .iter()
+            .any(|&(q, rq)| place.blocked_by(q, rq, BUFFER_TOL))
+    }
+}
+
+/// Another object of the arrangement, as [`admissible_with`] tests it against a candidate of
+/// radius `r`: [`Other::overlaps`]`(p)` is `discs_overlap(p, r, centre, radius, BUFFER_TOL)`.
+#[derive(Debug, Clone, Copy)]
+struct Other {
+    centre: Point,
+    radius: f64,
+    /// `r + radius - BUFFER_TOL`, and its square.
+    reach: f64,
+    reach2: f64,
+}
+
+impl Other {
+    fn new(centre: Point, r: f64, radius: f64) -> Self {
+        let reach = r + radius - BUFFER_TOL;
+        Other {
+            centre,
+            radius,
+            reach,
+            reach2: reach * reach,
+        }
+    }
+
+    /// The same expression as [`discs_overlap`], with the sums done once.
+    #[inline]
+    fn overlaps(&self, p: Point) -> bool {
+        self.reach > 0.0 && (p - self.centre).length_squared() < self.reach2
     }
 }
 
