@@ -7,8 +7,7 @@
 //! of the dependency objects, and its own placing tunnel `T(p)` is free; at most `m` are kept.
 //! Every predicate here involves the planner-chosen `p`, so all use [`BUFFER_TOL`].
 
-use rand::{Rng, RngExt};
-use rand_distr::StandardNormal;
+use rand::Rng;
 
 use crate::geometry::{BUFFER_TOL, Point, Tunnel, TunnelProbe, discs_overlap};
 use crate::scene::Scene;
@@ -35,11 +34,12 @@ impl Default for BufferParams {
     }
 }
 
-/// A standard normal draw (rand_distr's ziggurat sampler: no logarithm or trigonometry on the
-/// common path, which matters because every proposal draws two per grid point).
-#[inline]
+/// A standard normal draw (rand_distr's ziggurat sampler, written out in
+/// [`super::ziggurat`] so that its common path is inlined: every proposal draws two per grid
+/// point).
+#[inline(always)]
 pub fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-    rng.sample(StandardNormal)
+    super::ziggurat::standard_normal(rng)
 }
 
 /// The candidate set `P` of Algorithm 1 for object `i`: the grid of spacing

@@ -13,6 +13,7 @@ pub mod buffers;
 pub mod postopt;
 pub mod stage;
 pub mod topology;
+mod ziggurat;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
