@@ -7,10 +7,9 @@
 //! of the dependency objects, and its own placing tunnel `T(p)` is free; at most `m` are kept.
 //! Every predicate here involves the planner-chosen `p`, so all use [`BUFFER_TOL`].
 
-use rand::{Rng, RngExt};
-use rand_distr::StandardNormal;
+use rand::Rng;
 
-use crate::geometry::{BUFFER_TOL, Point, Tunnel, discs_overlap};
+use crate::geometry::{BUFFER_TOL, Point, Tunnel, TunnelProbe, discs_overlap};
 use crate::scene::Scene;
 
 /// How candidates are laid out.
@@ -35,11 +34,12 @@ impl Default for BufferParams {
     }
 }
 
-/// A standard normal draw (rand_distr's ziggurat sampler: no logarithm or trigonometry on the
-/// common path, which matters because every proposal draws two per grid point).
-#[inline]
+/// A standard normal draw (rand_distr's ziggurat sampler, written out in
+/// [`super::ziggurat`] so that its common path is inlined: every proposal draws two per grid
+/// point).
+#[inline(always)]
 pub fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-    rng.sample(StandardNormal)
+    super::ziggurat::standard_normal(rng)
 }
 
 /// The candidate set `P` of Algorithm 1 for object `i`: the grid of spacing
@@ -75,7 +75,8 @@ pub fn jittered_grid<R: Rng + ?Sized>(
 pub const POOL: usize = 8;
 
 /// One candidate set `P` of Algorithm 1 for one object, with each point's placing tunnel
-/// (computed once per set, not once per check).
+/// when the set is pooled (computed once per set, not once per check; a fresh set is scanned
+/// once, so it computes the tunnels of the few candidates that reach that check instead).
 #[derive(Debug, Clone, Default)]
 struct CandidateSet {
     points: Vec<Point>,
@@ -89,12 +90,24 @@ impl CandidateSet {
         i: usize,
         params: &BufferParams,
         rng: &mut R,
+        with_tunnels: bool,
     ) {
         self.points.clear();
         jittered_grid(scene, i, params, rng, &mut self.points);
         self.tunnels.clear();
-        self.tunnels
-            .extend(self.points.iter().map(|&p| scene.tunnel(p, i)));
+        if with_tunnels {
+            self.tunnels
+                .extend(self.points.iter().map(|&p| scene.tunnel(p, i)));
+        }
+    }
+
+    /// The placing tunnel `T(p)` of candidate `idx` for object `i`.
+    #[inline]
+    fn tunnel(&self, scene: &Scene, i: usize, idx: usize) -> Tunnel {
+        match self.tunnels.get(idx) {
+            Some(t) => *t,
+            None => scene.tunnel(self.points[idx], i),
+        }
     }
 }
 
@@ -125,10 +138,19 @@ pub struct BufferProposer {
     fresh: CandidateSet,
     pool: Vec<Vec<CandidateSet>>,
     source: Source,
+    /// The active set's candidates with their cached checks, in the set's order.
     candidates: Vec<Candidate>,
-    rest: Vec<Candidate>,
-    sorted: usize,
-    block: usize,
+    /// Where the candidates of the second and the third round of a scan start in
+    /// `candidates` (grouped by round by [`BufferProposer::reset`]).
+    rounds: [usize; 2],
+    /// Scratch: the candidates of the later rounds while grouping, the nearest admissible
+    /// candidates so far during a scan (nearest first), and the tunnels to keep free with the
+    /// buffered object's radius applied.
+    later: [Vec<Candidate>; 2],
+    best: Vec<Candidate>,
+    probes: Vec<TunnelProbe>,
+    /// The other objects of the arrangement with the object's radius applied.
+    others: Vec<Other>,
     object: usize,
     positions: Vec<Point>,
     shadow: Vec<(Point, f64)>,
@@ -155,9 +177,11 @@ impl BufferProposer {
             pool: Vec::new(),
             source: Source::Fresh,
             candidates: Vec::new(),
-            rest: Vec::new(),
-            sorted: 0,
-            block: 64,
+            rounds: [0; 2],
+            later: [Vec::new(), Vec::new()],
+            best: Vec::new(),
+            probes: Vec::new(),
+            others: Vec::new(),
             object: 0,
             positions: Vec::new(),
             shadow: Vec::new(),
@@ -205,9 +229,9 @@ impl BufferProposer {
         shadow: &[(Point, f64)],
         rng: &mut R,
     ) {
-        self.fresh.draw(scene, i, &self.params, rng);
+        self.fresh.draw(scene, i, &self.params, rng, false);
         self.source = Source::Fresh;
-        self.reset(positions, i, shadow);
+        self.reset(scene, positions, i, shadow);
     }
 
     /// Like [`BufferProposer::prepare`], but the candidate set is one of [`POOL`] sets drawn
@@ -227,29 +251,62 @@ impl BufferProposer {
         if self.pool[i].is_empty() {
             for _ in 0..POOL {
                 let mut set = CandidateSet::default();
-                set.draw(scene, i, &self.params, rng);
+                set.draw(scene, i, &self.params, rng, true);
                 self.pool[i].push(set);
             }
         }
         let pick = (rng.next_u64() % POOL as u64) as usize;
         self.source = Source::Pool(i, pick);
-        self.reset(positions, i, shadow);
+        self.reset(scene, positions, i, shadow);
     }
 
-    fn reset(&mut self, positions: &[Point], i: usize, shadow: &[(Point, f64)]) {
+    fn reset(&mut self, scene: &Scene, positions: &[Point], i: usize, shadow: &[(Point, f64)]) {
         let here = positions[i];
         let grid = &active(self.source, &self.fresh, &self.pool).points;
+        // The rounds of a scan: nearer than about 50 grid cells around the object, than
+        // about 200, and the rest.
+        let step = self.params.spacing * scene.radii[i];
+        let cell = step * step;
+        let [first, second] = if cell > 0.0 && cell.is_finite() {
+            [16.0 * cell, 64.0 * cell]
+        } else {
+            [f64::INFINITY; 2]
+        };
         self.candidates.clear();
-        self.candidates
-            .extend(grid.iter().enumerate().map(|(idx, &p)| Candidate {
+        let [round2, round3] = &mut self.later;
+        round2.clear();
+        round3.clear();
+        for (idx, &p) in grid.iter().enumerate() {
+            let d = (p - here).length_squared();
+            let c = Candidate {
                 // A squared distance is never negative, so its bits order like its value.
-                dist2: (p - here).length_squared().to_bits(),
+                dist2: d.to_bits(),
                 idx: idx as u32,
                 base: UNCHECKED,
                 blocked_at: UNCHECKED,
-            }));
-        self.sorted = 0;
-        self.block = 64;
+            };
+            if d < first {
+                self.candidates.push(c);
+            } else if d < second {
+                round2.push(c);
+            } else {
+                round3.push(c);
+            }
+        }
+        let n1 = self.candidates.len();
+        self.rounds = [n1, n1 + round2.len()];
+        self.candidates.extend_from_slice(round2);
+        self.candidates.extend_from_slice(round3);
+        let r = scene.radii[i];
+        self.others.clear();
+        self.others.extend(
+            positions
+                .iter()
+                .zip(&scene.radii)
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, (&q, &rj))| Other::new(q, r, rj)),
+        );
         self.object = i;
         self.positions.clear();
         self.positions.extend_from_slice(positions);
@@ -275,54 +332,65 @@ impl BufferProposer {
         len: usize,
         out: &mut Vec<Point>,
     ) {
-        // Candidates are needed nearest first only until `m` are admissible. The nearest block
-        // is sorted and scanned in order (usually enough); otherwise the rest, all farther, is
-        // checked unsorted and only the admissible ones are sorted. Ties are broken by
-        // position, so the result does not depend on the sorting algorithm.
+        // The result is the `m` nearest admissible candidates, nearest first (ties broken by
+        // position). Candidates are checked in up to three rounds: those nearer than a first
+        // squared-distance limit, then a second, then the rest; a candidate not nearer than the
+        // `m`-th nearest admissible one found so far is not checked at all. Once `m` are found
+        // at the end of a round, every candidate left is beyond its limit, so farther than
+        // them all.
         let m = self.params.max_candidates;
-        let start = out.len();
+        if m == 0 {
+            return;
+        }
         let set = active(self.source, &self.fresh, &self.pool);
         let points = &set.points;
-        let candidates = &mut self.candidates;
-        if self.sorted == 0 && !candidates.is_empty() {
-            let take = self.block.min(candidates.len());
-            if take < candidates.len() {
-                candidates.select_nth_unstable_by(take - 1, by_distance(points));
-            }
-            candidates[..take].sort_unstable_by(by_distance(points));
-            self.sorted = take;
-        }
+        let r = scene.radii[self.object];
+        self.probes.clear();
+        self.probes
+            .extend(keep_all.iter().map(|t| TunnelProbe::new(t, r, BUFFER_TOL)));
         let mut check = Check {
             scene,
             set,
             object: self.object,
-            positions: &self.positions,
+            others: &self.others,
             shadow: &self.shadow,
-            keep_all,
+            probes: &self.probes,
             len,
         };
-        for c in &mut candidates[..self.sorted] {
-            if out.len() - start >= m {
-                return;
+        let best = &mut self.best;
+        best.clear();
+        let [a, b] = self.rounds;
+        let n = self.candidates.len();
+        for (lo, hi) in [(0, a), (a, b), (b, n)] {
+            for c in &mut self.candidates[lo..hi] {
+                consider(&mut check, points, c, best, m);
             }
-            if check.passes(c) {
-                out.push(points[c.idx as usize]);
-            }
-        }
-        let rest = &mut self.rest;
-        rest.clear();
-        for c in &mut candidates[self.sorted..] {
-            if check.passes(c) {
-                rest.push(*c);
+            if best.len() == m {
+                break;
             }
         }
-        let need = m - (out.len() - start);
-        if rest.len() > need && need > 0 {
-            rest.select_nth_unstable_by(need - 1, by_distance(points));
-            rest.truncate(need);
-        }
-        rest.sort_unstable_by(by_distance(points));
-        out.extend(rest.iter().take(need).map(|c| points[c.idx as usize]));
+        out.extend(best.iter().map(|c| points[c.idx as usize]));
+    }
+}
+
+/// Checks candidate `c` unless `best` (the nearest admissible candidates so far, nearest first,
+/// at most `m`) is full and `c` is not nearer than its last; keeps it in `best` if admissible.
+#[inline]
+fn consider(
+    check: &mut Check<'_>,
+    points: &[Point],
+    c: &mut Candidate,
+    best: &mut Vec<Candidate>,
+    m: usize,
+) {
+    let cmp = by_distance(points);
+    if best.len() == m && cmp(c, &best[m - 1]) != std::cmp::Ordering::Less {
+        return;
+    }
+    if check.passes(c) {
+        let at = best.partition_point(|b| cmp(b, c) == std::cmp::Ordering::Less);
+        best.insert(at, *c);
+        best.truncate(m);
     }
 }
 
@@ -331,9 +399,9 @@ struct Check<'a> {
     scene: &'a Scene,
     set: &'a CandidateSet,
     object: usize,
-    positions: &'a [Point],
+    others: &'a [Other],
     shadow: &'a [(Point, f64)],
-    keep_all: &'a [Tunnel],
+    probes: &'a [TunnelProbe],
     len: usize,
 }
 
@@ -341,34 +409,79 @@ impl Check<'_> {
     /// Whether prepared candidate `c` is admissible with the first `len` tunnels of
     /// `keep_all` kept free, filling its caches.
     fn passes(&mut self, c: &mut Candidate) -> bool {
-        let scene = self.scene;
-        let i = self.object;
-        let r = scene.radii[i];
         if c.base == REJECTED {
             return false;
         }
         let p = self.set.points[c.idx as usize];
         if c.blocked_at == UNCHECKED {
             let first = self
-                .keep_all
+                .probes
                 .iter()
-                .position(|t| t.blocked_by(p, r, BUFFER_TOL))
-                .unwrap_or(self.keep_all.len());
+                .position(|t| t.blocks(p))
+                .unwrap_or(self.probes.len());
             c.blocked_at = first.min(usize::from(UNCHECKED) - 1) as u8;
         }
         if usize::from(c.blocked_at) < self.len {
             return false;
         }
         if c.base == UNCHECKED {
-            let none = Constraints {
-                keep_free: &[],
-                shadow: self.shadow,
-            };
-            let place = &self.set.tunnels[c.idx as usize];
-            let ok = admissible_with(scene, self.positions, i, p, place, none);
+            let ok = self.base_admissible(p, c.idx as usize);
             c.base = if ok { ACCEPTED } else { REJECTED };
         }
         c.base == ACCEPTED
+    }
+
+    /// [`admissible_with`] with no tunnels to keep free, for candidate `idx` at `p` (inside the
+    /// floor: the candidate set keeps only such points), with the other objects prepared.
+    fn base_admissible(&self, p: Point, idx: usize) -> bool {
+        let scene = self.scene;
+        let i = self.object;
+        let r = scene.radii[i];
+        let place = self.set.tunnel(scene, i, idx);
+        if !scene.tunnel_clear_of_walls(&place, BUFFER_TOL)
+            || !scene.disc_clear_of_obstacles(p, r, BUFFER_TOL)
+            || !scene.tunnel_clear_of_obstacles(&place, BUFFER_TOL)
+        {
+            return false;
+        }
+        for o in self.others {
+            if o.overlaps(p) || place.blocked_by(o.centre, o.radius, BUFFER_TOL) {
+                return false;
+            }
+        }
+        !self
+            .shadow
+            .iter()
+            .any(|&(q, rq)| place.blocked_by(q, rq, BUFFER_TOL))
+    }
+}
+
+/// Another object of the arrangement, as [`admissible_with`] tests it against a candidate of
+/// radius `r`: [`Other::overlaps`]`(p)` is `discs_overlap(p, r, centre, radius, BUFFER_TOL)`.
+#[derive(Debug, Clone, Copy)]
+struct Other {
+    centre: Point,
+    radius: f64,
+    /// `r + radius - BUFFER_TOL`, and its square.
+    reach: f64,
+    reach2: f64,
+}
+
+impl Other {
+    fn new(centre: Point, r: f64, radius: f64) -> Self {
+        let reach = r + radius - BUFFER_TOL;
+        Other {
+            centre,
+            radius,
+            reach,
+            reach2: reach * reach,
+        }
+    }
+
+    /// The same expression as [`discs_overlap`], with the sums done once.
+    #[inline]
+    fn overlaps(&self, p: Point) -> bool {
+        self.reach > 0.0 && (p - self.centre).length_squared() < self.reach2
     }
 }
 
