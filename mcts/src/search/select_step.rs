@@ -1,0 +1,187 @@
+//! The selection step: which child the tree walk goes into at an expanded node.
+
+use super::Search;
+use crate::backup::Backup;
+use crate::rollout::{Rollout, uniform_index};
+use crate::select::{ChildStats, SelectContext, Selection, UnvisitedChild};
+use crate::tree::{FLAG_DEAD, FLAG_EXHAUSTED, NodeId};
+use crate::{Domain, SearchRng};
+
+impl<D, S, R, B> Search<D, S, R, B>
+where
+    D: Domain,
+    S: Selection,
+    R: Rollout<D>,
+    B: Backup,
+{
+    /// The selection step at an expanded node whose allowed children all exist.
+    pub(super) fn select_child(&mut self, id: NodeId) -> Option<NodeId> {
+        let tree = &self.tree;
+        let p = &tree.nodes[id.index()];
+        let ctx = SelectContext::new(p.stats.visits, self.min_ret, self.max_ret);
+        let start = p.edge_start as usize;
+        let kids = &tree.child_ids[start..start + p.num_children as usize];
+        let uniform_prior = 1.0 / p.num_actions as f64;
+        let has_priors = !tree.priors.is_empty();
+        let mut best = f64::NEG_INFINITY;
+        let mut best_id = None;
+        let mut first_live = None;
+        let mut ties = 0usize;
+        let skip = if self.config.prune_exhausted {
+            FLAG_DEAD | FLAG_EXHAUSTED
+        } else {
+            FLAG_DEAD
+        };
+        for (k, &c) in kids.iter().enumerate() {
+            let n = &tree.nodes[c.index()];
+            if n.flags & skip != 0 {
+                continue;
+            }
+            if n.stats.visits == 0 {
+                return Some(c);
+            }
+            first_live.get_or_insert(c);
+            let inv = 1.0 / n.stats.visits as f64;
+            let cs = ChildStats {
+                visits: n.stats.visits,
+                value: self.backup.value(&n.stats),
+                mean: n.stats.sum * inv,
+                mean_sq: n.stats.sum_sq * inv,
+                prior: if has_priors {
+                    tree.priors[start + k]
+                } else {
+                    uniform_prior
+                },
+            };
+            let s = self.selection.score(&ctx, &cs);
+            if s > best {
+                best = s;
+                best_id = Some(c);
+                ties = 1;
+            } else if s == best {
+                ties += 1;
+                if uniform_index(&mut self.tree_rng, ties) == 0 {
+                    best_id = Some(c);
+                }
+            }
+        }
+        best_id.or(first_live)
+    }
+
+    /// The selection step of a policy that scores unvisited children, at an expanded node:
+    /// `Ok(child)` to walk into an existing child, `Err(k)` to create the child of the action
+    /// at position `k` (among the node's actions; the first uncreated one with the highest
+    /// prior), `None` if every child exists and is a dead end or exhausted. Uncreated children
+    /// compete only while the node has fewer than `limit` children (progressive widening), or
+    /// when no existing child can be selected.
+    pub(super) fn select_scored(
+        &mut self,
+        id: NodeId,
+        limit: usize,
+    ) -> Option<Result<NodeId, usize>> {
+        let tree = &self.tree;
+        let p = &tree.nodes[id.index()];
+        let ctx = SelectContext::new(p.stats.visits, self.min_ret, self.max_ret);
+        let start = p.edge_start as usize;
+        let (created, total) = (p.num_children as usize, p.num_actions as usize);
+        let uniform_prior = 1.0 / total as f64;
+        let priors = if tree.priors.is_empty() {
+            &[][..]
+        } else {
+            &tree.priors[start..start + total]
+        };
+        let prior = |k: usize| priors.get(k).copied().unwrap_or(uniform_prior);
+        let skip = if self.config.prune_exhausted {
+            FLAG_DEAD | FLAG_EXHAUSTED
+        } else {
+            FLAG_DEAD
+        };
+        let mut best = Argmax {
+            score: f64::NEG_INFINITY,
+            pick: None,
+            ties: 0,
+        };
+        // Visited children first (their prior mass feeds the first-play urgency).
+        let mut visited_prior = 0.0;
+        let mut unvisited = false;
+        for (k, &c) in tree.child_ids[start..start + created].iter().enumerate() {
+            let n = &tree.nodes[c.index()];
+            if n.stats.visits == 0 {
+                unvisited |= n.flags & skip == 0;
+                continue;
+            }
+            visited_prior += prior(k);
+            if n.flags & skip != 0 {
+                continue;
+            }
+            let inv = 1.0 / n.stats.visits as f64;
+            let cs = ChildStats {
+                visits: n.stats.visits,
+                value: self.backup.value(&n.stats),
+                mean: n.stats.sum * inv,
+                mean_sq: n.stats.sum_sq * inv,
+                prior: prior(k),
+            };
+            best.offer(self.selection.score(&ctx, &cs), Ok(c), &mut self.tree_rng);
+        }
+        let parent_value = if p.stats.visits == 0 {
+            0.0
+        } else {
+            self.backup.value(&p.stats)
+        };
+        let unvisited_score = |prior: f64| {
+            let u = UnvisitedChild {
+                prior,
+                parent_value,
+                visited_prior,
+            };
+            self.selection.unvisited_score(&ctx, &u)
+        };
+        if unvisited {
+            for (k, &c) in tree.child_ids[start..start + created].iter().enumerate() {
+                let n = &tree.nodes[c.index()];
+                if n.stats.visits == 0 && n.flags & skip == 0 {
+                    best.offer(unvisited_score(prior(k)), Ok(c), &mut self.tree_rng);
+                }
+            }
+        }
+        if created < total && (created < limit || best.pick.is_none()) {
+            let mut k_best = created;
+            for k in created + 1..total {
+                if prior(k) > prior(k_best) {
+                    k_best = k;
+                }
+            }
+            best.offer(
+                unvisited_score(prior(k_best)),
+                Err(k_best),
+                &mut self.tree_rng,
+            );
+        }
+        best.pick
+    }
+}
+
+/// The running best of a selection step: the highest score, exact ties broken uniformly (a
+/// reservoir of one, drawing from the tree RNG only on a tie).
+struct Argmax<T> {
+    score: f64,
+    pick: Option<T>,
+    ties: usize,
+}
+
+impl<T> Argmax<T> {
+    #[inline]
+    fn offer(&mut self, score: f64, cand: T, rng: &mut SearchRng) {
+        if score > self.score || self.pick.is_none() {
+            self.score = score;
+            self.pick = Some(cand);
+            self.ties = 1;
+        } else if score == self.score {
+            self.ties += 1;
+            if uniform_index(rng, self.ties) == 0 {
+                self.pick = Some(cand);
+            }
+        }
+    }
+}
