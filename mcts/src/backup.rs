@@ -17,6 +17,13 @@ pub trait Backup {
 
     /// The value of a visited node that selection exploits.
     fn value(&self, stats: &NodeStats) -> f64;
+
+    /// Whether [`Backup::value`] is the best return ([`NodeStats::best`]): in two-player
+    /// search the engine then keeps `best` as the node's negamax value (minimax backup, see
+    /// [`game`](crate::game)). Default false.
+    fn uses_best(&self) -> bool {
+        false
+    }
 }
 
 /// Mean-value backup (the default): a node's value is its mean return.
@@ -43,5 +50,9 @@ impl Backup for MaxBackup {
     #[inline]
     fn value(&self, stats: &NodeStats) -> f64 {
         stats.best
+    }
+    #[inline]
+    fn uses_best(&self) -> bool {
+        true
     }
 }

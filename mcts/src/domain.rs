@@ -9,11 +9,13 @@
 //! and the hooks that produce actions ([`Domain::expand`], [`Domain::rollout_actions`],
 //! [`Domain::rollout_action`], [`Domain::priors`]) take `&mut self`: a domain keeps its
 //! caches and scratch buffers in plain fields, with no interior mutability.
-//! [`ParallelSearch`](crate::ParallelSearch) gives every tree its own clone, so a domain runs
-//! in parallel as soon as it is `Clone + Send`. Share large read-only data (a scene, a map)
+//! [`ParallelSearch`](crate::ParallelSearch) gives every tree its own clone, made on the
+//! calling thread, so a domain runs in parallel as soon as it is `Clone + Send` (with states
+//! and actions `Send`); it need not be `Sync`. Share large read-only data (a scene, a map)
 //! by reference or `Arc` inside the domain value so that the clones are cheap.
 
 use crate::SearchRng;
+use crate::game::Player;
 
 /// A single-agent planning domain.
 ///
@@ -125,6 +127,23 @@ pub trait Domain {
         let p = 1.0 / actions.len().max(1) as f64;
         out.extend(std::iter::repeat_n(p, actions.len()));
     }
+
+    /// A transposition key of `state`: with
+    /// [`SearchConfig::transpositions`](crate::SearchConfig::transpositions), nodes whose states
+    /// have equal keys share one statistics entry, and a node whose key repeats an ancestor's is
+    /// not expanded. Equal keys must mean equal states. Default: none (the node keeps its own
+    /// statistics).
+    fn key(&self, _state: &Self::State) -> Option<u64> {
+        None
+    }
+
+    /// Two-player search: the player to move at `state`. `None` (the default) is a
+    /// single-agent domain; [`GameDomain`](crate::GameDomain) answers `Some` for every state,
+    /// which puts the search in two-player mode (see [`game`](crate::game)). The search asks it
+    /// of the root when it is created, and of every node it creates in two-player mode.
+    fn player(&self, _state: &Self::State) -> Option<Player> {
+        None
+    }
 }
 
 /// A search may borrow its domain mutably instead of owning it (`Search::new(&mut domain, ..)`),
@@ -190,5 +209,13 @@ impl<D: Domain + ?Sized> Domain for &mut D {
     #[inline]
     fn priors(&mut self, state: &Self::State, actions: &[Self::Action], out: &mut Vec<f64>) {
         (**self).priors(state, actions, out)
+    }
+    #[inline]
+    fn key(&self, state: &Self::State) -> Option<u64> {
+        (**self).key(state)
+    }
+    #[inline]
+    fn player(&self, state: &Self::State) -> Option<Player> {
+        (**self).player(state)
     }
 }

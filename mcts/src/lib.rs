@@ -12,6 +12,11 @@
 //! ([`ParallelSearch::run_until_goal`]); [`Search::advance`] re-roots the tree
 //! on a committed action; [`export`] writes the top of a tree as DOT or JSON.
 //!
+//! Two-player zero-sum games implement [`Game`] and are searched through [`GameDomain`]:
+//! values for the player to move at every node, minimax with [`MaxBackup`], MCTS-Solver proofs
+//! ([`Proof`]) and the final choice that honours them (see [`game`]). Any domain may give
+//! transposition keys ([`Domain::key`], [`SearchConfig::transpositions`]).
+//!
 //! # Example
 //!
 //! Reach 7 from 0 with steps of +1, +2 or +3, each costing 1 (reward -1):
@@ -63,6 +68,7 @@ pub mod backup;
 pub mod domain;
 pub mod expand;
 pub mod export;
+pub mod game;
 pub mod parallel;
 pub mod rollout;
 pub mod search;
@@ -82,7 +88,19 @@ pub use select::{
     ChildStats, DirichletNoise, Fpu, Puct, SelectContext, Selection, Ucb1, Ucb1Tuned,
     UnvisitedChild,
 };
-pub use tree::{Node, NodeId, NodeStats, Tree};
+pub use game::{Game, GameDomain, Player};
+pub use tree::{Node, NodeId, NodeStats, Proof, Tree};
+
+/// The `rand` crate the engine draws from, so that a domain can use [`SearchRng`] (its
+/// `Rng`, `RngExt` and `SeedableRng` traits) without depending on `rand` itself.
+pub use rand;
+
+/// A [`SearchRng`] seeded from `seed` (the rollout RNG of a search with that seed), for a
+/// domain's or a test's own draws.
+pub fn seeded_rng(seed: u64) -> SearchRng {
+    use rand::SeedableRng;
+    SearchRng::seed_from_u64(seed)
+}
 
 /// The seeded random number generator every search draws from.
 pub type SearchRng = rand_chacha::ChaCha8Rng;

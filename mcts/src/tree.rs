@@ -8,6 +8,9 @@
 
 use serde::{Deserialize, Serialize};
 
+#[allow(unused_imports)] // rustdoc links
+use crate::game::Player;
+
 /// The index of a node in the tree's arena.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub struct NodeId(pub u32);
@@ -89,11 +92,76 @@ impl NodeStats {
     }
 }
 
-pub(crate) const FLAG_EXPANDED: u8 = 1;
-pub(crate) const FLAG_GOAL: u8 = 2;
-pub(crate) const FLAG_TERMINAL: u8 = 4;
-pub(crate) const FLAG_DEAD: u8 = 8;
-pub(crate) const FLAG_EXHAUSTED: u8 = 16;
+pub(crate) const FLAG_EXPANDED: u16 = 1;
+pub(crate) const FLAG_GOAL: u16 = 2;
+pub(crate) const FLAG_TERMINAL: u16 = 4;
+pub(crate) const FLAG_DEAD: u16 = 8;
+pub(crate) const FLAG_EXHAUSTED: u16 = 16;
+/// The node's state repeats one of its ancestors' (equal transposition keys): never expanded.
+pub(crate) const FLAG_REPEAT: u16 = 32;
+/// Two-player search: [`Player::Second`] moves at the node.
+pub(crate) const FLAG_SECOND: u16 = 64;
+/// Two-player search: the node's statistics are for [`Player::Second`] (the player who moved
+/// into it; at the root, the player to move there).
+pub(crate) const FLAG_NEG: u16 = 128;
+/// Proofs (MCTS-Solver), for the player to move at the node.
+pub(crate) const FLAG_WIN: u16 = 256;
+pub(crate) const FLAG_LOSS: u16 = 512;
+pub(crate) const FLAG_DRAW: u16 = 1024;
+pub(crate) const FLAG_PROVEN: u16 = FLAG_WIN | FLAG_LOSS | FLAG_DRAW;
+
+/// What the solver proved about a node, for the player to move at it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Proof {
+    /// The player to move wins with best play.
+    Win,
+    /// The player to move loses whatever they play.
+    Loss,
+    /// Best play by both sides ends in a draw.
+    Draw,
+}
+
+impl Proof {
+    /// The same result seen by the other player.
+    pub fn flip(self) -> Proof {
+        match self {
+            Proof::Win => Proof::Loss,
+            Proof::Loss => Proof::Win,
+            Proof::Draw => Proof::Draw,
+        }
+    }
+
+    pub(crate) fn flag(self) -> u16 {
+        match self {
+            Proof::Win => FLAG_WIN,
+            Proof::Loss => FLAG_LOSS,
+            Proof::Draw => FLAG_DRAW,
+        }
+    }
+
+    pub(crate) fn from_flags(flags: u16) -> Option<Proof> {
+        if flags & FLAG_WIN != 0 {
+            Some(Proof::Win)
+        } else if flags & FLAG_LOSS != 0 {
+            Some(Proof::Loss)
+        } else if flags & FLAG_DRAW != 0 {
+            Some(Proof::Draw)
+        } else {
+            None
+        }
+    }
+
+    /// The proof of a terminal outcome (`> 0` a win, `< 0` a loss, `0` a draw).
+    pub(crate) fn of_outcome(o: f64) -> Proof {
+        if o > 0.0 {
+            Proof::Win
+        } else if o < 0.0 {
+            Proof::Loss
+        } else {
+            Proof::Draw
+        }
+    }
+}
 
 /// One node of the tree.
 #[derive(Debug, Clone)]
@@ -109,7 +177,7 @@ pub struct Node<S> {
     pub(crate) num_actions: u32,
     pub(crate) num_children: u32,
     pub(crate) depth: u32,
-    pub(crate) flags: u8,
+    pub(crate) flags: u16,
 }
 
 impl<S> Node<S> {
@@ -173,6 +241,16 @@ impl<S> Node<S> {
     pub fn is_exhausted(&self) -> bool {
         self.flags & FLAG_EXHAUSTED != 0
     }
+    /// Whether the node was cut for repetition: its state repeats an ancestor's (equal
+    /// transposition keys), so it is never expanded.
+    pub fn is_repetition(&self) -> bool {
+        self.flags & FLAG_REPEAT != 0
+    }
+    /// What the solver proved about the node, for the player to move at it (two-player
+    /// search only).
+    pub fn proof(&self) -> Option<Proof> {
+        Proof::from_flags(self.flags)
+    }
     /// How many actions expansion gave this node (0 before expansion).
     pub fn num_actions(&self) -> usize {
         self.num_actions as usize
@@ -194,11 +272,23 @@ pub struct Tree<S, A> {
     /// Priors, parallel to `actions` once a prior-using policy has expanded a node (empty
     /// before: every node expanded earlier then gets its priors at once).
     pub(crate) priors: Vec<f64>,
+    /// Transposition keys, parallel to `nodes` when transpositions are on (empty otherwise).
+    pub(crate) keys: Vec<Option<u64>>,
+    /// The shared statistics entry of each node, parallel to `nodes` when transpositions are
+    /// on (`u32::MAX`: none, the node keeps its own).
+    pub(crate) slots: Vec<u32>,
+    /// Shared statistics entries: returns measured from the node (below it), not from the root.
+    pub(crate) shared: Vec<NodeStats>,
+    /// The entry of each (key, statistics for the second player) pair.
+    pub(crate) table: std::collections::HashMap<(u64, bool), u32>,
 }
+
+/// No shared statistics entry.
+pub(crate) const NO_SLOT: u32 = u32::MAX;
 
 impl<S, A> Tree<S, A> {
     pub(crate) fn new(root_state: S, goal: bool, terminal: bool) -> Self {
-        let mut flags = 0;
+        let mut flags: u16 = 0;
         if goal {
             flags |= FLAG_GOAL;
         }
@@ -221,6 +311,31 @@ impl<S, A> Tree<S, A> {
             actions: Vec::new(),
             child_ids: Vec::new(),
             priors: Vec::new(),
+            keys: Vec::new(),
+            slots: Vec::new(),
+            shared: Vec::new(),
+            table: Default::default(),
+        }
+    }
+
+    /// The transposition key of `id`'s state (`None` without transpositions or key).
+    pub fn key(&self, id: NodeId) -> Option<u64> {
+        self.keys.get(id.index()).copied().flatten()
+    }
+
+    /// The statistics selection reads for `id`: its own, or (with transpositions) the entry it
+    /// shares with every node of the same key, re-based onto returns from the root.
+    pub fn selection_stats(&self, id: NodeId) -> NodeStats {
+        let n = &self.nodes[id.index()];
+        match self.slots.get(id.index()) {
+            Some(&s) if s != NO_SLOT => {
+                let mut st = self.shared[s as usize];
+                if n.path_reward != 0.0 {
+                    st.shift(n.path_reward);
+                }
+                st
+            }
+            _ => n.stats,
         }
     }
 
@@ -380,6 +495,10 @@ impl<S, A> Tree<S, A> {
             actions: Vec::new(),
             child_ids: Vec::new(),
             priors: Vec::new(),
+            keys: Vec::new(),
+            slots: Vec::new(),
+            shared: self.shared.clone(),
+            table: self.table.clone(),
         };
         for &old in &order {
             let n = &self.nodes[old.index()];
@@ -401,6 +520,10 @@ impl<S, A> Tree<S, A> {
             );
             if !self.priors.is_empty() {
                 t.priors.extend_from_slice(&self.priors[s..e]);
+            }
+            if !self.keys.is_empty() {
+                t.keys.push(self.keys[old.index()]);
+                t.slots.push(self.slots[old.index()]);
             }
             let mut stats = n.stats;
             stats.shift(-g0);

@@ -137,12 +137,32 @@ pub struct SearchConfig {
     /// first action of the returned solution).
     #[serde(default)]
     pub final_choice: FinalChoice,
+    /// Two-player search: MCTS-Solver, proving wins, losses and draws (see
+    /// [`game`](crate::game)). Default true; not read by a single-agent search.
+    #[serde(default = "yes")]
+    pub solver: bool,
+    /// Transpositions: nodes whose states have equal [`Domain::key`]s share one statistics
+    /// entry (visits, value sums and best, UCT2-style), read by selection through
+    /// [`Tree::selection_stats`](crate::Tree::selection_stats). The entry holds the returns
+    /// *below* the node (the return from the root minus the node's path reward), so it is
+    /// valid wherever and at whatever depth the state is reached; each node still keeps its own
+    /// statistics (its visits decide the final choice). A node whose key equals one of its
+    /// ancestors' is a repetition: never expanded (each visit is a rollout from it), so a
+    /// cycle cannot grow the tree, and the solver proves nothing through it. Read when the
+    /// search is created. Default false.
+    #[serde(default)]
+    pub transpositions: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Default for SearchConfig {
     /// Budget of 10,000 iterations, [`StopMode::Anytime`], rollouts of at most 50 moves,
     /// `c = 1`, [`ExpandTiming::WhenVisited`], no widening, rollout goals recorded, exhausted
-    /// subtrees pruned, [`FinalChoice::Solution`].
+    /// subtrees pruned, [`FinalChoice::Solution`], the solver on (two-player search), no
+    /// transpositions.
     fn default() -> Self {
         SearchConfig {
             budget: Budget::default(),
@@ -154,6 +174,8 @@ impl Default for SearchConfig {
             record_rollout_goals: true,
             prune_exhausted: true,
             final_choice: FinalChoice::Solution,
+            solver: true,
+            transpositions: false,
         }
     }
 }

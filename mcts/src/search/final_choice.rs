@@ -6,7 +6,7 @@ use crate::backup::Backup;
 use crate::rollout::Rollout;
 use crate::search::FinalChoice;
 use crate::select::Selection;
-use crate::tree::{FLAG_DEAD, FLAG_EXHAUSTED, FLAG_TERMINAL, Node, NodeId};
+use crate::tree::{FLAG_DEAD, FLAG_EXHAUSTED, FLAG_SECOND, FLAG_TERMINAL, Node, NodeId, Proof};
 
 impl<D, S, R, B> Search<D, S, R, B>
 where
@@ -36,7 +36,16 @@ where
     /// [`FinalChoice::Solution`]: the root child on the solution's path when that path leaves
     /// the root through a tree node; otherwise (no solution, or one found by a rollout from the
     /// root) as [`FinalChoice::ProvenBest`].
+    ///
+    /// In two-player search (see [`crate::game`]): a child proven a win for the player to move
+    /// at the root (the earliest), else the child `rule` picks among those that are not proven
+    /// losses for that player (most visits for [`FinalChoice::Solution`],
+    /// [`FinalChoice::ProvenBest`] and [`FinalChoice::MostVisits`]; the best value for
+    /// [`FinalChoice::BestValue`]), or among all children if every one is a proven loss.
     pub fn final_child(&self, rule: FinalChoice) -> Option<NodeId> {
+        if self.two_player {
+            return self.final_child_two_player(rule);
+        }
         let tree = &self.tree;
         let root = tree.root();
         let kids = tree.children(root);
@@ -79,6 +88,42 @@ where
                 }
             }
         }
+    }
+
+    /// [`Search::final_child`] in two-player search.
+    fn final_child_two_player(&self, rule: FinalChoice) -> Option<NodeId> {
+        let tree = &self.tree;
+        let root = tree.root();
+        let kids = tree.children(root);
+        let mover = tree.nodes[0].flags & FLAG_SECOND;
+        // A child's proof seen by the player to move at the root.
+        let view = |c: NodeId| {
+            let n = tree.node(c);
+            n.proof()
+                .map(|p| if n.flags & FLAG_SECOND == mover { p } else { p.flip() })
+        };
+        if let Some(&c) = kids.iter().find(|&&c| view(c) == Some(Proof::Win)) {
+            return Some(c);
+        }
+        let open: Vec<NodeId> = kids
+            .iter()
+            .copied()
+            .filter(|&c| view(c) != Some(Proof::Loss))
+            .collect();
+        let pool = if open.is_empty() { kids } else { &open[..] };
+        let mut best: Option<(NodeId, f64)> = None;
+        for &c in pool {
+            let st = &tree.node(c).stats;
+            let v = match rule {
+                FinalChoice::BestValue if st.visits > 0 => self.backup.value(st),
+                FinalChoice::BestValue => f64::NEG_INFINITY,
+                _ => st.visits as f64,
+            };
+            if best.is_none_or(|(_, b)| v > b) {
+                best = Some((c, v));
+            }
+        }
+        best.map(|(c, _)| c)
     }
 
     /// The root child on the path from the root to `id` (`id` not the root).

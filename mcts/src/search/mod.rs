@@ -13,8 +13,10 @@ use crate::backup::{Backup, MeanBackup};
 use crate::expand::ExpandTiming;
 use crate::rollout::{Rollout, UniformRollout, uniform_index};
 use crate::select::{Selection, Ucb1Tuned};
+use crate::game::Player;
 use crate::tree::{
-    FLAG_DEAD, FLAG_EXHAUSTED, FLAG_EXPANDED, FLAG_GOAL, FLAG_TERMINAL, Node, NodeId, NodeStats,
+    FLAG_DEAD, FLAG_EXHAUSTED, FLAG_EXPANDED, FLAG_GOAL, FLAG_NEG, FLAG_PROVEN,
+    FLAG_REPEAT, FLAG_SECOND, FLAG_TERMINAL, NO_SLOT, Node, NodeId, NodeStats, Proof,
     Tree,
 };
 use crate::{Domain, SearchRng, StopMode};
@@ -60,23 +62,50 @@ pub struct Search<D: Domain, S = Ucb1Tuned, R = UniformRollout, B = MeanBackup> 
     dead_ends: u64,
     expansions: u64,
     max_depth: usize,
+    /// Two-player mode (the domain names a player at the root, see [`crate::game`]).
+    two_player: bool,
+    /// Neither two-player mode nor transpositions: the plain backup loop.
+    plain: bool,
 }
 
 impl<D: Domain> Search<D> {
     /// A search from `root` with the default policies: [`Ucb1Tuned`] with
     /// `c = config.exploration`, [`UniformRollout`] and [`MeanBackup`].
     /// The search owns `domain`; pass `&mut domain` to keep it (see [`Domain`]).
+    ///
+    /// # Panics
+    ///
+    /// If the domain is a two-player game ([`Domain::player`] names a player at `root`) and
+    /// `config.stop` is [`StopMode::FirstGoal`]: goals do not apply to games.
     pub fn new(domain: D, root: D::State, config: SearchConfig, seed: u64) -> Self {
-        let goal = domain.is_goal(&root);
+        let player = domain.player(&root);
+        let two_player = player.is_some();
+        assert!(
+            !(two_player && config.stop == StopMode::FirstGoal),
+            "StopMode::FirstGoal does not apply to a two-player game (use StopMode::Anytime)"
+        );
+        let goal = !two_player && domain.is_goal(&root);
         let terminal = goal || domain.is_terminal(&root);
         let rollout_rng = SearchRng::seed_from_u64(seed);
         let mut tree_rng = SearchRng::seed_from_u64(seed);
         tree_rng.set_stream(1);
         let exploration = config.exploration;
+        let mut tree = Tree::new(root, goal, terminal);
+        if player == Some(Player::Second) {
+            tree.nodes[0].flags |= FLAG_SECOND | FLAG_NEG;
+        }
+        let keyed = config.transpositions;
+        if keyed {
+            let key = domain.key(&tree.nodes[0].state);
+            tree.keys.push(key);
+            let neg = tree.nodes[0].flags & FLAG_NEG != 0;
+            let slot = key.map_or(NO_SLOT, |k| shared_slot(&mut tree, k, neg));
+            tree.slots.push(slot);
+        }
         Search {
             domain,
             config,
-            tree: Tree::new(root, goal, terminal),
+            tree,
             selection: Ucb1Tuned::new(exploration),
             rollout: UniformRollout,
             backup: MeanBackup,
@@ -94,8 +123,21 @@ impl<D: Domain> Search<D> {
             dead_ends: 0,
             expansions: 0,
             max_depth: 0,
+            two_player,
+            plain: !two_player && !keyed,
         }
     }
+}
+
+/// The shared statistics entry of `key` for statistics of the second player (`neg`) or the
+/// first, created if needed.
+fn shared_slot<S, A>(tree: &mut Tree<S, A>, key: u64, neg: bool) -> u32 {
+    let next = tree.shared.len() as u32;
+    let slot = *tree.table.entry((key, neg)).or_insert(next);
+    if slot == next {
+        tree.shared.push(NodeStats::default());
+    }
+    slot
 }
 
 impl<D: Domain, S, R, B> Search<D, S, R, B> {
@@ -179,6 +221,8 @@ impl<D: Domain, S, R, B> Search<D, S, R, B> {
             dead_ends: self.dead_ends,
             expansions: self.expansions,
             max_depth: self.max_depth,
+            two_player: self.two_player,
+            plain: self.plain,
         }
     }
 
@@ -226,6 +270,17 @@ impl<D: Domain, S, R, B> Search<D, S, R, B> {
     /// Iterations run over the search's lifetime.
     pub fn total_iterations(&self) -> u64 {
         self.total_iterations
+    }
+
+    /// Whether the search is in two-player mode (the domain is a game, see [`crate::game`]).
+    pub fn is_two_player(&self) -> bool {
+        self.two_player
+    }
+
+    /// What the solver proved about the root, for the player to move there (two-player search
+    /// with [`SearchConfig::solver`]; `None` while unproven and in single-agent search).
+    pub fn root_proof(&self) -> Option<Proof> {
+        self.tree.nodes[0].proof()
     }
 
     /// The best solution known so far.
@@ -309,8 +364,12 @@ where
             if root.flags & FLAG_TERMINAL != 0 {
                 break StopReason::RootTerminal;
             }
-            if root.flags & (FLAG_DEAD | FLAG_EXHAUSTED) != 0 {
-                break StopReason::Exhausted;
+            if root.flags & (FLAG_DEAD | FLAG_EXHAUSTED | FLAG_PROVEN) != 0 {
+                break if root.flags & FLAG_PROVEN != 0 {
+                    StopReason::Proven
+                } else {
+                    StopReason::Exhausted
+                };
             }
             if self.config.stop == StopMode::FirstGoal
                 && self.best.as_ref().is_some_and(|b| b.in_tree)
@@ -378,7 +437,7 @@ where
         let mut cur = NodeId(0);
         let leaf = loop {
             let n = &self.tree.nodes[cur.index()];
-            if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD) != 0 {
+            if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD | FLAG_REPEAT) != 0 {
                 break cur;
             }
             if n.flags & FLAG_EXPANDED == 0 {
@@ -485,7 +544,7 @@ where
         let action = &self.tree.actions[edge as usize];
         let r = self.domain.reward(&p.state, action);
         let state = self.domain.apply(&p.state, action);
-        let goal = self.domain.is_goal(&state);
+        let goal = !self.two_player && self.domain.is_goal(&state);
         let terminal = goal || self.domain.is_terminal(&state);
         let depth = p.depth + 1;
         let path_reward = p.path_reward + r;
@@ -496,6 +555,19 @@ where
         if terminal {
             flags |= FLAG_TERMINAL;
         }
+        if self.two_player {
+            if p.flags & FLAG_SECOND != 0 {
+                flags |= FLAG_NEG;
+            }
+            if self.domain.player(&state) == Some(Player::Second) {
+                flags |= FLAG_SECOND;
+            }
+        }
+        let key = if self.plain || self.tree.keys.is_empty() {
+            None
+        } else {
+            Some(self.domain.key(&state))
+        };
         self.tree.nodes.push(Node {
             state,
             stats: NodeStats::default(),
@@ -511,13 +583,115 @@ where
         self.tree.child_ids[edge as usize] = id;
         self.tree.nodes[parent.index()].num_children += 1;
         self.max_depth = self.max_depth.max(depth as usize);
-        if expand_now && !terminal {
+        if let Some(key) = key {
+            self.attach_key(id, key);
+        }
+        if expand_now && !terminal && self.tree.nodes[id.index()].flags & FLAG_REPEAT == 0 {
             self.expand(id);
         }
         id
     }
 
-    fn all_children_flagged(&self, p: NodeId, flag: u8) -> bool {
+    /// Records the transposition key of the new node `id`: a repetition of an ancestor's key
+    /// marks it [`FLAG_REPEAT`] (with no shared entry), any other key gives it its entry.
+    fn attach_key(&mut self, id: NodeId, key: Option<u64>) {
+        let tree = &mut self.tree;
+        tree.keys.push(key);
+        let Some(k) = key else {
+            tree.slots.push(NO_SLOT);
+            return;
+        };
+        let mut cur = tree.nodes[id.index()].parent;
+        while cur != NodeId::NONE {
+            if tree.keys[cur.index()] == Some(k) {
+                tree.nodes[id.index()].flags |= FLAG_REPEAT;
+                tree.slots.push(NO_SLOT);
+                return;
+            }
+            cur = tree.nodes[cur.index()].parent;
+        }
+        let neg = tree.nodes[id.index()].flags & FLAG_NEG != 0;
+        let slot = shared_slot(tree, k, neg);
+        tree.slots.push(slot);
+    }
+
+    /// MCTS-Solver: records `proof` (for the player to move at `id`) and proves the ancestors
+    /// it settles: a parent is a win when a child is a loss for its own mover (seen from the
+    /// parent's mover: a win), a loss when every child is a win for its mover, a draw when
+    /// every child is settled and the best is a draw. Loss and draw proofs need every child
+    /// created and no progressive widening; a dead end or a repetition has no proof, so it
+    /// blocks them.
+    fn prove(&mut self, id: NodeId, proof: Proof) {
+        let tree = &mut self.tree;
+        let (mut cur, mut proof) = (id, proof);
+        loop {
+            tree.nodes[cur.index()].flags |= proof.flag() | FLAG_EXHAUSTED;
+            let p = tree.nodes[cur.index()].parent;
+            if p == NodeId::NONE || tree.nodes[p.index()].flags & FLAG_PROVEN != 0 {
+                return;
+            }
+            let pn = &tree.nodes[p.index()];
+            let p_second = pn.flags & FLAG_SECOND;
+            // A child's proof seen by the parent's mover.
+            let view = |c: &Node<D::State>| {
+                Proof::from_flags(c.flags).map(|r| {
+                    if c.flags & FLAG_SECOND == p_second {
+                        r
+                    } else {
+                        r.flip()
+                    }
+                })
+            };
+            let next = if view(&tree.nodes[cur.index()]) == Some(Proof::Win) {
+                Proof::Win
+            } else {
+                let complete = pn.flags & FLAG_EXPANDED != 0
+                    && pn.num_children == pn.num_actions
+                    && self.config.widening.is_none();
+                if !complete {
+                    return;
+                }
+                let mut draw = false;
+                let mut win = false;
+                for &c in tree.children(p) {
+                    match view(&tree.nodes[c.index()]) {
+                        None => return,
+                        Some(Proof::Win) => win = true,
+                        Some(Proof::Draw) => draw = true,
+                        Some(Proof::Loss) => {}
+                    }
+                }
+                if win {
+                    Proof::Win
+                } else if draw {
+                    Proof::Draw
+                } else {
+                    Proof::Loss
+                }
+            };
+            proof = next;
+            cur = p;
+        }
+    }
+
+    /// The return of an iteration ending at a terminal or dead-end `leaf` of a two-player
+    /// search; with the solver, proves a terminal leaf.
+    fn evaluate_game_end(&mut self, leaf: NodeId) -> (f64, bool) {
+        let n = &self.tree.nodes[leaf.index()];
+        let ret = n.path_reward + self.domain.terminal_reward(&n.state);
+        if n.flags & FLAG_DEAD != 0 {
+            self.dead_ends += 1;
+            return (ret, false);
+        }
+        if self.config.solver && n.flags & FLAG_PROVEN == 0 {
+            // `ret` is for the first player; the proof is for the player to move at the leaf.
+            let own = if n.flags & FLAG_SECOND != 0 { -ret } else { ret };
+            self.prove(leaf, Proof::of_outcome(own));
+        }
+        (ret, false)
+    }
+
+    fn all_children_flagged(&self, p: NodeId, flag: u16) -> bool {
         self.tree
             .children(p)
             .iter()
@@ -526,7 +700,7 @@ where
 
     /// Sets `flag` on `id` and on every ancestor whose children all exist and all carry it;
     /// returns the topmost node flagged.
-    fn flag_upwards(&mut self, id: NodeId, flag: u8) -> NodeId {
+    fn flag_upwards(&mut self, id: NodeId, flag: u16) -> NodeId {
         let mut cur = id;
         loop {
             self.tree.nodes[cur.index()].flags |= flag;
@@ -562,6 +736,9 @@ where
     fn evaluate(&mut self, leaf: NodeId) -> (f64, bool) {
         let n = &self.tree.nodes[leaf.index()];
         if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD) != 0 {
+            if self.two_player {
+                return self.evaluate_game_end(leaf);
+            }
             let ret = n.path_reward + self.domain.terminal_reward(&n.state);
             if self.config.prune_exhausted && n.flags & FLAG_EXHAUSTED == 0 {
                 self.mark_exhausted(leaf);
@@ -687,6 +864,10 @@ where
     }
 
     fn backpropagate(&mut self, leaf: NodeId, ret: f64) {
+        if !self.plain {
+            self.backpropagate_general(leaf, ret);
+            return;
+        }
         if ret < self.min_ret {
             self.min_ret = ret;
         }
@@ -701,6 +882,79 @@ where
                 break;
             }
             cur = n.parent;
+        }
+    }
+
+    /// The backup of a two-player search or one with transpositions: each node records the
+    /// return for the player its statistics are for, a shared entry the return below its node;
+    /// with a best-value backup in two-player search, each node's best becomes its negamax
+    /// value.
+    fn backpropagate_general(&mut self, leaf: NodeId, ret: f64) {
+        let rets: &[f64] = if self.two_player { &[ret, -ret] } else { &[ret] };
+        for &r in rets {
+            self.min_ret = self.min_ret.min(r);
+            self.max_ret = self.max_ret.max(r);
+        }
+        let keyed = !self.tree.slots.is_empty();
+        let mut cur = leaf;
+        loop {
+            let n = &mut self.tree.nodes[cur.index()];
+            let (own, path) = if n.flags & FLAG_NEG != 0 {
+                (-ret, -n.path_reward)
+            } else {
+                (ret, n.path_reward)
+            };
+            self.backup.update(&mut n.stats, own);
+            let parent = n.parent;
+            if keyed {
+                let slot = self.tree.slots[cur.index()];
+                if slot != NO_SLOT {
+                    self.backup
+                        .update(&mut self.tree.shared[slot as usize], own - path);
+                }
+            }
+            if parent == NodeId::NONE {
+                break;
+            }
+            cur = parent;
+        }
+        if self.two_player && self.backup.uses_best() {
+            self.negamax_path(leaf, keyed);
+        }
+    }
+
+    /// Sets the best value of every node from `leaf` to the root to its negamax value: the
+    /// best of its visited children's best for the player to move at it (seen by the player
+    /// its statistics are for), or its mean if no child is visited.
+    fn negamax_path(&mut self, leaf: NodeId, keyed: bool) {
+        let tree = &mut self.tree;
+        let mut cur = leaf;
+        while cur != NodeId::NONE {
+            let n = &tree.nodes[cur.index()];
+            let mut best = f64::NEG_INFINITY;
+            for &c in tree.children(cur) {
+                let cs = &tree.nodes[c.index()].stats;
+                if cs.visits > 0 && cs.best > best {
+                    best = cs.best;
+                }
+            }
+            let same = (n.flags & FLAG_NEG != 0) == (n.flags & FLAG_SECOND != 0);
+            let v = if best == f64::NEG_INFINITY {
+                n.stats.mean()
+            } else if same {
+                best
+            } else {
+                -best
+            };
+            let parent = n.parent;
+            tree.nodes[cur.index()].stats.best = v;
+            if keyed {
+                let slot = tree.slots[cur.index()];
+                if slot != NO_SLOT {
+                    tree.shared[slot as usize].best = v;
+                }
+            }
+            cur = parent;
         }
     }
 }

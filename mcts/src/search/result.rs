@@ -40,6 +40,8 @@ pub enum StopReason {
     Exhausted,
     /// The root is terminal: there is nothing to search.
     RootTerminal,
+    /// Two-player search with the solver: the root is proven (a win, loss or draw).
+    Proven,
 }
 
 /// Statistics of a run.

@@ -4,7 +4,7 @@ use super::Search;
 use crate::backup::Backup;
 use crate::rollout::{Rollout, uniform_index};
 use crate::select::{ChildStats, SelectContext, Selection, UnvisitedChild};
-use crate::tree::{FLAG_DEAD, FLAG_EXHAUSTED, NodeId};
+use crate::tree::{FLAG_DEAD, FLAG_EXHAUSTED, FLAG_NEG, FLAG_SECOND, NodeId, NodeStats};
 use crate::{Domain, SearchRng};
 
 impl<D, S, R, B> Search<D, S, R, B>
@@ -14,8 +14,30 @@ where
     R: Rollout<D>,
     B: Backup,
 {
+    /// The flags of children selection skips: dead ends, and exhausted or proven subtrees
+    /// when pruning (single-agent) or in two-player search (proofs).
+    #[inline]
+    fn skip_flags(&self) -> u16 {
+        if self.config.prune_exhausted || self.two_player {
+            FLAG_DEAD | FLAG_EXHAUSTED
+        } else {
+            FLAG_DEAD
+        }
+    }
+
     /// The selection step at an expanded node whose allowed children all exist.
     pub(super) fn select_child(&mut self, id: NodeId) -> Option<NodeId> {
+        if self.tree.slots.is_empty() {
+            self.select_child_with::<false>(id)
+        } else {
+            self.select_child_with::<true>(id)
+        }
+    }
+
+    /// [`Search::select_child`], reading shared statistics (`KEYED`) or each node's own.
+    #[inline]
+    fn select_child_with<const KEYED: bool>(&mut self, id: NodeId) -> Option<NodeId> {
+        let skip = self.skip_flags();
         let tree = &self.tree;
         let p = &tree.nodes[id.index()];
         let ctx = SelectContext::new(p.stats.visits, self.min_ret, self.max_ret);
@@ -27,11 +49,6 @@ where
         let mut best_id = None;
         let mut first_live = None;
         let mut ties = 0usize;
-        let skip = if self.config.prune_exhausted {
-            FLAG_DEAD | FLAG_EXHAUSTED
-        } else {
-            FLAG_DEAD
-        };
         for (k, &c) in kids.iter().enumerate() {
             let n = &tree.nodes[c.index()];
             if n.flags & skip != 0 {
@@ -41,12 +58,19 @@ where
                 return Some(c);
             }
             first_live.get_or_insert(c);
-            let inv = 1.0 / n.stats.visits as f64;
+            let shared;
+            let st: &NodeStats = if KEYED {
+                shared = tree.selection_stats(c);
+                &shared
+            } else {
+                &n.stats
+            };
+            let inv = 1.0 / st.visits as f64;
             let cs = ChildStats {
-                visits: n.stats.visits,
-                value: self.backup.value(&n.stats),
-                mean: n.stats.sum * inv,
-                mean_sq: n.stats.sum_sq * inv,
+                visits: st.visits,
+                value: self.backup.value(st),
+                mean: st.sum * inv,
+                mean_sq: st.sum_sq * inv,
                 prior: if has_priors {
                     tree.priors[start + k]
                 } else {
@@ -79,6 +103,8 @@ where
         id: NodeId,
         limit: usize,
     ) -> Option<Result<NodeId, usize>> {
+        let skip = self.skip_flags();
+        let keyed = !self.tree.slots.is_empty();
         let tree = &self.tree;
         let p = &tree.nodes[id.index()];
         let ctx = SelectContext::new(p.stats.visits, self.min_ret, self.max_ret);
@@ -91,11 +117,6 @@ where
             &tree.priors[start..start + total]
         };
         let prior = |k: usize| priors.get(k).copied().unwrap_or(uniform_prior);
-        let skip = if self.config.prune_exhausted {
-            FLAG_DEAD | FLAG_EXHAUSTED
-        } else {
-            FLAG_DEAD
-        };
         let mut best = Argmax {
             score: f64::NEG_INFINITY,
             pick: None,
@@ -114,20 +135,32 @@ where
             if n.flags & skip != 0 {
                 continue;
             }
-            let inv = 1.0 / n.stats.visits as f64;
+            let st = if keyed {
+                tree.selection_stats(c)
+            } else {
+                n.stats
+            };
+            let inv = 1.0 / st.visits as f64;
             let cs = ChildStats {
-                visits: n.stats.visits,
-                value: self.backup.value(&n.stats),
-                mean: n.stats.sum * inv,
-                mean_sq: n.stats.sum_sq * inv,
+                visits: st.visits,
+                value: self.backup.value(&st),
+                mean: st.sum * inv,
+                mean_sq: st.sum_sq * inv,
                 prior: prior(k),
             };
             best.offer(self.selection.score(&ctx, &cs), Ok(c), &mut self.tree_rng);
         }
+        // The parent's value for the player choosing at it (in two-player search its
+        // statistics are for the player who moved into it).
+        let chooser = if (p.flags & FLAG_NEG != 0) == (p.flags & FLAG_SECOND != 0) {
+            1.0
+        } else {
+            -1.0
+        };
         let parent_value = if p.stats.visits == 0 {
             0.0
         } else {
-            self.backup.value(&p.stats)
+            chooser * self.backup.value(&p.stats)
         };
         let unvisited_score = |prior: f64| {
             let u = UnvisitedChild {
