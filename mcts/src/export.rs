@@ -4,7 +4,7 @@ use std::fmt::Write;
 
 use serde_json::{Value, json};
 
-use crate::tree::{NodeId, Tree};
+use crate::tree::{NO_SLOT, NodeId, Proof, Tree};
 
 /// The nodes of `tree` down to depth `max_depth` (the root is depth 0) as a Graphviz DOT
 /// digraph. Each node shows its id, visits, mean and best return; each edge the action as
@@ -54,8 +54,13 @@ pub fn to_dot<S, A>(
 }
 
 /// The nodes of `tree` down to depth `max_depth` as nested JSON objects
-/// `{id, action, visits, mean, best, sum, sum_sq, goal, dead_end, children: [...]}`
-/// (`best` is `null` for unvisited nodes; `action` is `null` at the root).
+/// `{id, action, prior, key, visits, mean, best, sum, sum_sq, goal, terminal, dead_end,
+/// exhausted, repetition, proven, shared, children: [...]}` (`best` is `null` for unvisited
+/// nodes; `action` and `prior` are `null` at the root, `prior` also when no priors are kept;
+/// `key` is the transposition key or `null`; `proven` is `"win"`, `"loss"` or `"draw"` for
+/// the player to move at the node, or `null`; `shared` is the `{visits, mean}` of the
+/// transposition entry selection reads (returns from the root), or `null`). Each node is
+/// listed once, under its parent.
 pub fn to_json<S, A>(
     tree: &Tree<S, A>,
     max_depth: usize,
@@ -76,16 +81,32 @@ pub fn to_json<S, A>(
         } else {
             Vec::new()
         };
+        let proven = n.proof().map(|p| match p {
+            Proof::Win => "win",
+            Proof::Loss => "loss",
+            Proof::Draw => "draw",
+        });
+        let shared = tree.slots.get(id.index()).filter(|&&s| s != NO_SLOT).map(|_| {
+            let st = tree.selection_stats(id);
+            json!({"visits": st.visits, "mean": st.mean()})
+        });
         json!({
             "id": id.0,
             "action": tree.action(id).map(&mut *label),
+            "prior": tree.prior(id),
+            "key": tree.key(id),
             "visits": n.visits(),
             "mean": n.mean(),
             "best": if n.best().is_finite() { Some(n.best()) } else { None },
             "sum": n.reward_sum(),
             "sum_sq": n.reward_sq_sum(),
             "goal": n.is_goal(),
+            "terminal": n.is_terminal(),
             "dead_end": n.is_dead_end(),
+            "exhausted": n.is_exhausted(),
+            "repetition": n.is_repetition(),
+            "proven": proven,
+            "shared": shared,
             "children": children,
         })
     }

@@ -9,6 +9,7 @@
 //! of its own, synchronised by a spinning barrier (rounds are too short to wake pool threads
 //! for each).
 
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
@@ -103,7 +104,11 @@ pub fn iteration_share(total: u64, trees: usize, index: usize) -> u64 {
 fn finished(reason: StopReason) -> bool {
     matches!(
         reason,
-        StopReason::Goal | StopReason::Exhausted | StopReason::RootTerminal | StopReason::Nodes
+        StopReason::Goal
+            | StopReason::Exhausted
+            | StopReason::Proven
+            | StopReason::RootTerminal
+            | StopReason::Nodes
     )
 }
 
@@ -219,18 +224,21 @@ impl<D: Domain, S, R, B> ParallelSearch<D, S, R, B> {
 
 impl<D, S, R, B> ParallelSearch<D, S, R, B>
 where
-    D: Domain + Clone + Send + Sync,
-    D::State: Send + Sync,
+    D: Domain + Clone + Send,
+    D::State: Send,
     D::Action: Send,
-    S: Selection + Clone + Send + Sync,
-    R: Rollout<D> + Clone + Send + Sync,
-    B: Backup + Clone + Send + Sync,
+    S: Selection + Clone + Send,
+    R: Rollout<D> + Clone + Send,
+    B: Backup + Clone + Send,
 {
-    /// Runs every tree's search once and returns each tree's result, by tree index.
+    /// Runs every tree's search once and returns each tree's result, by tree index. The
+    /// trees (clones of the domain, the root and the policies) are made on the calling thread,
+    /// so nothing here needs to be `Sync`; a panic in one tree's search reaches the caller.
     pub fn run_all(&self) -> Vec<SearchResult<D::Action>> {
-        (0..self.trees)
+        let searches: Vec<Search<D, S, R, B>> = (0..self.trees).map(|i| self.tree(i)).collect();
+        searches
             .into_par_iter()
-            .map(|i| self.tree(i).run())
+            .map(|mut search| search.run())
             .collect()
     }
 
@@ -295,11 +303,12 @@ where
                 last: None,
             })
             .collect();
+        let base = &self.config;
         let rounds = lockstep(&mut lanes, |lane: &mut Lane<D, S, R, B>| {
             if lane.done() {
                 return;
             }
-            let mut config = self.config.clone();
+            let mut config = base.clone();
             config.budget = Budget {
                 iterations: Some(lane.left.map_or(round, |l| l.min(round))),
                 time: deadline.map(|d| d.saturating_duration_since(Instant::now())),
@@ -353,6 +362,10 @@ where
 /// Dedicated threads and a spinning barrier, not rayon tasks: a round is a few iterations
 /// (tens of microseconds), and waking a parked pool thread for each would cost as much as the
 /// round itself.
+///
+/// A panic in a lane's round (the domain's code) is caught, ends the rounds for every lane
+/// after that round's barrier (so no thread waits for ever), and is resumed on the calling
+/// thread once every thread has stopped.
 fn lockstep<D: Domain, S, R, B, F>(lanes: &mut [Lane<D, S, R, B>], round: F) -> u64
 where
     F: Fn(&mut Lane<D, S, R, B>) + Sync,
@@ -367,15 +380,22 @@ where
     let ended: Vec<[AtomicBool; 2]> = (0..n).map(|_| Default::default()).collect();
     let done: Vec<[AtomicBool; 2]> = (0..n).map(|_| Default::default()).collect();
     let barrier = SpinBarrier::new(n);
+    let panicked: Mutex<Option<Box<dyn std::any::Any + Send>>> = Mutex::new(None);
     let worker = |i: usize, lane: &mut Lane<D, S, R, B>| -> u64 {
         let mut rounds = 0u64;
         let mut parity = 0usize;
         loop {
             rounds += 1;
-            if !lane.done() {
-                round(lane);
+            let mut failed = false;
+            if !lane.done()
+                && let Err(payload) =
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| round(lane)))
+            {
+                failed = true;
+                let mut slot = panicked.lock().unwrap_or_else(|e| e.into_inner());
+                slot.get_or_insert(payload);
             }
-            ended[i][parity].store(lane.ends_rounds(), Ordering::Relaxed);
+            ended[i][parity].store(failed || lane.ends_rounds(), Ordering::Relaxed);
             done[i][parity].store(lane.done(), Ordering::Relaxed);
             barrier.wait();
             let stop = ended.iter().any(|e| e[parity].load(Ordering::Relaxed))
@@ -386,14 +406,18 @@ where
             parity ^= 1;
         }
     };
-    std::thread::scope(|scope| {
+    let rounds = std::thread::scope(|scope| {
         let (first, rest) = lanes.split_first_mut().expect("at least one lane");
         for (k, lane) in rest.iter_mut().enumerate() {
             let worker = &worker;
             scope.spawn(move || worker(k + 1, lane));
         }
         worker(0, first)
-    })
+    });
+    if let Some(payload) = panicked.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        std::panic::resume_unwind(payload);
+    }
+    rounds
 }
 
 /// A reusable barrier for `n` threads that spins (then yields) instead of parking: the last

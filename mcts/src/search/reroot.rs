@@ -7,11 +7,13 @@ use crate::rollout::Rollout;
 use crate::select::Selection;
 #[allow(unused_imports)] // rustdoc links
 use crate::tree::Tree;
-use crate::tree::{FLAG_EXPANDED, FLAG_TERMINAL, NodeId};
+use super::result::BestSolution;
+use crate::tree::{FLAG_EXPANDED, FLAG_GOAL, FLAG_REPEAT, FLAG_TERMINAL, NodeId};
 
 impl<D, S, R, B> Search<D, S, R, B>
 where
     D: Domain,
+    D::Action: PartialEq,
     S: Selection,
     R: Rollout<D>,
     B: Backup,
@@ -22,6 +24,12 @@ where
     /// returns are measured from the new root) and the rest is dropped. Expands the root
     /// and creates the child if needed. Returns the new root's old id, or `None` if the root
     /// has no such action.
+    ///
+    /// The best solution is kept when it goes through the new root: a goal node in the kept
+    /// subtree, or a rollout's goal path whose first action is the committed one (actions are
+    /// compared with `==`, hence the bound); otherwise the best goal node of the kept subtree
+    /// (if any) becomes the solution. A two-player search keeps its proofs (they are about the
+    /// kept subtrees).
     pub fn advance(&mut self, action_index: usize) -> Option<NodeId> {
         let root = NodeId(0);
         let n = &self.tree.nodes[0];
@@ -49,9 +57,20 @@ where
             return false;
         }
         let g0 = self.tree.nodes[child.index()].path_reward;
+        // A rollout's goal path from the old root that starts with the committed action.
+        let through_child = self.best.as_ref().is_some_and(|b| {
+            b.leaf == NodeId(0) && b.tail.first().is_some_and(|a| self.tree.action(child) == Some(a))
+        });
         let (tree, map) = self.tree.subtree(child);
         self.tree = tree;
+        self.tree.nodes[0].flags &= !FLAG_REPEAT;
         self.best = self.best.take().and_then(|mut b| {
+            if through_child {
+                b.leaf = NodeId(0);
+                b.tail.remove(0);
+                b.reward -= g0;
+                return Some(b);
+            }
             let l = map[b.leaf.index()];
             (l != NodeId::NONE).then(|| {
                 b.leaf = l;
@@ -59,6 +78,7 @@ where
                 b
             })
         });
+        self.adopt_best_goal_node();
         self.min_ret -= g0;
         self.max_ret -= g0;
         self.worst_ret -= g0;
@@ -67,5 +87,37 @@ where
             self.noise_root();
         }
         true
+    }
+
+    /// Makes the best goal node of the tree the solution if it beats the one kept (by return,
+    /// or in [`StopMode::FirstGoal`](crate::StopMode::FirstGoal) when the one kept was found
+    /// by a rollout), as a new goal node would in an iteration.
+    fn adopt_best_goal_node(&mut self) {
+        let mut found: Option<(NodeId, f64)> = None;
+        for (i, n) in self.tree.nodes.iter().enumerate() {
+            if n.flags & FLAG_GOAL != 0 {
+                let ret = n.path_reward + self.domain.terminal_reward(&n.state);
+                if found.is_none_or(|(_, r)| ret > r) {
+                    found = Some((NodeId(i as u32), ret));
+                }
+            }
+        }
+        let Some((leaf, reward)) = found else {
+            return;
+        };
+        let first_goal = self.config.stop == crate::StopMode::FirstGoal;
+        if self
+            .best
+            .as_ref()
+            .is_none_or(|b| reward > b.reward || (first_goal && !b.in_tree))
+        {
+            self.best = Some(BestSolution {
+                leaf,
+                tail: Vec::new(),
+                reward,
+                in_tree: true,
+                iteration: self.total_iterations,
+            });
+        }
     }
 }
