@@ -75,3 +75,97 @@ fn custom_rollout_example() {
     }
     custom_rollout::main();
 }
+
+#[allow(dead_code)]
+#[path = "../examples/tic_tac_toe.rs"]
+mod tic_tac_toe;
+
+#[allow(dead_code)]
+#[path = "../examples/eight_puzzle.rs"]
+mod eight_puzzle;
+
+#[allow(dead_code)]
+#[path = "../examples/connect_four.rs"]
+mod connect_four;
+
+#[test]
+fn tic_tac_toe_example() {
+    // With the solver, the empty board is a proven draw.
+    let (proof, iterations) = tic_tac_toe::solve(200_000);
+    assert_eq!(proof, Some(mcts::Proof::Draw), "after {iterations} iterations");
+    assert!(iterations < 200_000);
+    // 50 games as each side against seeded random play: no loss.
+    let [wins, draws, losses] = tic_tac_toe::record(50, 1000);
+    assert_eq!(losses, 0, "{wins} wins, {draws} draws");
+    assert_eq!(wins + draws, 100);
+    assert!(wins > 50, "random play loses most games: {wins} wins");
+}
+
+#[test]
+fn eight_puzzle_example() {
+    // Seeded boards of breadth-first depth up to 12: with transpositions, every solution is as
+    // short as breadth-first search finds, and solves the board.
+    let boards = eight_puzzle::boards(8);
+    assert!(boards.iter().any(|&(_, _, d)| d >= 8), "{boards:?}");
+    for (seed, board, depth) in boards {
+        assert!(depth <= 12);
+        let s = eight_puzzle::solve(board, 20_000, true, seed).expect("a solution");
+        assert!(eight_puzzle::solves(board, &s.actions), "seed {seed}");
+        assert_eq!(s.actions.len() as u32, depth, "seed {seed}");
+        assert_eq!(s.reward, -f64::from(depth));
+    }
+    // Hand-checked: one move from solved, the blank on the middle-right cell.
+    let one = eight_puzzle::Board::solved().apply(eight_puzzle::Move::Up);
+    assert_eq!(one.bfs_depth(12), Some(1));
+    assert_eq!(one.manhattan(), 1);
+}
+
+#[test]
+fn connect_four_example() {
+    use connect_four::{Engine, Reply, Settings};
+    let line = |s: &str| Reply::Line(s.to_string());
+    let mut e = Engine::new(Settings::default());
+    // First has three in column 0 and is to move: it wins at once.
+    assert_eq!(e.handle("position 0 1 0 1 0 1"), Reply::Silent);
+    assert_eq!(e.handle("go"), line("bestmove 0"));
+    // Second to move must block column 0.
+    assert_eq!(e.handle("position 0 1 0 1 0"), Reply::Silent);
+    assert_eq!(e.handle("go"), line("bestmove 0"));
+    // Bad lines answer an error and keep the last good position.
+    assert_eq!(
+        e.handle("position 0 0 0 0 0 0 0"),
+        line("error move 7: column 0 is full")
+    );
+    assert_eq!(e.handle("position 3 x"), line("error move 2: \"x\" is not a column"));
+    assert_eq!(e.handle("position 9"), line("error move 1: column 9 is not in 0..7"));
+    assert_eq!(e.handle("fly"), line("error unknown command \"fly\""));
+    assert_eq!(e.position.moves, 5);
+    assert_eq!(e.handle("go"), line("bestmove 0"));
+    // A finished game: First's four in column 0.
+    assert_eq!(e.handle("position 0 1 0 1 0 1 0"), Reply::Silent);
+    assert_eq!(e.handle("go"), line("bestmove none"));
+    assert_eq!(
+        e.handle("position 0 1 0 1 0 1 0 2"),
+        line("error move 8: the game is over")
+    );
+    assert_eq!(e.handle(""), Reply::Silent);
+    assert_eq!(e.handle("quit"), Reply::Quit);
+    // Flags.
+    let args = |s: &str| s.split_whitespace().map(String::from).collect::<Vec<_>>();
+    let s = Settings::from_args(&args("--iterations 50 --seed 3 --uct-c 1.5 --no-solver")).unwrap();
+    assert_eq!(
+        s,
+        Settings {
+            iterations: 50,
+            seed: 3,
+            uct_c: 1.5,
+            solver: false
+        }
+    );
+    assert!(Settings::from_args(&args("--iterations x")).is_err());
+    assert!(Settings::from_args(&args("--depth 3")).is_err());
+    // Without the solver it still takes the win.
+    let mut e = Engine::new(s);
+    e.handle("position 0 1 0 1 0 1");
+    assert_eq!(e.handle("go"), line("bestmove 0"));
+}

@@ -147,9 +147,10 @@ pub struct SearchConfig {
     /// *below* the node (the return from the root minus the node's path reward), so it is
     /// valid wherever and at whatever depth the state is reached; each node still keeps its own
     /// statistics (its visits decide the final choice). A node whose key equals one of its
-    /// ancestors' is a repetition: never expanded (each visit is a rollout from it), so a
-    /// cycle cannot grow the tree, and the solver proves nothing through it. Read when the
-    /// search is created. Default false.
+    /// ancestors' is a repetition: never expanded, so a cycle cannot grow the tree; it is
+    /// evaluated once by a rollout and then exhausted (its subtree is its ancestor's, searched
+    /// there; with pruning or in two-player search it is not selected again), and the solver
+    /// proves nothing through it. Read when the search is created. Default false.
     #[serde(default)]
     pub transpositions: bool,
 }

@@ -735,7 +735,16 @@ where
     /// The return of an iteration ending at `leaf`, and whether a goal node was new.
     fn evaluate(&mut self, leaf: NodeId) -> (f64, bool) {
         let n = &self.tree.nodes[leaf.index()];
-        if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD) != 0 {
+        if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD | FLAG_REPEAT) != 0 {
+            if n.flags & FLAG_REPEAT != 0 {
+                // A repetition is evaluated once, by a rollout: its subtree is its ancestor's,
+                // searched there. It is then exhausted (not proven).
+                let r = self.rollout_from(leaf);
+                if self.config.prune_exhausted || self.two_player {
+                    self.mark_exhausted(leaf);
+                }
+                return r;
+            }
             if self.two_player {
                 return self.evaluate_game_end(leaf);
             }
