@@ -528,7 +528,7 @@ fn the_json_export_carries_priors_keys_flags_and_proofs() {
     assert_eq!(kids[0]["action"], "1");
     assert_eq!(kids[0]["prior"], 0.5);
     assert_eq!(kids[0]["proven"], "loss");
-    assert_eq!(kids[0]["exhausted"], true);
+    assert_eq!(kids[0]["exhausted"], false, "proven, not exhausted");
     assert_eq!(kids[0]["terminal"], false);
     assert_eq!(kids[0]["repetition"], false);
     assert!(kids[0]["key"].is_null(), "Nim gives no keys");
@@ -549,4 +549,19 @@ fn seeding_needs_no_rand_dependency() {
         mcts::rand::Rng::next_u64(&mut a),
         mcts::rand::Rng::next_u64(&mut b)
     );
+}
+
+#[test]
+fn after_advance_a_game_root_is_valued_for_its_own_mover() {
+    let config = SearchConfig {
+        solver: false,
+        ..game_config(3000)
+    };
+    let mut s = Search::new(GameDomain(Nim), (4, Player::First), config, 2);
+    assert!(s.run().root_value > 0.0, "heap 4 is won for its mover");
+    // Take 1: heap 3 with the second player to move, lost for them.
+    s.advance(0).unwrap();
+    assert_eq!(*s.root_state(), (3, Player::Second));
+    assert!(s.run().root_value < 0.0, "heap 3 is lost for its mover");
+    assert_eq!(s.run().best_action.map(|k| k <= 2), Some(true));
 }

@@ -31,7 +31,8 @@ pub use config::{Budget, FinalChoice, SearchConfig};
 use result::BestSolution;
 pub use result::{SearchResult, SearchStats, Solution, StopReason};
 
-/// A Monte Carlo tree search over a [`Domain`].
+/// A Monte Carlo tree search over a [`Domain`] (single-agent planning), or over a two-player
+/// [`Game`](crate::Game) wrapped in [`GameDomain`](crate::GameDomain) (see [`crate::game`]).
 ///
 /// Type parameters: the selection policy `S` (default [`Ucb1Tuned`]), the rollout policy `R`
 /// (default [`UniformRollout`]) and the backup policy `B` (default [`MeanBackup`]); swap them
@@ -424,7 +425,7 @@ where
     /// terminal or exhausted. Returns whether it created a goal node.
     pub fn step(&mut self) -> bool {
         let root = &self.tree.nodes[0];
-        if root.flags & (FLAG_TERMINAL | FLAG_DEAD | FLAG_EXHAUSTED) != 0 {
+        if root.flags & (FLAG_TERMINAL | FLAG_DEAD | FLAG_EXHAUSTED | FLAG_PROVEN) != 0 {
             return false;
         }
         self.iterate()
@@ -437,7 +438,7 @@ where
         let mut cur = NodeId(0);
         let leaf = loop {
             let n = &self.tree.nodes[cur.index()];
-            if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD | FLAG_REPEAT) != 0 {
+            if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD | FLAG_REPEAT | FLAG_PROVEN) != 0 {
                 break cur;
             }
             if n.flags & FLAG_EXPANDED == 0 {
@@ -625,7 +626,7 @@ where
         let tree = &mut self.tree;
         let (mut cur, mut proof) = (id, proof);
         loop {
-            tree.nodes[cur.index()].flags |= proof.flag() | FLAG_EXHAUSTED;
+            tree.nodes[cur.index()].flags |= proof.flag();
             let p = tree.nodes[cur.index()].parent;
             if p == NodeId::NONE || tree.nodes[p.index()].flags & FLAG_PROVEN != 0 {
                 return;
@@ -735,7 +736,16 @@ where
     /// The return of an iteration ending at `leaf`, and whether a goal node was new.
     fn evaluate(&mut self, leaf: NodeId) -> (f64, bool) {
         let n = &self.tree.nodes[leaf.index()];
-        if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD | FLAG_REPEAT) != 0 {
+        if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD | FLAG_REPEAT | FLAG_PROVEN) != 0 {
+            if n.flags & (FLAG_PROVEN | FLAG_TERMINAL) == FLAG_PROVEN {
+                // A proven node is not searched again: its exact result, for the first player.
+                let v = match n.proof() {
+                    Some(Proof::Win) => 1.0,
+                    Some(Proof::Loss) => -1.0,
+                    _ => 0.0,
+                };
+                return (if n.flags & FLAG_SECOND != 0 { -v } else { v }, false);
+            }
             if n.flags & FLAG_REPEAT != 0 {
                 // A repetition is evaluated once, by a rollout: its subtree is its ancestor's,
                 // searched there. It is then exhausted (not proven).

@@ -8,7 +8,9 @@ use crate::select::Selection;
 #[allow(unused_imports)] // rustdoc links
 use crate::tree::Tree;
 use super::result::BestSolution;
-use crate::tree::{FLAG_EXPANDED, FLAG_GOAL, FLAG_REPEAT, FLAG_TERMINAL, NodeId};
+use crate::tree::{
+    FLAG_EXPANDED, FLAG_GOAL, FLAG_NEG, FLAG_REPEAT, FLAG_SECOND, FLAG_TERMINAL, NodeId,
+};
 
 impl<D, S, R, B> Search<D, S, R, B>
 where
@@ -64,6 +66,16 @@ where
         let (tree, map) = self.tree.subtree(child);
         self.tree = tree;
         self.tree.nodes[0].flags &= !FLAG_REPEAT;
+        if self.two_player {
+            // The root's statistics are for the player to move at it (a child's were for the
+            // player who moved into it).
+            let root = &mut self.tree.nodes[0];
+            if (root.flags & FLAG_NEG != 0) != (root.flags & FLAG_SECOND != 0) {
+                root.flags ^= FLAG_NEG;
+                root.stats.sum = -root.stats.sum;
+                root.stats.best = -root.stats.best;
+            }
+        }
         self.best = self.best.take().and_then(|mut b| {
             if through_child {
                 b.leaf = NodeId(0);

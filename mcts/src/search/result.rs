@@ -77,7 +77,8 @@ pub struct SearchResult<A> {
     /// The action to commit at the root, chosen by [`SearchConfig::final_choice`] (by default
     /// the first action of `solution` when there is one, see [`FinalChoice`]), if any.
     pub best_action: Option<A>,
-    /// Value of the root under the backup policy (0 if unvisited).
+    /// Value of the root under the backup policy (0 if unvisited); in two-player search, for
+    /// the player to move at the root.
     pub root_value: f64,
 }
 

@@ -4,7 +4,7 @@ use super::Search;
 use crate::backup::Backup;
 use crate::rollout::{Rollout, uniform_index};
 use crate::select::{ChildStats, SelectContext, Selection, UnvisitedChild};
-use crate::tree::{FLAG_DEAD, FLAG_EXHAUSTED, FLAG_NEG, FLAG_SECOND, NodeId, NodeStats};
+use crate::tree::{FLAG_DEAD, FLAG_EXHAUSTED, FLAG_NEG, FLAG_SECOND, Node, NodeId, NodeStats, Proof};
 use crate::{Domain, SearchRng};
 
 impl<D, S, R, B> Search<D, S, R, B>
@@ -25,18 +25,44 @@ where
         }
     }
 
+    /// Two-player search: the statistics a proven child is scored by, its exact result for
+    /// the player choosing at the parent (+1 a win, 0 a draw, -1 a loss) with so many visits
+    /// that no policy adds exploration to it. `None` for an unproven child.
+    #[inline]
+    fn proven_stats(&self, parent: &Node<D::State>, child: &Node<D::State>) -> Option<NodeStats> {
+        let p = Proof::from_flags(child.flags)?;
+        let same = child.flags & FLAG_SECOND == parent.flags & FLAG_SECOND;
+        let v = match (p, same) {
+            (Proof::Draw, _) => 0.0,
+            (Proof::Win, true) | (Proof::Loss, false) => 1.0,
+            _ => -1.0,
+        };
+        let n = (1u64 << 52) as f64;
+        Some(NodeStats {
+            visits: 1 << 52,
+            sum: v * n,
+            sum_sq: v * v * n,
+            best: v,
+        })
+    }
+
     /// The selection step at an expanded node whose allowed children all exist.
     pub(super) fn select_child(&mut self, id: NodeId) -> Option<NodeId> {
-        if self.tree.slots.is_empty() {
-            self.select_child_with::<false>(id)
-        } else {
-            self.select_child_with::<true>(id)
+        match (self.tree.slots.is_empty(), self.two_player) {
+            (true, false) => self.select_child_with::<false, false>(id),
+            (false, false) => self.select_child_with::<true, false>(id),
+            (true, true) => self.select_child_with::<false, true>(id),
+            (false, true) => self.select_child_with::<true, true>(id),
         }
     }
 
-    /// [`Search::select_child`], reading shared statistics (`KEYED`) or each node's own.
+    /// [`Search::select_child`], reading shared statistics (`KEYED`) or each node's own, and
+    /// scoring proven children by their exact results (`TWO`: two-player search).
     #[inline]
-    fn select_child_with<const KEYED: bool>(&mut self, id: NodeId) -> Option<NodeId> {
+    fn select_child_with<const KEYED: bool, const TWO: bool>(
+        &mut self,
+        id: NodeId,
+    ) -> Option<NodeId> {
         let skip = self.skip_flags();
         let tree = &self.tree;
         let p = &tree.nodes[id.index()];
@@ -59,7 +85,10 @@ where
             }
             first_live.get_or_insert(c);
             let shared;
-            let st: &NodeStats = if KEYED {
+            let proven = if TWO { self.proven_stats(p, n) } else { None };
+            let st: &NodeStats = if let Some(s) = &proven {
+                s
+            } else if KEYED {
                 shared = tree.selection_stats(c);
                 &shared
             } else {
@@ -135,7 +164,9 @@ where
             if n.flags & skip != 0 {
                 continue;
             }
-            let st = if keyed {
+            let st = if let Some(s) = self.proven_stats(p, n) {
+                s
+            } else if keyed {
                 tree.selection_stats(c)
             } else {
                 n.stats
