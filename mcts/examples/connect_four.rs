@@ -224,7 +224,10 @@ impl Engine {
                 let mut p = Position::default();
                 for (ply, w) in words.enumerate() {
                     let Ok(c) = w.parse::<u32>() else {
-                        return Reply::Line(format!("error move {}: {w:?} is not a column", ply + 1));
+                        return Reply::Line(format!(
+                            "error move {}: {w:?} is not a column",
+                            ply + 1
+                        ));
                     };
                     if c >= WIDTH {
                         return Reply::Line(format!(

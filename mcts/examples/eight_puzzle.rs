@@ -145,7 +145,12 @@ pub fn scrambled(seed: u64, steps: usize) -> Board {
 
 /// The search of `board`: `iterations` iterations, best-return backup, rollouts of 2 moves,
 /// transpositions on or off.
-pub fn solve(board: Board, iterations: u64, transpositions: bool, seed: u64) -> Option<Solution<Move>> {
+pub fn solve(
+    board: Board,
+    iterations: u64,
+    transpositions: bool,
+    seed: u64,
+) -> Option<Solution<Move>> {
     let config = SearchConfig {
         budget: Budget::iterations(iterations),
         max_rollout_depth: 2,

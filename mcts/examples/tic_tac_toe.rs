@@ -33,9 +33,15 @@ impl Board {
     pub fn play(self, cell: u8) -> Board {
         let bit = 1u16 << cell;
         if self.x.count_ones() == self.o.count_ones() {
-            Board { x: self.x | bit, ..self }
+            Board {
+                x: self.x | bit,
+                ..self
+            }
         } else {
-            Board { o: self.o | bit, ..self }
+            Board {
+                o: self.o | bit,
+                ..self
+            }
         }
     }
     /// The empty cells.
@@ -93,7 +99,12 @@ pub fn config(iterations: u64) -> SearchConfig {
 /// Searches the empty board with up to `iterations` iterations: the root's proof and the
 /// iterations run.
 pub fn solve(iterations: u64) -> (Option<Proof>, u64) {
-    let mut search = Search::new(GameDomain(TicTacToe), Board::default(), config(iterations), 1);
+    let mut search = Search::new(
+        GameDomain(TicTacToe),
+        Board::default(),
+        config(iterations),
+        1,
+    );
     let r = search.run();
     (search.root_proof(), r.stats.iterations)
 }

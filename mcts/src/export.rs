@@ -86,10 +86,14 @@ pub fn to_json<S, A>(
             Proof::Loss => "loss",
             Proof::Draw => "draw",
         });
-        let shared = tree.slots.get(id.index()).filter(|&&s| s != NO_SLOT).map(|_| {
-            let st = tree.selection_stats(id);
-            json!({"visits": st.visits, "mean": st.mean()})
-        });
+        let shared = tree
+            .slots
+            .get(id.index())
+            .filter(|&&s| s != NO_SLOT)
+            .map(|_| {
+                let st = tree.selection_stats(id);
+                json!({"visits": st.visits, "mean": st.mean()})
+            });
         json!({
             "id": id.0,
             "action": tree.action(id).map(&mut *label),

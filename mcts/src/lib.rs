@@ -79,6 +79,7 @@ pub mod tree;
 pub use backup::{Backup, MaxBackup, MeanBackup};
 pub use domain::Domain;
 pub use expand::{ExpandTiming, ProgressiveWidening};
+pub use game::{Game, GameDomain, Player};
 pub use parallel::{ParallelResult, ParallelSearch, iteration_share, tree_seed};
 pub use rollout::{FnRollout, Rollout, UniformRollout};
 pub use search::{
@@ -88,7 +89,6 @@ pub use select::{
     ChildStats, DirichletNoise, Fpu, Puct, SelectContext, Selection, Ucb1, Ucb1Tuned,
     UnvisitedChild,
 };
-pub use game::{Game, GameDomain, Player};
 pub use tree::{Node, NodeId, NodeStats, Proof, Tree};
 
 /// The `rand` crate the engine draws from, so that a domain can use [`SearchRng`] (its

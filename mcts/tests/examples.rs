@@ -92,7 +92,11 @@ mod connect_four;
 fn tic_tac_toe_example() {
     // With the solver, the empty board is a proven draw.
     let (proof, iterations) = tic_tac_toe::solve(200_000);
-    assert_eq!(proof, Some(mcts::Proof::Draw), "after {iterations} iterations");
+    assert_eq!(
+        proof,
+        Some(mcts::Proof::Draw),
+        "after {iterations} iterations"
+    );
     assert!(iterations < 200_000);
     // 50 games as each side against seeded random play: no loss.
     let [wins, draws, losses] = tic_tac_toe::record(50, 1000);
@@ -136,8 +140,14 @@ fn connect_four_example() {
         e.handle("position 0 0 0 0 0 0 0"),
         line("error move 7: column 0 is full")
     );
-    assert_eq!(e.handle("position 3 x"), line("error move 2: \"x\" is not a column"));
-    assert_eq!(e.handle("position 9"), line("error move 1: column 9 is not in 0..7"));
+    assert_eq!(
+        e.handle("position 3 x"),
+        line("error move 2: \"x\" is not a column")
+    );
+    assert_eq!(
+        e.handle("position 9"),
+        line("error move 1: column 9 is not in 0..7")
+    );
     assert_eq!(e.handle("fly"), line("error unknown command \"fly\""));
     assert_eq!(e.position.moves, 5);
     assert_eq!(e.handle("go"), line("bestmove 0"));

@@ -48,7 +48,11 @@ fn the_solver_proves_nim_positions_for_either_player() {
         for first in [Player::First, Player::Second] {
             let mut s = Search::new(GameDomain(Nim), (heap, first), game_config(20_000), 1);
             let r = s.run();
-            let want = if heap % 3 == 0 { Proof::Loss } else { Proof::Win };
+            let want = if heap % 3 == 0 {
+                Proof::Loss
+            } else {
+                Proof::Win
+            };
             assert_eq!(s.root_proof(), Some(want), "heap {heap}, {first:?} to move");
             assert_eq!(r.stats.stop_reason, StopReason::Proven);
             if want == Proof::Win {
@@ -255,11 +259,18 @@ fn equal_keys_share_one_entry_of_returns_below_the_node() {
         assert_eq!(st.visits, visits, "node {a:?}");
         // Read back for `a`, it is re-based on `a`'s path reward.
         let want = below + visits as f64 * na.path_reward();
-        assert!((st.sum - want).abs() < 1e-6, "node {a:?}: {} vs {want}", st.sum);
+        assert!(
+            (st.sum - want).abs() < 1e-6,
+            "node {a:?}: {} vs {want}",
+            st.sum
+        );
         for &b in &same {
             let sb = tree.selection_stats(b);
             assert_eq!(sb.visits, st.visits);
-            let (ma, mb) = (st.mean() - na.path_reward(), sb.mean() - tree.node(b).path_reward());
+            let (ma, mb) = (
+                st.mean() - na.path_reward(),
+                sb.mean() - tree.node(b).path_reward(),
+            );
             assert!((ma - mb).abs() < 1e-9);
         }
     }
@@ -300,7 +311,10 @@ fn repetitions_are_not_expanded() {
     );
     plain.run();
     let t = plain.tree();
-    assert!(t.ids().all(|id| t.key(id).is_none() && !t.node(id).is_repetition()));
+    assert!(
+        t.ids()
+            .all(|id| t.key(id).is_none() && !t.node(id).is_repetition())
+    );
 }
 
 /// A two-player walk: from 0 the first player must go to 1; at 1 the second player goes back
@@ -383,7 +397,9 @@ fn advance_keeps_a_rollout_solution_through_the_committed_action() {
     assert!(!sol.in_tree);
     assert_eq!((sol.actions, sol.reward), (vec![1, 1], -2.0));
     s.advance(0).unwrap();
-    let kept = s.best_solution().expect("the rollout's path goes through the new root");
+    let kept = s
+        .best_solution()
+        .expect("the rollout's path goes through the new root");
     assert_eq!((kept.actions, kept.reward), (vec![1], -1.0));
 }
 
@@ -420,8 +436,13 @@ fn advance_keeps_the_goals_of_the_subtree_it_keeps() {
     assert_eq!(r.solution.unwrap().reward, -2.0);
     // Commit the worse branch: its goal node (one step, cost 1) is the solution now.
     s.advance(1).unwrap();
-    let kept = s.best_solution().expect("the kept subtree holds a goal node");
-    assert_eq!((kept.actions, kept.reward, kept.in_tree), (vec![0], -1.0, true));
+    let kept = s
+        .best_solution()
+        .expect("the kept subtree holds a goal node");
+    assert_eq!(
+        (kept.actions, kept.reward, kept.in_tree),
+        (vec![0], -1.0, true)
+    );
     assert_eq!(s.final_action(FinalChoice::Solution), Some(0));
 }
 
@@ -438,7 +459,9 @@ impl Domain for Faulty {
     fn expand(&mut self, s: &u32, _: usize, rng: &mut SearchRng, out: &mut Vec<u32>) {
         self.calls += 1;
         // The tree RNG's first draw tells the trees apart.
-        let id = *self.tree.get_or_insert_with(|| mcts::rand::Rng::next_u64(rng) % 2);
+        let id = *self
+            .tree
+            .get_or_insert_with(|| mcts::rand::Rng::next_u64(rng) % 2);
         if id == 1 && self.calls == 3 {
             panic!("domain failure");
         }
@@ -464,7 +487,16 @@ fn a_panic_in_parallel_search_reaches_the_caller() {
                     expand: ExpandTiming::FirstVisit,
                     ..game_config(4000)
                 };
-                let p = ParallelSearch::new(Faulty { calls: 0, tree: None }, 0, config, 3, 4);
+                let p = ParallelSearch::new(
+                    Faulty {
+                        calls: 0,
+                        tree: None,
+                    },
+                    0,
+                    config,
+                    3,
+                    4,
+                );
                 if run_until_goal {
                     p.run_until_goal(4).winner
                 } else {

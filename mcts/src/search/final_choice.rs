@@ -99,8 +99,13 @@ where
         // A child's proof seen by the player to move at the root.
         let view = |c: NodeId| {
             let n = tree.node(c);
-            n.proof()
-                .map(|p| if n.flags & FLAG_SECOND == mover { p } else { p.flip() })
+            n.proof().map(|p| {
+                if n.flags & FLAG_SECOND == mover {
+                    p
+                } else {
+                    p.flip()
+                }
+            })
         };
         if let Some(&c) = kids.iter().find(|&&c| view(c) == Some(Proof::Win)) {
             return Some(c);

@@ -11,13 +11,12 @@ use rand_distr::{Distribution, Gamma};
 
 use crate::backup::{Backup, MeanBackup};
 use crate::expand::ExpandTiming;
+use crate::game::Player;
 use crate::rollout::{Rollout, UniformRollout, uniform_index};
 use crate::select::{Selection, Ucb1Tuned};
-use crate::game::Player;
 use crate::tree::{
-    FLAG_DEAD, FLAG_EXHAUSTED, FLAG_EXPANDED, FLAG_GOAL, FLAG_NEG, FLAG_PROVEN,
-    FLAG_REPEAT, FLAG_SECOND, FLAG_TERMINAL, NO_SLOT, Node, NodeId, NodeStats, Proof,
-    Tree,
+    FLAG_DEAD, FLAG_EXHAUSTED, FLAG_EXPANDED, FLAG_GOAL, FLAG_NEG, FLAG_PROVEN, FLAG_REPEAT,
+    FLAG_SECOND, FLAG_TERMINAL, NO_SLOT, Node, NodeId, NodeStats, Proof, Tree,
 };
 use crate::{Domain, SearchRng, StopMode};
 
@@ -686,7 +685,11 @@ where
         }
         if self.config.solver && n.flags & FLAG_PROVEN == 0 {
             // `ret` is for the first player; the proof is for the player to move at the leaf.
-            let own = if n.flags & FLAG_SECOND != 0 { -ret } else { ret };
+            let own = if n.flags & FLAG_SECOND != 0 {
+                -ret
+            } else {
+                ret
+            };
             self.prove(leaf, Proof::of_outcome(own));
         }
         (ret, false)
@@ -909,7 +912,11 @@ where
     /// with a best-value backup in two-player search, each node's best becomes its negamax
     /// value.
     fn backpropagate_general(&mut self, leaf: NodeId, ret: f64) {
-        let rets: &[f64] = if self.two_player { &[ret, -ret] } else { &[ret] };
+        let rets: &[f64] = if self.two_player {
+            &[ret, -ret]
+        } else {
+            &[ret]
+        };
         for &r in rets {
             self.min_ret = self.min_ret.min(r);
             self.max_ret = self.max_ret.max(r);

@@ -1,13 +1,13 @@
 //! Re-rooting: committing a root action and keeping its subtree.
 
 use super::Search;
+use super::result::BestSolution;
 use crate::Domain;
 use crate::backup::Backup;
 use crate::rollout::Rollout;
 use crate::select::Selection;
 #[allow(unused_imports)] // rustdoc links
 use crate::tree::Tree;
-use super::result::BestSolution;
 use crate::tree::{
     FLAG_EXPANDED, FLAG_GOAL, FLAG_NEG, FLAG_REPEAT, FLAG_SECOND, FLAG_TERMINAL, NodeId,
 };
@@ -61,7 +61,10 @@ where
         let g0 = self.tree.nodes[child.index()].path_reward;
         // A rollout's goal path from the old root that starts with the committed action.
         let through_child = self.best.as_ref().is_some_and(|b| {
-            b.leaf == NodeId(0) && b.tail.first().is_some_and(|a| self.tree.action(child) == Some(a))
+            b.leaf == NodeId(0)
+                && b.tail
+                    .first()
+                    .is_some_and(|a| self.tree.action(child) == Some(a))
         });
         let (tree, map) = self.tree.subtree(child);
         self.tree = tree;

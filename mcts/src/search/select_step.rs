@@ -4,7 +4,9 @@ use super::Search;
 use crate::backup::Backup;
 use crate::rollout::{Rollout, uniform_index};
 use crate::select::{ChildStats, SelectContext, Selection, UnvisitedChild};
-use crate::tree::{FLAG_DEAD, FLAG_EXHAUSTED, FLAG_NEG, FLAG_SECOND, Node, NodeId, NodeStats, Proof};
+use crate::tree::{
+    FLAG_DEAD, FLAG_EXHAUSTED, FLAG_NEG, FLAG_SECOND, Node, NodeId, NodeStats, Proof,
+};
 use crate::{Domain, SearchRng};
 
 impl<D, S, R, B> Search<D, S, R, B>
