@@ -94,8 +94,8 @@ impl Board {
             }
             for m in b.moves() {
                 let n = b.apply(m);
-                if !seen.contains_key(&n) {
-                    seen.insert(n, d + 1);
+                if let std::collections::hash_map::Entry::Vacant(e) = seen.entry(n) {
+                    e.insert(d + 1);
                     queue.push_back(n);
                 }
             }

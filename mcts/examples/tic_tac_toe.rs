@@ -25,7 +25,12 @@ const LINES: [u16; 8] = [
 ];
 
 fn has_line(cells: u16) -> bool {
-    LINES.iter().any(|&l| cells & l == l)
+    for line in LINES {
+        if cells & line == line {
+            return true;
+        }
+    }
+    false
 }
 
 impl Board {
