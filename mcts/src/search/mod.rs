@@ -740,24 +740,23 @@ where
     fn evaluate(&mut self, leaf: NodeId) -> (f64, bool) {
         let n = &self.tree.nodes[leaf.index()];
         if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD | FLAG_REPEAT | FLAG_PROVEN) != 0 {
-            if n.flags & (FLAG_PROVEN | FLAG_TERMINAL) == FLAG_PROVEN {
-                // A proven node is not searched again: its exact result, for the first player.
-                let v = match n.proof() {
-                    Some(Proof::Win) => 1.0,
-                    Some(Proof::Loss) => -1.0,
-                    _ => 0.0,
-                };
-                return (if n.flags & FLAG_SECOND != 0 { -v } else { v }, false);
-            }
-            if n.flags & FLAG_REPEAT != 0 {
-                // A repetition is evaluated once, by a rollout: its subtree is its ancestor's,
-                // searched there. It is then exhausted (not proven).
-                let r = self.rollout_from(leaf);
-                if self.config.prune_exhausted || self.two_player {
-                    self.mark_exhausted(leaf);
+            if n.flags & (FLAG_PROVEN | FLAG_REPEAT) != 0 {
+                if let Some(r) = self.evaluate_proven_or_repetition(leaf) {
+                    return r;
                 }
-                return r;
+                // A repetition: rolled out below.
+            } else {
+                return self.evaluate_end(leaf);
             }
+        }
+        self.rollout_from(leaf)
+    }
+
+    /// [`Search::evaluate`] at a goal, terminal or dead-end leaf.
+    #[inline]
+    fn evaluate_end(&mut self, leaf: NodeId) -> (f64, bool) {
+        let n = &self.tree.nodes[leaf.index()];
+        {
             if self.two_player {
                 return self.evaluate_game_end(leaf);
             }
@@ -793,9 +792,32 @@ where
                 return (self.dead_end_score(ret), false);
             }
             self.note_return(ret);
-            return (ret, false);
+            (ret, false)
         }
-        self.rollout_from(leaf)
+    }
+
+    /// The evaluation of a proven leaf (its exact result, or a proven terminal's outcome), or
+    /// `None` for a repetition, which is marked exhausted (with pruning or in two-player
+    /// search) and then rolled out once: its subtree is its ancestor's, searched there.
+    #[inline(never)]
+    fn evaluate_proven_or_repetition(&mut self, leaf: NodeId) -> Option<(f64, bool)> {
+        let n = &self.tree.nodes[leaf.index()];
+        if n.flags & FLAG_PROVEN != 0 {
+            if n.flags & FLAG_TERMINAL != 0 {
+                return Some(self.evaluate_game_end(leaf));
+            }
+            // A proven node is not searched again: its exact result, for the first player.
+            let v = match n.proof() {
+                Some(Proof::Win) => 1.0,
+                Some(Proof::Loss) => -1.0,
+                _ => 0.0,
+            };
+            return Some((if n.flags & FLAG_SECOND != 0 { -v } else { v }, false));
+        }
+        if self.config.prune_exhausted || self.two_player {
+            self.mark_exhausted(leaf);
+        }
+        None
     }
 
     fn rollout_from(&mut self, leaf: NodeId) -> (f64, bool) {
