@@ -5,7 +5,7 @@ use crate::backup::Backup;
 use crate::rollout::{Rollout, uniform_index};
 use crate::select::{ChildStats, SelectContext, Selection, UnvisitedChild};
 use crate::tree::{
-    FLAG_DEAD, FLAG_EXHAUSTED, FLAG_NEG, FLAG_PROVEN, FLAG_SECOND, Node, NodeId, NodeStats, Proof,
+    FLAG_DEAD, FLAG_DRAW, FLAG_EXHAUSTED, FLAG_NEG, FLAG_SECOND, Node, NodeId, NodeStats, Proof,
 };
 use crate::{Domain, SearchRng};
 
@@ -27,9 +27,9 @@ where
         }
     }
 
-    /// Two-player search: the statistics a proven child is scored by: its own visits, every
-    /// return its exact result for the player choosing at the parent (+1 a win, 0 a draw, -1 a
-    /// loss). `None` for an unproven child.
+    /// Two-player search: the statistics a proven child is scored by: its exact result for the
+    /// player choosing at the parent (+1 a win, 0 a draw, -1 a loss), with so many visits that
+    /// no policy adds exploration to it. `None` for an unproven child.
     #[inline]
     fn proven_stats(&self, parent: &Node<D::State>, child: &Node<D::State>) -> Option<NodeStats> {
         let p = Proof::from_flags(child.flags)?;
@@ -39,7 +39,7 @@ where
             (Proof::Win, true) | (Proof::Loss, false) => 1.0,
             _ => -1.0,
         };
-        let visits = child.stats.visits.max(1);
+        let visits = 1u64 << 52;
         let n = visits as f64;
         Some(NodeStats {
             visits,
@@ -67,10 +67,12 @@ where
         id: NodeId,
     ) -> Option<NodeId> {
         let mut skip = self.skip_flags();
-        // Proven children are skipped below the root and scored by their results at it.
+        // Proven children are scored by their exact results, except proven draws below the
+        // root, which are skipped: a draw scored 0 would hold the walk at a node whose other
+        // children must still be proven.
         let at_root = TWO && id.0 == 0;
         if TWO && !at_root {
-            skip |= FLAG_PROVEN;
+            skip |= FLAG_DRAW;
         }
         let tree = &self.tree;
         let p = &tree.nodes[id.index()];
@@ -93,11 +95,7 @@ where
             }
             first_live.get_or_insert(c);
             let shared;
-            let proven = if at_root {
-                self.proven_stats(p, n)
-            } else {
-                None
-            };
+            let proven = if TWO { self.proven_stats(p, n) } else { None };
             let st: &NodeStats = if let Some(s) = &proven {
                 s
             } else if KEYED {
@@ -147,7 +145,7 @@ where
         let mut skip = self.skip_flags();
         let at_root = self.two_player && id.0 == 0;
         if self.two_player && !at_root {
-            skip |= FLAG_PROVEN;
+            skip |= FLAG_DRAW;
         }
         let keyed = !self.tree.slots.is_empty();
         let tree = &self.tree;
@@ -180,7 +178,7 @@ where
             if n.flags & skip != 0 {
                 continue;
             }
-            let proven = if at_root {
+            let proven = if self.two_player {
                 self.proven_stats(p, n)
             } else {
                 None
