@@ -140,7 +140,10 @@ pub trait Domain {
     /// Two-player search: the player to move at `state`. `None` (the default) is a
     /// single-agent domain; [`GameDomain`](crate::GameDomain) answers `Some` for every state,
     /// which puts the search in two-player mode (see [`game`](crate::game)). The search asks it
-    /// of the root when it is created, and of every node it creates in two-player mode.
+    /// of the root when it is created, and of every node it creates in two-player mode. The
+    /// solver's loss and draw proofs read a node's children as all its moves: a two-player
+    /// domain whose `expand` samples moves must turn [`SearchConfig::solver`](crate::SearchConfig::solver)
+    /// off or use progressive widening (which proves only wins).
     fn player(&self, _state: &Self::State) -> Option<Player> {
         None
     }

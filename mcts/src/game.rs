@@ -23,8 +23,10 @@
 //!   draw. Loss and draw proofs need every child: a node under progressive widening proves only
 //!   wins. Proven nodes are not searched again: selection scores a proven child by its exact
 //!   result for the player choosing (+1, 0 or -1) with no exploration term, and an iteration
-//!   that reaches it backs up that result without a rollout (so a proven draw keeps its visits
-//!   against losing alternatives, as in OpenSpiel's solver). A proven root ends the run
+//!   that reaches it backs up that result without a rollout (a proven loss is thus never
+//!   chosen while any other child is open); below the root a proven draw is skipped instead,
+//!   so that the node's other children still get searched and proven. A proven root ends the
+//!   run
 //!   ([`StopReason::Proven`](crate::StopReason::Proven)), and
 //!   [`Search::root_proof`](crate::Search::root_proof) reads the result.
 //! - The final choice ([`SearchResult::best_action`](crate::SearchResult::best_action)): a
