@@ -12,6 +12,7 @@
 
 mod report;
 mod scaling;
+mod shard;
 pub mod stats;
 
 use std::path::{Path, PathBuf};
@@ -19,17 +20,19 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use clap::Args;
+use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use rearrangement::execution::{Execution, execute, totals};
-use rearrangement::generate::{SuiteParams, case_seed, level_of};
+use rearrangement::generate::{SCALED_DENSITY, case_seed, level_of};
 use rearrangement::planner::{PlanOptions, Planner};
 use rearrangement::registry::{BENCH_DEFAULT_PLANNERS, PLANNER_NAMES};
 use rearrangement::scene::Scene;
 use rearrangement::validate::{lower_bounds, validate_with_motions};
 
+use self::shard::{MergeArgs, Settings, Shard};
 use self::stats::{PlanFigures, Record};
 use crate::error::{self, CliError};
+use crate::generate::Suite;
 
 /// How far past the time limit a plan may come back and still count as within the budget:
 /// planners that stop at their deadline return a few milliseconds late.
@@ -37,7 +40,11 @@ pub const BUDGET_SLACK: Duration = Duration::from_millis(50);
 
 /// Options of `msmcts bench`.
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct BenchArgs {
+    /// `bench merge`.
+    #[command(subcommand)]
+    pub command: Option<BenchCommand>,
     /// Planners to compare, comma-separated, or `all` for every registered planner (default: the
     /// MS-MCTS family; the baselines `birrt-mrs` and `perts-cirs` run when named, since their
     /// failures take the whole budget).
@@ -62,7 +69,8 @@ pub struct BenchArgs {
     /// MS-MCTS family only; 1 to 64). --jobs times --threads should not exceed the cores.
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub threads: usize,
-    /// Write instances.csv and summary.json (or scaling.csv and scaling.svg) here.
+    /// Write bench.json (the settings), instances.csv and summary.json (or scaling.csv and
+    /// scaling.svg) here.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Object counts, comma-separated (default 4..=8; with --scaling 4..=16).
@@ -77,6 +85,24 @@ pub struct BenchArgs {
     /// Add this many static obstacles to every generated instance (same objects as without).
     #[arg(long, conflicts_with = "instances")]
     pub obstacles: Option<usize>,
+    /// Objects per 20 x 20 floor of the scaled suite (any positive number; 8 is the paper's
+    /// hard level) [default: 6]; only with --scaling.
+    #[arg(long, value_name = "K")]
+    pub density: Option<f64>,
+    /// Plan only shard K of N: the instances whose index i (per object count, or in the sorted
+    /// file list of --instances) has i mod N = K - 1, with the whole run's seeds; `bench merge`
+    /// joins the shards.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+}
+
+/// The subcommands of `msmcts bench`.
+#[derive(Debug, Subcommand)]
+pub enum BenchCommand {
+    /// Join the output directories of the shards of one run (`bench --shard K/N --out DIR`) into
+    /// the files the unsharded run writes, rows in its order; refuses differing settings, a
+    /// missing or repeated shard and differing numbers of shards.
+    Merge(MergeArgs),
 }
 
 /// Largest `--jobs`.
@@ -94,34 +120,21 @@ fn level_name(objects: usize) -> String {
     level_of(objects).map_or_else(|| "other".to_string(), |l| l.as_str().to_string())
 }
 
-/// Every `*.json` file of `dir`, sorted by name; a bad file is bad input naming the file.
-fn load_dir(dir: &Path, seed: u64) -> Result<Vec<Case>, CliError> {
-    let entries =
-        std::fs::read_dir(dir).map_err(|e| CliError::io(dir, "read the directory", &e))?;
-    let mut paths = Vec::new();
-    for entry in entries {
-        let entry = entry.map_err(|e| CliError::io(dir, "read the directory", &e))?;
-        let path = entry.path();
-        if path.extension().is_some_and(|x| x == "json") && path.is_file() {
-            paths.push(path);
-        }
-    }
-    paths.sort();
-    if paths.is_empty() {
-        return Err(CliError::usage(format!(
-            "--instances: {}: no *.json instance files",
-            dir.display()
-        )));
-    }
+/// The files of `paths` (the sorted `*.json` files of a directory) whose index `held` keeps;
+/// a bad file is bad input naming the file. Each keeps the planner seed of its index.
+fn load_files(
+    paths: &[PathBuf],
+    seed: u64,
+    held: &dyn Fn(usize) -> bool,
+) -> Result<Vec<Case>, CliError> {
     paths
         .iter()
         .enumerate()
+        .filter(|(i, _)| held(*i))
         .map(|(i, path)| {
             let scene = error::load_scene(path)?;
             Ok(Case {
-                name: path
-                    .file_name()
-                    .map_or_else(String::new, |f| f.to_string_lossy().into_owned()),
+                name: file_name(path),
                 level: level_name(scene.len()),
                 scene,
                 seed: case_seed(seed, i as u64),
@@ -130,43 +143,23 @@ fn load_dir(dir: &Path, seed: u64) -> Result<Vec<Case>, CliError> {
         .collect()
 }
 
-/// The generated suite: `per_count` instances of each count, paper or scaled parameters.
+/// The generated suite: `per_count` instances of each count, paper or scaled parameters, of
+/// which those whose per-count index `held` keeps are generated.
 fn generate_suite(
     counts: &[usize],
     per_count: usize,
     seed: u64,
-    scaled: bool,
+    suite: Suite,
     obstacles: Option<usize>,
+    held: &dyn Fn(usize) -> bool,
 ) -> Result<Vec<Case>, CliError> {
     let mut cases = Vec::new();
     for &n in counts {
-        for i in 0..per_count {
-            let (name, scene) = if scaled {
-                let name = match obstacles {
-                    Some(k) => format!("scaled-n{n}-s{seed}-k{k}-{i}"),
-                    None => format!("scaled-n{n}-s{seed}-{i}"),
-                };
-                let scene = crate::generate::with_obstacles(
-                    &SuiteParams::scaled(n),
-                    n,
-                    seed,
-                    i,
-                    obstacles,
-                    &name,
-                )?;
-                (name, scene)
-            } else {
-                let name = crate::generate::stem(n, seed, i, obstacles);
-                let scene = crate::generate::with_obstacles(
-                    &SuiteParams::paper(),
-                    n,
-                    seed,
-                    i,
-                    obstacles,
-                    &name,
-                )?;
-                (name, scene)
-            };
+        let params = suite.params(n);
+        for i in (0..per_count).filter(|&i| held(i)) {
+            let name = suite.stem(n, seed, i, obstacles);
+            let scene =
+                crate::generate::with_obstacles(&params, n, seed, i, obstacles, &name)?;
             cases.push(Case {
                 name,
                 scene,
@@ -340,9 +333,9 @@ fn run_all(
     Ok(records.into_iter().map(|(_, _, r)| r).collect())
 }
 
-/// Runs `msmcts bench`. Exit 0, or 1 when some planner returned an invalid plan.
-pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
-    let names: Vec<String> = match &args.planners {
+/// The planner names of `--planners` (`all` expanded), or the default list.
+fn planner_names(list: Option<&Vec<String>>) -> Vec<String> {
+    match list {
         Some(list) => list
             .iter()
             .map(|s| s.trim())
@@ -356,7 +349,131 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
             .iter()
             .map(|s| s.to_string())
             .collect(),
+    }
+}
+
+/// The `*.json` files of `dir`, sorted by name.
+fn json_files(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
+    let entries =
+        std::fs::read_dir(dir).map_err(|e| CliError::io(dir, "read the directory", &e))?;
+    let mut paths = Vec::new();
+    for entry in entries {
+        let entry = entry.map_err(|e| CliError::io(dir, "read the directory", &e))?;
+        let path = entry.path();
+        if path.extension().is_some_and(|x| x == "json") && path.is_file() {
+            paths.push(path);
+        }
+    }
+    paths.sort();
+    if paths.is_empty() {
+        return Err(CliError::usage(format!(
+            "--instances: {}: no *.json instance files",
+            dir.display()
+        )));
+    }
+    Ok(paths)
+}
+
+fn file_name(path: &Path) -> String {
+    path.file_name()
+        .map_or_else(String::new, |f| f.to_string_lossy().into_owned())
+}
+
+/// The first line of the table: the suite, the budget and how the timings were taken.
+pub(crate) fn header(
+    settings: &Settings,
+    dir: Option<&Path>,
+    cases: usize,
+    timing: &str,
+) -> String {
+    let suite = match (&settings.instances, &settings.objects) {
+        (Some(files), _) => match dir {
+            Some(dir) => format!("{} instance files of {}", files.len(), dir.display()),
+            None => format!("{} instance files", files.len()),
+        },
+        (None, counts) => format!(
+            "{} suite ({} instances: {} per count, objects {:?}, seed {}{}{})",
+            match settings.density {
+                Some(k) if settings.scaling && k != SCALED_DENSITY =>
+                    format!("scaled (density {k})"),
+                _ if settings.scaling => "scaled".to_string(),
+                _ => "paper".to_string(),
+            },
+            counts.as_ref().map_or(0, Vec::len) * settings.per_count.unwrap_or(0),
+            settings.per_count.unwrap_or(0),
+            counts.as_deref().unwrap_or_default(),
+            settings.seed,
+            settings
+                .obstacles
+                .map_or(String::new(), |k| format!(", {k} obstacles each")),
+            ""
+        ),
     };
+    let shard = settings.shard.map_or(String::new(), |s| {
+        format!("; shard {s}: {cases} of these instances")
+    });
+    format!(
+        "Benchmark: {suite}{shard}; budget {} s per instance{}; {timing}. Means ± sample std over solved instances; ratios are means of per-instance ratios.",
+        settings.time_limit,
+        settings
+            .iterations
+            .map_or(String::new(), |n| format!(" and {n} iterations")),
+    )
+}
+
+/// Prints the table of `records` and writes the run's files to `out`: `bench.json`,
+/// `instances.csv`, and `summary.json` (or, with `--scaling`, `scaling.csv` and `scaling.svg`).
+pub(crate) fn write_outputs(
+    settings: &Settings,
+    records: &[Record],
+    header: &str,
+    out: Option<&Path>,
+) -> Result<(), CliError> {
+    let names = &settings.planners;
+    if settings.scaling {
+        let mut points = Vec::new();
+        for name in names {
+            for &n in settings.objects.as_deref().unwrap_or_default() {
+                let group = records
+                    .iter()
+                    .filter(|r| &r.planner == name && r.objects == n);
+                points.push(scaling::Point {
+                    objects: n,
+                    summary: stats::summarise(name, &n.to_string(), group),
+                });
+            }
+        }
+        error::print(&scaling::markdown(&points, header));
+        if let Some(out) = out {
+            error::write_text(&out.join("bench.json"), &settings.to_json())?;
+            error::write_text(&out.join("instances.csv"), &report::instances_csv(records))?;
+            error::write_text(&out.join("scaling.csv"), &scaling::csv(&points))?;
+            let svg = scaling::svg(&points, names)
+                .map_err(|e| CliError::usage(format!("scaling.svg: cannot draw the plot: {e}")))?;
+            error::write_text(&out.join("scaling.svg"), &svg)?;
+        }
+    } else {
+        let summaries = stats::summaries(names, records);
+        error::print(&report::markdown(&summaries, header));
+        if let Some(out) = out {
+            error::write_text(&out.join("bench.json"), &settings.to_json())?;
+            error::write_text(&out.join("instances.csv"), &report::instances_csv(records))?;
+            error::write_text(
+                &out.join("summary.json"),
+                &format!("{}\n", report::summary_json(&summaries)),
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// Runs `msmcts bench` (or `msmcts bench merge`). Exit 0, or 1 when some planner returned an
+/// invalid plan.
+pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
+    if let Some(BenchCommand::Merge(m)) = &args.command {
+        return shard::run(m);
+    }
+    let names = planner_names(args.planners.as_ref());
     if names.is_empty() || names.iter().any(String::is_empty) {
         return Err(CliError::usage("--planners: an empty planner name"));
     }
@@ -380,10 +497,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
         )));
     }
     crate::generate::check_obstacles(args.obstacles)?;
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    if let Some(warning) = oversubscription(args.jobs, args.threads, cores) {
-        eprintln!("{warning}");
-    }
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     if args.per_count == 0 && args.instances.is_none() {
         return Err(CliError::usage("--per-count: must be at least 1"));
     }
@@ -396,18 +510,51 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
         if counts.is_empty() {
             return Err(CliError::usage("--objects: no object counts"));
         }
-        for &n in &counts {
+        for (j, &n) in counts.iter().enumerate() {
             crate::generate::check_objects("--objects", n)?;
+            if counts[..j].contains(&n) {
+                return Err(CliError::usage(format!(
+                    "--objects: {n} appears twice"
+                )));
+            }
         }
     }
-    let cases = match &args.instances {
-        Some(dir) => load_dir(dir, args.seed)?,
+    let max_count = counts.iter().copied().max().unwrap_or(1);
+    let suite = Suite::from_flags(args.scaling, args.density, "--scaling", max_count)?;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if let Some(warning) = oversubscription(args.jobs, args.threads, cores) {
+        eprintln!("{warning}");
+    }
+    let files = args.instances.as_deref().map(json_files).transpose()?;
+    let settings = Settings {
+        seed: args.seed,
+        planners: names.clone(),
+        time_limit: args.time_limit,
+        iterations: args.iterations,
+        per_count: files.is_none().then_some(args.per_count),
+        objects: files.is_none().then(|| counts.clone()),
+        obstacles: args.obstacles,
+        boxes: None,
+        scaling: args.scaling,
+        density: suite.density(),
+        check_walls: false,
+        shard,
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        threads: args.threads,
+        instances: files
+            .as_ref()
+            .map(|f| f.iter().map(|p| file_name(p)).collect()),
+    };
+    let held = |i: usize| shard.is_none_or(|s| s.holds(i));
+    let cases = match &files {
+        Some(paths) => load_files(paths, args.seed, &held)?,
         None => generate_suite(
             &counts,
             args.per_count,
             args.seed,
-            args.scaling,
+            suite,
             args.obstacles,
+            &held,
         )?,
     };
     if let Some(out) = &args.out {
@@ -419,26 +566,13 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
     let wall = t0.elapsed();
     let invalid = records.iter().filter(|r| r.valid == Some(false)).count();
 
-    let suite = match &args.instances {
-        Some(dir) => format!("{} instance files of {}", cases.len(), dir.display()),
-        None => format!(
-            "{} suite ({} instances: {} per count, objects {:?}, seed {}{})",
-            if args.scaling { "scaled" } else { "paper" },
-            cases.len(),
-            args.per_count,
-            counts,
-            args.seed,
-            args.obstacles
-                .map_or(String::new(), |k| format!(", {k} obstacles each"))
-        ),
-    };
     let load = if args.jobs > 1 {
         format!(
-            "; timings taken under parallel load ({} instances at a time)",
+            "timings taken under parallel load ({} instances at a time)",
             args.jobs
         )
     } else {
-        "; each instance timed alone on one thread".to_string()
+        "each instance timed alone on one thread".to_string()
     };
     let load = if args.threads > 1 {
         format!(
@@ -450,46 +584,13 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
     } else {
         load
     };
-    let header = format!(
-        "Benchmark: {suite}; budget {} s per instance{}{load}; wall time {:.1} s. Means ± sample std over solved instances; ratios are means of per-instance ratios.",
-        args.time_limit,
-        args.iterations
-            .map_or(String::new(), |n| format!(" and {n} iterations")),
-        wall.as_secs_f64()
+    let header = header(
+        &settings,
+        args.instances.as_deref(),
+        cases.len(),
+        &format!("{load}; wall time {:.1} s", wall.as_secs_f64()),
     );
-
-    if args.scaling {
-        let mut points = Vec::new();
-        for name in &names {
-            for &n in &counts {
-                let group = records
-                    .iter()
-                    .filter(|r| &r.planner == name && r.objects == n);
-                points.push(scaling::Point {
-                    objects: n,
-                    summary: stats::summarise(name, &n.to_string(), group),
-                });
-            }
-        }
-        error::print(&scaling::markdown(&points, &header));
-        if let Some(out) = &args.out {
-            error::write_text(&out.join("instances.csv"), &report::instances_csv(&records))?;
-            error::write_text(&out.join("scaling.csv"), &scaling::csv(&points))?;
-            let svg = scaling::svg(&points, &names)
-                .map_err(|e| CliError::usage(format!("scaling.svg: cannot draw the plot: {e}")))?;
-            error::write_text(&out.join("scaling.svg"), &svg)?;
-        }
-    } else {
-        let summaries = stats::summaries(&names, &records);
-        error::print(&report::markdown(&summaries, &header));
-        if let Some(out) = &args.out {
-            error::write_text(&out.join("instances.csv"), &report::instances_csv(&records))?;
-            error::write_text(
-                &out.join("summary.json"),
-                &format!("{}\n", report::summary_json(&summaries)),
-            )?;
-        }
-    }
+    write_outputs(&settings, &records, &header, args.out.as_deref())?;
     if invalid > 0 {
         eprintln!("error: {invalid} invalid plan(s): see the messages above");
         return Ok(ExitCode::from(1));

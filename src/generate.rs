@@ -1,13 +1,15 @@
-//! `msmcts generate`: instances of the paper's suite (docs/MODEL.md, *The benchmark suite*).
-//! Instance `i` of object count `n` depends only on `(seed, n, i)`, so these are exactly the
-//! instances `msmcts bench --seed S` uses.
+//! `msmcts generate`: instances of the paper's suite, or of the scaled suite with `--scaled`
+//! (docs/MODEL.md, *The benchmark suite*). Instance `i` of object count `n` depends only on
+//! `(seed, n, i)` (and the density), so these are exactly the instances `msmcts bench --seed S`
+//! (with `--scaling`, `msmcts bench --scaling --seed S`) uses.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
 use rearrangement::generate::{
-    SuiteParams, instance_name, obstacle_instance_name, try_instance, try_instance_with_obstacles,
+    SCALED_DENSITY, SuiteParams, instance_name, obstacle_instance_name, try_instance,
+    try_instance_with_obstacles,
 };
 use rearrangement::scene::Scene;
 
@@ -36,6 +38,95 @@ pub struct GenerateArgs {
     /// `paper-n<N>-s<S>-k<K>-<i>.json`).
     #[arg(long)]
     pub obstacles: Option<usize>,
+    /// The scaled suite instead of the paper's: a square floor of side max(20, sqrt(400 N /
+    /// density)); files `scaled-n<N>-s<S>[-d<K>]-<i>.json`, the instances of `bench --scaling`.
+    #[arg(long)]
+    pub scaled: bool,
+    /// Objects per 20 x 20 floor of the scaled suite (any positive number; 8 is the paper's
+    /// hard level) [default: 6]; only with --scaled.
+    #[arg(long, value_name = "K")]
+    pub density: Option<f64>,
+}
+
+/// A generated suite: the paper's, or the scaled one at a density.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Suite {
+    /// The paper's 20 x 20 floor.
+    Paper,
+    /// The scaled floor at this density (objects per 20 x 20).
+    Scaled(f64),
+}
+
+impl Suite {
+    /// The suite of `--scaled`/`--scaling` (`scaled`) and `--density` (`density`): a density
+    /// without the scaled suite, or one that is not a positive number (or gives a floor larger
+    /// than the instance format allows at `max_objects`), is bad usage naming `flag`.
+    pub fn from_flags(
+        scaled: bool,
+        density: Option<f64>,
+        flag: &str,
+        max_objects: usize,
+    ) -> Result<Suite, CliError> {
+        match (scaled, density) {
+            (false, None) => Ok(Suite::Paper),
+            (false, Some(_)) => Err(CliError::usage(format!(
+                "--density: only with {flag} (the paper's suite has a fixed 20 x 20 floor)"
+            ))),
+            (true, None) => Ok(Suite::Scaled(SCALED_DENSITY)),
+            (true, Some(k)) => {
+                if !(k.is_finite() && k > 0.0) {
+                    return Err(CliError::usage(format!(
+                        "--density: must be a positive number of objects per 20 x 20 floor, got {k}"
+                    )));
+                }
+                let side = SuiteParams::scaled_density(max_objects, k).width;
+                if !(side <= rearrangement::scene::MAX_MAGNITUDE) {
+                    return Err(CliError::usage(format!(
+                        "--density: {k} gives {max_objects} objects a floor of side {side}, above {}",
+                        rearrangement::scene::MAX_MAGNITUDE
+                    )));
+                }
+                Ok(Suite::Scaled(k))
+            }
+        }
+    }
+
+    /// The suite's parameters at `objects` objects.
+    pub fn params(self, objects: usize) -> SuiteParams {
+        match self {
+            Suite::Paper => SuiteParams::paper(),
+            Suite::Scaled(k) => SuiteParams::scaled_density(objects, k),
+        }
+    }
+
+    /// The density of a scaled suite, `None` for the paper's.
+    pub fn density(self) -> Option<f64> {
+        match self {
+            Suite::Paper => None,
+            Suite::Scaled(k) => Some(k),
+        }
+    }
+
+    /// The file stem of instance `i` with `objects` objects, seed `seed` and `k` obstacles
+    /// (when given): `paper-n<N>-s<S>[-k<K>]-<i>`, or `scaled-n<N>-s<S>[-d<D>][-k<K>]-<i>` where
+    /// `-d<D>` appears when the density is not the default 6 (`D` printed as the shortest
+    /// decimal, `8`, `7.5`).
+    pub fn stem(self, objects: usize, seed: u64, i: usize, k: Option<usize>) -> String {
+        match self {
+            Suite::Paper => stem(objects, seed, i, k),
+            Suite::Scaled(d) => {
+                let mut name = format!("scaled-n{objects}-s{seed}");
+                if d != SCALED_DENSITY {
+                    name.push_str(&format!("-d{d}"));
+                }
+                if let Some(k) = k {
+                    name.push_str(&format!("-k{k}"));
+                }
+                name.push_str(&format!("-{i}"));
+                name
+            }
+        }
+    }
 }
 
 /// Largest `--obstacles`.
@@ -99,7 +190,8 @@ pub fn check_objects(flag: &str, n: usize) -> Result<(), CliError> {
 pub fn run(args: &GenerateArgs) -> Result<ExitCode, CliError> {
     check_objects("--objects", args.objects)?;
     check_obstacles(args.obstacles)?;
-    let params = SuiteParams::paper();
+    let suite = Suite::from_flags(args.scaled, args.density, "--scaled", args.objects)?;
+    let params = suite.params(args.objects);
     let k = args.obstacles;
     match &args.out {
         None => {
@@ -109,7 +201,7 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode, CliError> {
                     args.count
                 )));
             }
-            let name = stem(args.objects, args.seed, 0, k);
+            let name = suite.stem(args.objects, args.seed, 0, k);
             let scene = with_obstacles(&params, args.objects, args.seed, 0, k, &name)?;
             error::print(&format!("{}\n", scene.to_instance().to_json()));
         }
@@ -117,7 +209,7 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode, CliError> {
             std::fs::create_dir_all(dir)
                 .map_err(|e| CliError::io(dir, "create the directory", &e))?;
             for i in 0..args.count {
-                let name = stem(args.objects, args.seed, i, k);
+                let name = suite.stem(args.objects, args.seed, i, k);
                 let scene = with_obstacles(&params, args.objects, args.seed, i, k, &name)?;
                 let path = dir.join(format!("{name}.json"));
                 error::write_text(&path, &format!("{}\n", scene.to_instance().to_json()))?;
@@ -125,4 +217,31 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode, CliError> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn suite_names() {
+        assert_eq!(Suite::Paper.stem(7, 42, 3, None), "paper-n7-s42-3");
+        assert_eq!(Suite::Paper.stem(7, 42, 3, Some(2)), "paper-n7-s42-k2-3");
+        assert_eq!(Suite::Scaled(6.0).stem(12, 0, 5, None), "scaled-n12-s0-5");
+        assert_eq!(Suite::Scaled(6.0).stem(12, 0, 5, Some(3)), "scaled-n12-s0-k3-5");
+        assert_eq!(Suite::Scaled(8.0).stem(40, 1, 19, None), "scaled-n40-s1-d8-19");
+        assert_eq!(Suite::Scaled(7.5).stem(40, 1, 0, Some(4)), "scaled-n40-s1-d7.5-k4-0");
+    }
+
+    #[test]
+    fn density_flags() {
+        let f = |scaled, d| Suite::from_flags(scaled, d, "--scaled", 60);
+        assert_eq!(f(false, None), Ok(Suite::Paper));
+        assert_eq!(f(true, None), Ok(Suite::Scaled(6.0)));
+        assert_eq!(f(true, Some(8.0)), Ok(Suite::Scaled(8.0)));
+        assert!(f(false, Some(8.0)).is_err_and(|e| e.0.contains("only with --scaled")));
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e-300] {
+            assert!(f(true, Some(bad)).is_err_and(|e| e.0.starts_with("--density: ")), "{bad}");
+        }
+    }
 }

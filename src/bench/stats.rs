@@ -38,6 +38,15 @@ pub struct Record {
     pub optimality: Option<String>,
 }
 
+impl Record {
+    /// `steps - lb_steps_tight` of the valid plan (how many steps the plan may be above the
+    /// optimum; 0 proves it optimal in steps), `None` without one.
+    pub fn optimality_gap(&self) -> Option<i64> {
+        self.plan
+            .map(|p| p.steps as i64 - self.lb_steps_tight as i64)
+    }
+}
+
 /// The figures of a valid plan.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanFigures {
@@ -94,6 +103,8 @@ pub struct Summary {
     pub steps_tight_lb_ratio: Option<f64>,
     /// Solved instances whose plan meets the tight step bound.
     pub optimal_steps: usize,
+    /// Mean of `optimality_gap = steps - lb_steps_tight` over solved instances.
+    pub optimality_gap_mean: Option<f64>,
     /// Executed gripper distance with minimal retrieval.
     pub executed_mean: Option<f64>,
     /// Sample std of the executed gripper distance.
@@ -218,6 +229,7 @@ pub fn summarise<'a>(
             .iter()
             .filter(|(r, p)| p.steps == r.lb_steps_tight)
             .count(),
+        optimality_gap_mean: mean(&col(&|r, p| p.steps as f64 - r.lb_steps_tight as f64)),
         executed_mean: mean(&executed),
         executed_std: sample_std(&executed),
         full_retrieval_mean: mean(&full_retrieval),
@@ -402,6 +414,10 @@ mod tests {
         // Steps / tight LB: 6/5 and 5/5 = 1.1; optimal: the 5-step plan and the empty plan.
         assert!(close(s.steps_tight_lb_ratio, 1.1));
         assert_eq!(s.optimal_steps, 2);
+        // Gaps 6 - 5, 5 - 5 and 0 - 0: mean 1/3.
+        assert!(close(s.optimality_gap_mean, 1.0 / 3.0));
+        assert_eq!(rs[0].optimality_gap(), Some(1));
+        assert_eq!(rs[2].optimality_gap(), None);
         // Executed 15 per step against 20 per step at full retrieval: a 25 % saving; the
         // turns inside the shelf are 3 of 6 and 2 of 5 actions: 5 of 11.
         assert!(close(s.executed_mean, 55.0));

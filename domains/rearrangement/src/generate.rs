@@ -71,8 +71,8 @@ pub struct SuiteParams {
     pub home: [f64; 2],
 }
 
-/// Floor area per object of the paper's densest suite: `20 * 20 / 6`.
-const PAPER_AREA_PER_OBJECT: f64 = 20.0 * 20.0 / 6.0;
+/// The scaled suite's default density: objects per paper floor (`20 x 20`), that of 6 objects.
+pub const SCALED_DENSITY: f64 = 6.0;
 
 impl SuiteParams {
     /// The paper's suite (section V-A): a 20 x 20 floor, radius 1, path width 4, spacing 4,
@@ -94,7 +94,17 @@ impl SuiteParams {
     /// paper's floor exactly); the home stays 2 in front of the middle of the opening,
     /// `(width / 2, -2)`. Radius, path width and spacing are the paper's.
     pub fn scaled(objects: usize) -> Self {
-        let side = (PAPER_AREA_PER_OBJECT * objects as f64).sqrt().max(20.0);
+        SuiteParams::scaled_density(objects, SCALED_DENSITY)
+    }
+
+    /// The scaled suite at density `density` (objects per `20 x 20` floor): a square floor of
+    /// side `max(20, sqrt(400 objects / density))`, home `(side / 2, -2)`, the paper's radius,
+    /// path width and spacing. [`SuiteParams::scaled`] is density 6; density 8 is the paper's
+    /// hard level (side `sqrt(50 objects)`). The caller checks that `density` is a positive
+    /// number; the instance streams do not depend on it (instance `i` of `objects` objects and
+    /// seed `S` draws the same random numbers at every density).
+    pub fn scaled_density(objects: usize, density: f64) -> Self {
+        let side = (20.0 * 20.0 / density * objects as f64).sqrt().max(20.0);
         SuiteParams {
             width: side,
             depth: side,
@@ -402,6 +412,26 @@ mod tests {
         assert!((p.width - 800f64.sqrt()).abs() < 1e-12);
         assert!((p.width * p.depth / 12.0 - 400.0 / 6.0).abs() < 1e-9);
         assert_eq!(p.home, [0.5 * p.width, -2.0]);
+    }
+
+    #[test]
+    fn scaled_density_floor() {
+        // Density 6 is the scaled suite, bit for bit (the constant of earlier versions was
+        // `20 * 20 / 6` times the count, which is the same IEEE computation).
+        for n in [1, 6, 7, 12, 16, 24, 32, 40, 60, 1000] {
+            let old = (20.0 * 20.0 / 6.0 * n as f64).sqrt().max(20.0);
+            assert_eq!(SuiteParams::scaled(n).width, old, "{n}");
+            assert_eq!(SuiteParams::scaled_density(n, 6.0), SuiteParams::scaled(n));
+        }
+        // Density 8 at 60 objects: side sqrt(50 * 60) = sqrt(3000), 54.77...
+        let p = SuiteParams::scaled_density(60, 8.0);
+        assert!((p.width - 3000f64.sqrt()).abs() < 1e-12);
+        assert_eq!(p.depth, p.width);
+        assert_eq!(p.home, [0.5 * p.width, -2.0]);
+        assert_eq!((p.radius, p.path_width, p.spacing), (1.0, 4.0, 4.0));
+        // Never below the paper's floor: 8 objects at density 8 is the paper's hard level.
+        assert_eq!(SuiteParams::scaled_density(8, 8.0), SuiteParams::paper());
+        assert_eq!(SuiteParams::scaled_density(3, 0.5).width, 2400f64.sqrt());
     }
 
     #[test]
