@@ -87,12 +87,12 @@ pub struct BenchArgs {
     pub obstacles: Option<usize>,
     /// Objects per 20 x 20 floor of the scaled suite (any positive number; 8 is the paper's
     /// hard level) [default: 6]; only with --scaling.
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", allow_negative_numbers = true)]
     pub density: Option<f64>,
     /// Plan only shard K of N: the instances whose index i (per object count, or in the sorted
     /// file list of --instances) has i mod N = K - 1, with the whole run's seeds; `bench merge`
     /// joins the shards.
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
 }
 

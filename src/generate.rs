@@ -44,7 +44,7 @@ pub struct GenerateArgs {
     pub scaled: bool,
     /// Objects per 20 x 20 floor of the scaled suite (any positive number; 8 is the paper's
     /// hard level) [default: 6]; only with --scaled.
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", allow_negative_numbers = true)]
     pub density: Option<f64>,
 }
 

@@ -930,7 +930,7 @@ fn bench_writes_csv_and_summary() {
     assert_eq!(
         lines.next(),
         Some(
-            "planner,instance,objects,level,solved,valid,time_s,steps,relocation,gripper,lb_steps,lb_relocation,executed_gripper,full_retrieval_gripper,turns_inside,optimality"
+            "planner,instance,objects,level,solved,valid,time_s,steps,relocation,gripper,lb_steps,lb_relocation,executed_gripper,full_retrieval_gripper,turns_inside,optimality,lb_steps_tight,optimality_gap"
         )
     );
     let rows: Vec<&str> = lines.collect();
