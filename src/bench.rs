@@ -392,7 +392,7 @@ pub(crate) fn header(
             None => format!("{} instance files", files.len()),
         },
         (None, counts) => format!(
-            "{} suite ({} instances: {} per count, objects {:?}, seed {}{}{})",
+            "{} suite ({} instances: {} per count, objects {:?}, seed {}{})",
             match settings.density {
                 Some(k) if settings.scaling && k != SCALED_DENSITY =>
                     format!("scaled (density {k})"),
@@ -406,7 +406,6 @@ pub(crate) fn header(
             settings
                 .obstacles
                 .map_or(String::new(), |k| format!(", {k} obstacles each")),
-            ""
         ),
     };
     let shard = settings.shard.map_or(String::new(), |s| {

@@ -42,7 +42,7 @@ enum Command {
     Plan(plan::PlanArgs),
     /// Check a plan against the rules and print its metrics.
     Validate(validate::ValidateArgs),
-    /// Instances of the paper's suite.
+    /// Instances of the paper's suite, or of the scaled suite (--scaled).
     Generate(generate::GenerateArgs),
     /// Draw a scene, or a plan step by step, as SVG.
     Render(render::RenderArgs),
