@@ -287,7 +287,7 @@ fn a_merged_run_over_instance_files_equals_the_unsharded_one() {
 #[test]
 fn generate_scaled_writes_the_instances_of_bench_scaling() {
     let dir = scratch("generate_scaled");
-    let gen = |extra: &[&str], out: Option<&Path>| {
+    let generate = |extra: &[&str], out: Option<&Path>| {
         let mut all: Vec<std::ffi::OsString> = ["generate", "--objects", "12", "--seed", "5"]
             .iter()
             .map(Into::into)
@@ -300,8 +300,8 @@ fn generate_scaled_writes_the_instances_of_bench_scaling() {
         assert_eq!(code(&run), 0, "{}", stderr(&run));
         run.stdout
     };
-    gen(&["--scaled"], Some(&dir.join("d6")));
-    gen(&["--scaled", "--density", "8"], Some(&dir.join("d8")));
+    generate(&["--scaled"], Some(&dir.join("d6")));
+    generate(&["--scaled", "--density", "8"], Some(&dir.join("d8")));
     assert_eq!(
         files(&dir.join("d6")),
         BTreeSet::from(["scaled-n12-s5-0.json".into(), "scaled-n12-s5-1.json".into()])
@@ -315,7 +315,7 @@ fn generate_scaled_writes_the_instances_of_bench_scaling() {
     );
     // `--density 6` is the default suite, by name and content.
     assert_eq!(
-        gen(&["--scaled", "--density", "6"], None),
+        generate(&["--scaled", "--density", "6"], None),
         read(&dir.join("d6/scaled-n12-s5-0.json")).into_bytes()
     );
     // The library's instance at side sqrt(400 * 12 / 8) = sqrt(600).
