@@ -158,8 +158,7 @@ fn generate_suite(
         let params = suite.params(n);
         for i in (0..per_count).filter(|&i| held(i)) {
             let name = suite.stem(n, seed, i, obstacles);
-            let scene =
-                crate::generate::with_obstacles(&params, n, seed, i, obstacles, &name)?;
+            let scene = crate::generate::with_obstacles(&params, n, seed, i, obstacles, &name)?;
             cases.push(Case {
                 name,
                 scene,
@@ -512,9 +511,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
         for (j, &n) in counts.iter().enumerate() {
             crate::generate::check_objects("--objects", n)?;
             if counts[..j].contains(&n) {
-                return Err(CliError::usage(format!(
-                    "--objects: {n} appears twice"
-                )));
+                return Err(CliError::usage(format!("--objects: {n} appears twice")));
             }
         }
     }

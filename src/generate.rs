@@ -228,9 +228,18 @@ mod tests {
         assert_eq!(Suite::Paper.stem(7, 42, 3, None), "paper-n7-s42-3");
         assert_eq!(Suite::Paper.stem(7, 42, 3, Some(2)), "paper-n7-s42-k2-3");
         assert_eq!(Suite::Scaled(6.0).stem(12, 0, 5, None), "scaled-n12-s0-5");
-        assert_eq!(Suite::Scaled(6.0).stem(12, 0, 5, Some(3)), "scaled-n12-s0-k3-5");
-        assert_eq!(Suite::Scaled(8.0).stem(40, 1, 19, None), "scaled-n40-s1-d8-19");
-        assert_eq!(Suite::Scaled(7.5).stem(40, 1, 0, Some(4)), "scaled-n40-s1-d7.5-k4-0");
+        assert_eq!(
+            Suite::Scaled(6.0).stem(12, 0, 5, Some(3)),
+            "scaled-n12-s0-k3-5"
+        );
+        assert_eq!(
+            Suite::Scaled(8.0).stem(40, 1, 19, None),
+            "scaled-n40-s1-d8-19"
+        );
+        assert_eq!(
+            Suite::Scaled(7.5).stem(40, 1, 0, Some(4)),
+            "scaled-n40-s1-d7.5-k4-0"
+        );
     }
 
     #[test]
@@ -241,7 +250,10 @@ mod tests {
         assert_eq!(f(true, Some(8.0)), Ok(Suite::Scaled(8.0)));
         assert!(f(false, Some(8.0)).is_err_and(|e| e.0.contains("only with --scaled")));
         for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e-300] {
-            assert!(f(true, Some(bad)).is_err_and(|e| e.0.starts_with("--density: ")), "{bad}");
+            assert!(
+                f(true, Some(bad)).is_err_and(|e| e.0.starts_with("--density: ")),
+                "{bad}"
+            );
         }
     }
 }

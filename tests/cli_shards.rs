@@ -357,7 +357,8 @@ fn generate_scaled_writes_the_instances_of_bench_scaling() {
     let bounds = |csv: &str| -> Vec<(String, String)> {
         let table = without_columns(csv, &[]);
         let col = |name: &str| table[0].iter().position(|h| h == name).expect(name);
-        let (lb, relocation, tight) = (col("lb_steps"), col("lb_relocation"), col("lb_steps_tight"));
+        let (lb, relocation, tight) =
+            (col("lb_steps"), col("lb_relocation"), col("lb_steps_tight"));
         table[1..]
             .iter()
             .map(|r| {
@@ -398,11 +399,26 @@ fn bad_shards_and_densities_exit_2() {
         let out = msmcts(["bench", "--scaling", "--per-count", "1", "--density", bad]);
         assert_bad_input(&out, &["--density", "positive"]);
         let out = msmcts([
-            "generate", "--objects", "4", "--seed", "0", "--scaled", "--density", bad,
+            "generate",
+            "--objects",
+            "4",
+            "--seed",
+            "0",
+            "--scaled",
+            "--density",
+            bad,
         ]);
         assert_bad_input(&out, &["--density", "positive"]);
     }
-    let out = msmcts(["generate", "--objects", "4", "--seed", "0", "--density", "8"]);
+    let out = msmcts([
+        "generate",
+        "--objects",
+        "4",
+        "--seed",
+        "0",
+        "--density",
+        "8",
+    ]);
     assert_bad_input(&out, &["--density", "only with --scaled"]);
     let out = msmcts(["bench", "--per-count", "1", "--objects", "4,5,4"]);
     assert_bad_input(&out, &["--objects", "4 appears twice"]);
@@ -483,7 +499,10 @@ fn merge_refuses_what_is_not_one_runs_shards() {
     let r = merge(&[s1.clone(), s2.clone()], &out);
     assert_bad_input(
         &r,
-        &[&name(&s2, "instances.csv"), "line 2: objects: not a whole number"],
+        &[
+            &name(&s2, "instances.csv"),
+            "line 2: objects: not a whole number",
+        ],
     );
     std::fs::write(s2.join("instances.csv"), lines[..1].join("\n")).expect("write");
     let r = merge(&[s1.clone(), s2.clone()], &out);

@@ -363,17 +363,28 @@ mod tests {
         a.plan = None;
         let records = vec![a, b, c];
         let csv = instances_csv(&records);
-        assert!(csv.contains(",15,") && csv.contains(",best-found,13,2\n"), "{csv}");
+        assert!(
+            csv.contains(",15,") && csv.contains(",best-found,13,2\n"),
+            "{csv}"
+        );
         assert_eq!(parse_instances_csv(&csv), Ok(records));
-        assert_eq!(parse_instances_csv(&csv.replace('\n', "\r\n")).map(|r| r.len()), Ok(3));
+        assert_eq!(
+            parse_instances_csv(&csv.replace('\n', "\r\n")).map(|r| r.len()),
+            Ok(3)
+        );
     }
 
     #[test]
     fn csv_errors_name_the_line_and_the_column() {
         assert!(parse_instances_csv("").is_err_and(|e| e.contains("no header")));
-        assert!(parse_instances_csv("planner,instance\n").is_err_and(|e| e.starts_with("line 1: ")));
+        assert!(
+            parse_instances_csv("planner,instance\n").is_err_and(|e| e.starts_with("line 1: "))
+        );
         let row = "p,i,4,easy,true,true,0.5,5,1,2,4,1,3,4,0,,5,0";
-        assert_eq!(parse_instances_csv(&format!("{CSV_HEADER}\n{row}\n")).map(|r| r.len()), Ok(1));
+        assert_eq!(
+            parse_instances_csv(&format!("{CSV_HEADER}\n{row}\n")).map(|r| r.len()),
+            Ok(1)
+        );
         let bad = |row: &str| parse_instances_csv(&format!("{CSV_HEADER}\n{row}\n")).unwrap_err();
         assert_eq!(bad("p,i,4"), "line 2: 3 cells, expected 18");
         assert_eq!(

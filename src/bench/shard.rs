@@ -285,9 +285,10 @@ fn join(dirs: &[PathBuf]) -> Result<(Settings, Vec<Record>), CliError> {
             parts.len()
         )));
     }
-    let cases = first.settings.cases().map_err(|e| {
-        CliError::usage(format!("{}: {e}", first.dir.join("bench.json").display()))
-    })?;
+    let cases = first
+        .settings
+        .cases()
+        .map_err(|e| CliError::usage(format!("{}: {e}", first.dir.join("bench.json").display())))?;
     let planners = &first.settings.planners;
     // Each shard's rows must be exactly its instances, planner-major, in the run's order.
     let mut slots: Vec<Vec<Option<Record>>> = vec![vec![None; cases.len()]; planners.len()];
@@ -362,12 +363,17 @@ mod tests {
         assert_eq!(Shard::parse("1/1"), Ok(Shard { k: 1, n: 1 }));
         assert_eq!(Shard::parse("3/8"), Ok(Shard { k: 3, n: 8 }));
         assert_eq!(Shard::parse("8/8").map(|s| s.to_string()), Ok("8/8".into()));
-        for bad in ["", "3", "3/", "/8", "a/b", "-1/4", "+1/4", "1/4/5", " 1/4", "1.0/4"] {
+        for bad in [
+            "", "3", "3/", "/8", "a/b", "-1/4", "+1/4", "1/4/5", " 1/4", "1.0/4",
+        ] {
             let e = Shard::parse(bad).unwrap_err().0;
             assert!(e.starts_with("--shard: expected K/N"), "{bad:?}: {e}");
         }
         let e = Shard::parse("0/0").unwrap_err().0;
-        assert!(e.contains("N (the number of shards) must be at least 1"), "{e}");
+        assert!(
+            e.contains("N (the number of shards) must be at least 1"),
+            "{e}"
+        );
         for bad in ["0/4", "5/4"] {
             let e = Shard::parse(bad).unwrap_err().0;
             assert!(e.contains("K must be between 1 and N = 4"), "{e}");
@@ -378,9 +384,7 @@ mod tests {
     fn shards_partition_the_indices() {
         let n = 3;
         for i in 0..20 {
-            let owners: Vec<usize> = (1..=n)
-                .filter(|&k| Shard { k, n }.holds(i))
-                .collect();
+            let owners: Vec<usize> = (1..=n).filter(|&k| Shard { k, n }.holds(i)).collect();
             assert_eq!(owners, [i % n + 1]);
         }
     }
