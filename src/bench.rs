@@ -77,6 +77,10 @@ pub struct BenchArgs {
     /// Add this many static obstacles to every generated instance (same objects as without).
     #[arg(long, conflicts_with = "instances")]
     pub obstacles: Option<usize>,
+    /// Check tunnels and turns against the side and back walls in every instance (as if each said
+    /// "check_walls": true; instances that become unsolvable count as failures).
+    #[arg(long)]
+    pub check_walls: bool,
 }
 
 /// Largest `--jobs`.
@@ -400,7 +404,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
             crate::generate::check_objects("--objects", n)?;
         }
     }
-    let cases = match &args.instances {
+    let mut cases = match &args.instances {
         Some(dir) => load_dir(dir, args.seed)?,
         None => generate_suite(
             &counts,
@@ -410,6 +414,9 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
             args.obstacles,
         )?,
     };
+    for case in &mut cases {
+        case.scene.check_walls |= args.check_walls;
+    }
     if let Some(out) = &args.out {
         std::fs::create_dir_all(out).map_err(|e| CliError::io(out, "create the directory", &e))?;
     }

@@ -232,6 +232,9 @@ pub fn convert(text: &str) -> Result<Converted, RawError> {
         object_radius: OBJECT_RADIUS,
         objects,
         obstacles: Vec::new(),
+        check_walls: None,
+        object_height: None,
+        shelf_height: None,
     };
     let json = format!("{}\n", instance.to_json());
     if let Err(e) = Scene::from_json(&json) {

@@ -39,6 +39,10 @@ pub struct PlanArgs {
     /// the iterations are split evenly over the trees; same seed and same N, same plan).
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub threads: usize,
+    /// Check tunnels and turns against the side and back walls (as if the instance said
+    /// "check_walls": true).
+    #[arg(long)]
+    pub check_walls: bool,
     /// Write the plan here instead of stdout.
     #[arg(long, short)]
     pub output: Option<PathBuf>,
@@ -65,7 +69,8 @@ pub fn options(
 pub fn run(args: &PlanArgs) -> Result<ExitCode, CliError> {
     let planner = error::planner_with_threads(&args.planner, args.threads)?;
     let options = options(args.time_limit, args.iterations, args.anytime)?;
-    let scene = error::load_scene(&args.instance)?;
+    let mut scene = error::load_scene(&args.instance)?;
+    scene.check_walls |= args.check_walls;
     let name = planner.name().to_string();
     let outcome = plan_checked(planner, &scene, &options, args.seed);
     let file = outcome.plan_file(&scene, &name);

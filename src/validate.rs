@@ -16,12 +16,17 @@ pub struct ValidateArgs {
     pub instance: PathBuf,
     /// The plan file (format: docs/MODEL.md, File formats); extra keys are ignored.
     pub plan: PathBuf,
+    /// Check tunnels and turns against the side and back walls (as if the instance said
+    /// "check_walls": true).
+    #[arg(long)]
+    pub check_walls: bool,
 }
 
 /// Runs `msmcts validate`: exit 0 and the metrics when valid, exit 1 and the violation when a
 /// rule is broken (an unknown object id included), exit 2 on bad input.
 pub fn run(args: &ValidateArgs) -> Result<ExitCode, CliError> {
-    let scene = error::load_scene(&args.instance)?;
+    let mut scene = error::load_scene(&args.instance)?;
+    scene.check_walls |= args.check_walls;
     let plan = error::load_plan(&args.plan)?;
     match validate_plan_file(&scene, &plan) {
         Ok(mut metrics) => {

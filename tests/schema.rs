@@ -305,6 +305,18 @@ fn malformed() -> Vec<(&'static str, Value)> {
             }),
         ),
         (
+            "check_walls not a bool",
+            edit(&|v| v["check_walls"] = json!("yes")),
+        ),
+        (
+            "a negative shelf height",
+            edit(&|v| v["shelf_height"] = json!(-1.0)),
+        ),
+        (
+            "a zero object height",
+            edit(&|v| v["object_height"] = json!(0.0)),
+        ),
+        (
             "a zero obstacle radius",
             edit(&|v| {
                 v["obstacles"] =
@@ -345,11 +357,19 @@ fn what_the_schema_cannot_say_the_parser_still_rejects() {
     outside["objects"][0]["goal"] = json!([19.5, 15.0]);
     let mut narrow = spec_instance();
     narrow["robot"]["path_width"] = json!(1.5);
+    let mut low = spec_instance();
+    low["object_height"] = json!(3.0);
+    low["shelf_height"] = json!(3.0);
+    let mut low_default = spec_instance();
+    // The shelf's default is 5 r_max = 5: objects 6 high do not fit under it.
+    low_default["object_height"] = json!(6.0);
     for (case, value) in [
         ("duplicate id", duplicate),
         ("overlapping starts", overlap),
         ("disc outside the floor", outside),
         ("path narrower than a disc", narrow),
+        ("a shelf no higher than its objects", low),
+        ("objects higher than the default shelf", low_default),
     ] {
         assert_valid(&v, &value, case);
         assert!(Scene::from_json(&value.to_string()).is_err(), "{case}");

@@ -61,7 +61,7 @@
 //! the depth, by at most that much. [`Turn::box_blocks_judge`] and [`Turn::box_blocks_planner`]
 //! take the two sides of that bound as the wall checks do.
 
-use crate::geometry::{Point, TOL, Tunnel};
+use crate::geometry::{Point, TOL, Tunnel, Wall, rectangle_wall_crossed};
 use crate::obstacles::{Obstacle, ObstacleShape, obstacle_blocks_tunnel};
 use crate::plan::{Action, Motion};
 use crate::scene::Scene;
@@ -213,11 +213,17 @@ impl Turn {
         tol: f64,
         clip_y: f64,
         samples: usize,
-    ) -> bool {
+    ) -> Option<Wall> {
         let n = samples.max(1);
-        (0..=n).any(|i| {
+        (0..=n).find_map(|i| {
             let theta = self.theta_lo + self.span * i as f64 / n as f64;
-            rectangle_hits_walls(&self.rectangle(theta, length), width, depth, tol, clip_y)
+            rectangle_wall_crossed(
+                &self.rectangle(theta, length).corners(),
+                width,
+                depth,
+                tol,
+                clip_y,
+            )
         })
     }
 
@@ -226,6 +232,11 @@ impl Turn {
     /// rectangle itself crosses a wall by more than `tol`. It never calls a turn blocked that
     /// is clear; it may miss a crossing of up to `2 tol`.
     pub fn hits_walls_judge(&self, length: f64, width: f64, depth: f64, tol: f64) -> bool {
+        self.wall_hit_judge(length, width, depth, tol).is_some()
+    }
+
+    /// The first wall that [`Turn::hits_walls_judge`] finds crossed (what the judge names).
+    pub fn wall_hit_judge(&self, length: f64, width: f64, depth: f64, tol: f64) -> Option<Wall> {
         let radius = (length * length + self.half_width * self.half_width).sqrt();
         let step = 2.0 * tol / radius.max(1e-12);
         let samples = ((self.span / step).ceil() as usize).clamp(1, JUDGE_WALL_SAMPLES);
@@ -243,6 +254,7 @@ impl Turn {
         let step = self.span / samples as f64;
         let e = radius * step / 2.0;
         self.walls_sampled(length, width, depth, tol - e, -e, samples)
+            .is_some()
     }
 
     /// Whether some of `samples + 1` rectangles (ends included) that the box obstacle `o` can
@@ -326,27 +338,6 @@ impl Turn {
             },
         }
     }
-}
-
-/// Whether the part of rectangle `t` above `y = clip_y` crosses a side wall or the back wall by
-/// more than `tol` (the clipped convex polygon's vertices decide, as for a tunnel).
-fn rectangle_hits_walls(t: &Tunnel, w: f64, d: f64, tol: f64, clip_y: f64) -> bool {
-    let c = t.corners();
-    let check = |p: Point| p.x < -tol || p.x > w + tol || p.y > d + tol;
-    for k in 0..4 {
-        let a = c[k];
-        let b = c[(k + 1) % 4];
-        if a.y >= clip_y && check(a) {
-            return true;
-        }
-        if (a.y < clip_y) != (b.y < clip_y) {
-            let s = (a.y - clip_y) / (a.y - b.y);
-            if check(a + (b - a) * s) {
-                return true;
-            }
-        }
-    }
-    false
 }
 
 /// Which of the two predicates a check uses.

@@ -219,6 +219,7 @@ pub fn try_instance(
         goals: Vec::new(),
         check_walls: false,
         obstacles: Vec::new(),
+        heights: Default::default(),
     };
     for _ in 0..GOAL_DRAWS {
         scene.goals = arrangement(params, objects, &mut rng)?;

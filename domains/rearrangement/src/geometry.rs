@@ -155,26 +155,81 @@ impl Tunnel {
     /// Whether the part of the tunnel inside the shelf (`y >= 0`) crosses a side wall
     /// (`x = 0`, `x = w`) or the back wall (`y = d`) by more than `tol`.
     pub fn hits_walls(&self, w: f64, d: f64, tol: f64) -> bool {
-        let c = self.corners();
-        // Clip the convex rectangle to the half-plane y >= 0 and test the clipped polygon's
-        // vertices: a convex polygon lies within the walls iff its vertices do.
-        for k in 0..4 {
-            let a = c[k];
-            let b = c[(k + 1) % 4];
-            let check = |p: Point| p.x < -tol || p.x > w + tol || p.y > d + tol;
-            if a.y >= 0.0 && check(a) {
-                return true;
-            }
-            if (a.y < 0.0) != (b.y < 0.0) {
-                let t = a.y / (a.y - b.y);
-                let p = a + (b - a) * t;
-                if check(p) {
-                    return true;
-                }
+        self.wall_crossed(w, d, tol).is_some()
+    }
+
+    /// The first wall (left, right, back) that the part of the tunnel inside the shelf
+    /// (`y >= 0`) crosses by more than `tol`, if any.
+    pub fn wall_crossed(&self, w: f64, d: f64, tol: f64) -> Option<Wall> {
+        rectangle_wall_crossed(&self.corners(), w, d, tol, 0.0)
+    }
+}
+
+/// A wall of the shelf (the front is open).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wall {
+    /// The side wall at `x = 0`.
+    Left,
+    /// The side wall at `x = width`.
+    Right,
+    /// The back wall at `y = depth`.
+    Back,
+}
+
+impl Wall {
+    /// `"left"`, `"right"` or `"back"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Wall::Left => "left",
+            Wall::Right => "right",
+            Wall::Back => "back",
+        }
+    }
+}
+
+impl std::fmt::Display for Wall {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "the {} wall", self.name())
+    }
+}
+
+/// The first wall that the part above `y = clip_y` of the convex rectangle with corners `c`
+/// crosses by more than `tol`: the clipped polygon's vertices decide (a convex polygon lies
+/// within the walls iff its vertices do).
+pub(crate) fn rectangle_wall_crossed(
+    c: &[Point; 4],
+    w: f64,
+    d: f64,
+    tol: f64,
+    clip_y: f64,
+) -> Option<Wall> {
+    let check = |p: Point| {
+        if p.x < -tol {
+            Some(Wall::Left)
+        } else if p.x > w + tol {
+            Some(Wall::Right)
+        } else if p.y > d + tol {
+            Some(Wall::Back)
+        } else {
+            None
+        }
+    };
+    for k in 0..4 {
+        let a = c[k];
+        let b = c[(k + 1) % 4];
+        if a.y >= clip_y
+            && let Some(wall) = check(a)
+        {
+            return Some(wall);
+        }
+        if (a.y < clip_y) != (b.y < clip_y) {
+            let s = (a.y - clip_y) / (a.y - b.y);
+            if let Some(wall) = check(a + (b - a) * s) {
+                return Some(wall);
             }
         }
-        false
     }
+    None
 }
 
 #[cfg(test)]
@@ -226,6 +281,13 @@ mod tests {
         assert!(!back.hits_walls(20.0, 20.0, TOL));
         let too_far = Tunnel::new(home, Point::new(10.0, 19.5), 1.0, 4.0);
         assert!(too_far.hits_walls(20.0, 20.0, TOL));
+        assert_eq!(too_far.wall_crossed(20.0, 20.0, TOL), Some(Wall::Back));
+        assert_eq!(corner.wall_crossed(20.0, 20.0, TOL).map(Wall::name), Some("back"));
+        // Towards (2, 10) the tunnel's far left corner is at x = -0.22: the left wall only.
+        let left = Tunnel::new(home, Point::new(2.0, 10.0), 1.0, 4.0);
+        assert_eq!(left.wall_crossed(20.0, 20.0, TOL), Some(Wall::Left));
+        let right = Tunnel::new(home, Point::new(18.0, 10.0), 1.0, 4.0);
+        assert_eq!(right.wall_crossed(20.0, 20.0, TOL), Some(Wall::Right));
     }
 
     #[test]

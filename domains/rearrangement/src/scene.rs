@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::geometry::{Point, TOL, Tunnel, discs_overlap, inside_floor};
+use crate::geometry::{Point, TOL, Tunnel, Wall, discs_overlap, inside_floor};
 use crate::obstacles::{
     Obstacle, ObstacleShape, obstacle_blocks_tunnel, obstacle_overlaps_disc, obstacles_overlap,
 };
@@ -88,6 +88,18 @@ pub struct Instance {
     /// Static obstacles (optional; omitted when empty).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub obstacles: Vec<ObstacleSpec>,
+    /// Whether tunnels and turns are checked against the side and back walls (optional, default
+    /// `false`, as in the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub check_walls: Option<bool>,
+    /// Height of the objects in the 3D simulation (optional; default three times the largest
+    /// radius). The plane model does not use it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub object_height: Option<f64>,
+    /// Height of the shelf's ceiling in the 3D simulation (optional; default five times the
+    /// largest radius; must exceed the object height). The plane model does not use it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shelf_height: Option<f64>,
 }
 
 /// Why an instance is bad input: the field (a JSON path such as `objects[2].start`) and the
@@ -171,11 +183,23 @@ pub struct Scene {
     pub starts: Vec<Point>,
     /// Goal centres.
     pub goals: Vec<Point>,
-    /// Whether tunnels are also checked against the side and back walls (off by default, as in
-    /// the paper; not part of the file format).
+    /// Whether tunnels and turns are also checked against the side and back walls (the
+    /// instance's `check_walls`; off by default, as in the paper).
     pub check_walls: bool,
     /// Static obstacles (docs/MODEL.md, *Static obstacles*); usually empty.
     pub obstacles: Vec<Obstacle>,
+    /// The instance's `object_height` and `shelf_height` as written (the 3D simulation's; the
+    /// plane model ignores them), kept so that [`Scene::to_instance`] writes them back.
+    pub heights: Heights,
+}
+
+/// The optional heights of an instance (docs/MODEL.md, *Simulation*), in scene units.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Heights {
+    /// `object_height`, when given.
+    pub object: Option<f64>,
+    /// `shelf_height`, when given.
+    pub shelf: Option<f64>,
 }
 
 fn check_number(field: &str, v: f64) -> Result<(), SceneError> {
@@ -232,8 +256,9 @@ impl Scene {
             radii: Vec::with_capacity(n),
             starts: Vec::with_capacity(n),
             goals: Vec::with_capacity(n),
-            check_walls: false,
+            check_walls: inst.check_walls.unwrap_or(false),
             obstacles: Vec::new(),
+            heights: Heights::default(),
         };
         let mut seen = std::collections::HashMap::new();
         for (i, o) in inst.objects.iter().enumerate() {
@@ -294,6 +319,7 @@ impl Scene {
             }
         }
         scene.obstacles = check_obstacles(inst, &scene, &seen)?;
+        scene.heights = check_heights(inst, r_max)?;
         Ok(scene)
     }
 
@@ -325,6 +351,9 @@ impl Scene {
                 })
                 .collect(),
             obstacles: self.obstacles.iter().map(obstacle_spec).collect(),
+            check_walls: self.check_walls.then_some(true),
+            object_height: self.heights.object,
+            shelf_height: self.heights.shelf,
         }
     }
 
@@ -360,6 +389,16 @@ impl Scene {
         !self.check_walls || !t.hits_walls(self.width, self.depth, tol)
     }
 
+    /// The wall that the tunnel crosses by more than `tol` when [`Scene::check_walls`] is on
+    /// (`None` when it is off or the tunnel is clear).
+    pub fn wall_crossed(&self, t: &Tunnel, tol: f64) -> Option<Wall> {
+        if self.check_walls {
+            t.wall_crossed(self.width, self.depth, tol)
+        } else {
+            None
+        }
+    }
+
     /// Whether disc `j` at `q` blocks the tunnel `t` (docs/MODEL.md, *Tunnels and tolerances*;
     /// tolerance `tol`).
     pub fn blocks(&self, t: &Tunnel, j: usize, q: Point, tol: f64) -> bool {
@@ -380,6 +419,40 @@ impl Scene {
             .filter(move |&(j, &q)| Some(j) != except && t.blocked_by(q, self.radii[j], tol))
             .map(|(j, _)| j)
     }
+}
+
+/// Checks the optional heights of the simulation (docs/MODEL.md, *Simulation*): positive, and
+/// the shelf (given or by default `5 r_max`) higher than the objects (given or `3 r_max`).
+fn check_heights(inst: &Instance, r_max: f64) -> Result<Heights, SceneError> {
+    if let Some(h) = inst.object_height {
+        check_size("object_height", h)?;
+    }
+    if let Some(h) = inst.shelf_height {
+        check_size("shelf_height", h)?;
+    }
+    // Without objects the defaults follow `object_radius`.
+    let r_max = if inst.objects.is_empty() {
+        inst.object_radius
+    } else {
+        r_max
+    };
+    let object = inst.object_height.unwrap_or(3.0 * r_max);
+    let shelf = inst.shelf_height.unwrap_or(5.0 * r_max);
+    if (inst.object_height.is_some() || inst.shelf_height.is_some()) && shelf <= object {
+        let field = if inst.shelf_height.is_some() {
+            "shelf_height"
+        } else {
+            "object_height"
+        };
+        return Err(SceneError::new(
+            field,
+            format!("the shelf height {shelf} must exceed the object height {object}"),
+        ));
+    }
+    Ok(Heights {
+        object: inst.object_height,
+        shelf: inst.shelf_height,
+    })
 }
 
 /// The file form of an obstacle.
@@ -551,14 +624,32 @@ impl Scene {
             .position(|o| obstacle_overlaps_disc(o, p, r, tol))
     }
 
+    /// What never moves and blocks the tunnel `t` (tolerance [`TOL`]): the first obstacle (by
+    /// index) that does, else the wall it crosses when the scene checks walls.
+    pub fn static_blocker(&self, t: &Tunnel) -> Option<StaticBlocker> {
+        if let Some(k) = self.obstacle_blocking(t, TOL) {
+            return Some(StaticBlocker::Obstacle(k));
+        }
+        self.wall_crossed(t, TOL).map(StaticBlocker::Wall)
+    }
+
+    /// How a reason names a static blocker: `obstacle "post"` or `the left wall`.
+    pub fn describe_static(&self, b: StaticBlocker) -> String {
+        match b {
+            StaticBlocker::Obstacle(k) => format!("obstacle {:?}", self.obstacles[k].id),
+            StaticBlocker::Wall(w) => w.to_string(),
+        }
+    }
+
     /// The objects that can never move (docs/MODEL.md, *Static obstacles*): an object at its
-    /// goal whose tunnel an obstacle, or an object that can never move, blocks; found by
-    /// applying the rule until nothing changes. For each, what blocks it first: an obstacle
-    /// (`Err(k)`) or an object (`Ok(j)`). Empty when the scene has no obstacles.
-    pub fn immovable_objects(&self) -> Vec<Option<Result<usize, usize>>> {
+    /// goal whose tunnel an obstacle, a checked wall, or an object that can never move blocks;
+    /// found by applying the rule until nothing changes. For each, what blocks it first: a
+    /// static blocker (`Err`) or an object (`Ok(j)`). Empty when the scene has no obstacles and
+    /// does not check walls.
+    pub fn immovable_objects(&self) -> Vec<Option<Result<usize, StaticBlocker>>> {
         let n = self.len();
-        let mut stuck: Vec<Option<Result<usize, usize>>> = vec![None; n];
-        if self.obstacles.is_empty() {
+        let mut stuck: Vec<Option<Result<usize, StaticBlocker>>> = vec![None; n];
+        if self.obstacles.is_empty() && !self.check_walls {
             return stuck;
         }
         let at_goal: Vec<bool> = (0..n)
@@ -572,8 +663,8 @@ impl Scene {
                     continue;
                 }
                 let t = self.tunnel(self.starts[i], i);
-                let by = match self.obstacle_blocking(&t, TOL) {
-                    Some(k) => Some(Err(k)),
+                let by = match self.static_blocker(&t) {
+                    Some(b) => Some(Err(b)),
                     None => (0..n)
                         .find(|&j| {
                             j != i && stuck[j].is_some() && self.blocks(&t, j, self.starts[j], TOL)
@@ -589,13 +680,14 @@ impl Scene {
         stuck
     }
 
-    /// Why no plan can exist because of the obstacles, or `None` (docs/MODEL.md, *Static
-    /// obstacles*): an object away from its goal whose picking tunnel at its start or placing
-    /// tunnel at its goal an obstacle blocks, or an object that can never move (see
-    /// [`Scene::immovable_objects`]) blocks. The reason names the object and what blocks it.
-    /// Cheap, and `None` at once without obstacles: every planner calls it before planning.
+    /// Why no plan can exist because of the obstacles or the checked walls, or `None`
+    /// (docs/MODEL.md, *Static obstacles*): an object away from its goal whose picking tunnel at
+    /// its start or placing tunnel at its goal an obstacle or a checked wall blocks, or an
+    /// object that can never move (see [`Scene::immovable_objects`]) blocks. The reason names
+    /// the object and what blocks it. Cheap, and `None` at once without obstacles and wall
+    /// checks: every planner calls it before planning.
     pub fn obstacle_infeasibility(&self) -> Option<String> {
-        if self.obstacles.is_empty() {
+        if self.obstacles.is_empty() && !self.check_walls {
             return None;
         }
         let stuck = self.immovable_objects();
@@ -616,8 +708,9 @@ impl Scene {
                         ));
                         j = next;
                     }
-                    Some(Err(k)) => {
-                        s.push_str(&format!(" obstacle {:?}", self.obstacles[k].id));
+                    Some(Err(b)) => {
+                        s.push(' ');
+                        s.push_str(&self.describe_static(b));
                         break;
                     }
                     None => break,
@@ -642,10 +735,17 @@ impl Scene {
                 ),
             ] {
                 let t = self.tunnel(p, i);
-                if let Some(k) = self.obstacle_blocking(&t, TOL) {
+                if let Some(b) = self.static_blocker(&t) {
+                    let verb = match b {
+                        StaticBlocker::Obstacle(_) => "is blocked by",
+                        StaticBlocker::Wall(_) => "crosses",
+                    };
                     return Some(format!(
-                        "object {:?} {what} ({}, {}) is blocked by obstacle {:?}",
-                        self.ids[i], p.x, p.y, self.obstacles[k].id
+                        "object {:?} {what} ({}, {}) {verb} {}",
+                        self.ids[i],
+                        p.x,
+                        p.y,
+                        self.describe_static(b)
                     ));
                 }
                 if let Some(j) = (0..self.len()).find(|&j| {
@@ -663,4 +763,14 @@ impl Scene {
         }
         None
     }
+}
+
+/// Something that never moves and may block a tunnel: a static obstacle (by index) or a wall
+/// the scene checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StaticBlocker {
+    /// The obstacle of this index.
+    Obstacle(usize),
+    /// A checked wall.
+    Wall(Wall),
 }

@@ -215,13 +215,13 @@ pub fn check_action(
             "to"
         };
         let t = scene.tunnel(p, k);
-        if !scene.tunnel_clear_of_walls(&t, TOL) {
+        if let Some(wall) = scene.wall_crossed(&t, TOL) {
             return Err(Violation {
                 step,
                 rule,
                 objects: vec![k],
                 message: format!(
-                    "step {step}: {verb} {id:?} {dir} {} crosses a wall of the shelf",
+                    "step {step}: {verb} {id:?} {dir} {} crosses {wall} of the shelf",
                     pt(p)
                 ),
             });
@@ -317,7 +317,14 @@ pub fn check_motion(
                 .map(|&o| format!("obstacle {:?}", scene.obstacles[o].id))
                 .collect();
             let what = match (blockers.is_empty(), named.is_empty()) {
-                (true, true) => "a wall of the shelf".to_string(),
+                (true, true) => match scene.check_walls {
+                    true => turn
+                        .wall_hit_judge(length, scene.width, scene.depth, TOL)
+                        .map_or("a wall of the shelf".to_string(), |w| {
+                            format!("{w} of the shelf")
+                        }),
+                    false => "a wall of the shelf".to_string(),
+                },
                 (false, true) => list_at(scene, &blockers, arrangement),
                 (true, false) => named.join(" and "),
                 (false, false) => format!(

@@ -57,6 +57,7 @@ fn setup() -> impl Strategy<Value = Setup> {
                 goals: vec![Point::new(tx, ty)],
                 check_walls: false,
                 obstacles,
+                heights: Default::default(),
             },
             from: Point::new(fx, fy),
             to: Point::new(tx, ty),

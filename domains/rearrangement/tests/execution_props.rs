@@ -46,6 +46,7 @@ fn setup() -> impl Strategy<Value = Setup> {
                     starts,
                     check_walls: walls,
                     obstacles: Vec::new(),
+                    heights: Default::default(),
                 },
                 from: Point::new(fx, fy),
                 to: Point::new(tx, ty),

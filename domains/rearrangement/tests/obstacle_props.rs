@@ -13,7 +13,7 @@ use rearrangement::obstacles::{
 };
 use rearrangement::planner::{PlanFailure, PlanOptions};
 use rearrangement::registry::{BASELINE_PLANNERS, PLANNER_NAMES, planner_by_name};
-use rearrangement::scene::Scene;
+use rearrangement::scene::{Scene, StaticBlocker};
 use rearrangement::validate::validate;
 
 fn tunnel_strategy() -> impl Strategy<Value = Tunnel> {
@@ -206,7 +206,11 @@ fn the_unsolvable_rule_follows_a_chain_of_two() {
     assert!(!t(scene.goals[2]).blocked_by(scene.starts[0], 1.0, TOL));
     assert!(t(scene.goals[2]).blocked_by(scene.starts[1], 1.0, TOL));
     let stuck = scene.immovable_objects();
-    assert_eq!(stuck[0], Some(Err(0)), "c: held by the post");
+    assert_eq!(
+        stuck[0],
+        Some(Err(StaticBlocker::Obstacle(0))),
+        "c: held by the post"
+    );
     assert_eq!(stuck[1], Some(Ok(0)), "d: held by c");
     assert_eq!(stuck[2], None);
     let reason = scene.obstacle_infeasibility().expect("unsolvable");

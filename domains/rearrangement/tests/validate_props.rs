@@ -207,7 +207,11 @@ fn walls_when_asked() {
     s.check_walls = true;
     let e = validate(&s, &plan).unwrap_err();
     assert_eq!((e.step, e.rule), (0, Rule::PlaceTunnel));
-    assert!(e.message.contains("crosses a wall"));
+    assert!(
+        e.message.contains("crosses the back wall of the shelf"),
+        "{}",
+        e.message
+    );
 }
 
 #[test]
