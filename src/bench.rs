@@ -464,6 +464,18 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
             .map_or(String::new(), |n| format!(" and {n} iterations")),
         wall.as_secs_f64()
     );
+    let header = if args.check_walls {
+        let unsolvable = cases
+            .iter()
+            .filter(|c| c.scene.obstacle_infeasibility().is_some())
+            .count();
+        format!(
+            "{header} Walls checked: {unsolvable} of {} instances are unsolvable by the rule (a start or goal tunnel crosses a wall).",
+            cases.len()
+        )
+    } else {
+        header
+    };
 
     if args.scaling {
         let mut points = Vec::new();
