@@ -209,6 +209,16 @@ fn read_text(path: &Path) -> PyResult<String> {
     })
 }
 
+/// The checked scene of an instance argument, with its wall checks set by `check_walls` (`None`:
+/// the instance's `"check_walls"`).
+fn load_scene_walls(obj: &Bound<'_, PyAny>, check_walls: Option<bool>) -> PyResult<Scene> {
+    let mut scene = load_scene(obj)?;
+    if let Some(walls) = check_walls {
+        scene.check_walls = walls;
+    }
+    Ok(scene)
+}
+
 /// The checked scene of an instance argument.
 fn load_scene(obj: &Bound<'_, PyAny>) -> PyResult<Scene> {
     match source("instance", obj)? {
@@ -307,7 +317,10 @@ fn invalid_plan(py: Python<'_>, v: &Violation) -> PyErr {
 /// iterations split evenly over them; the same seed and the same ``threads`` give the same
 /// plan, a different ``threads`` in general another one; more than 1 only for the MS-MCTS
 /// family, the planners of ``planners()`` named ``ms-mcts...``; anything else raises
-/// ``ValueError``).
+/// ``ValueError``), ``check_walls`` (``None``: the instance's ``"check_walls"``; ``True`` or
+/// ``False`` overrides it: with walls checked, tunnels and turns may not cross the side or back
+/// walls, and a start or goal tunnel that crosses one makes the instance unsolvable, answered at
+/// once).
 ///
 /// The GIL is released while the planner runs, so other Python threads go on. Ctrl-C (or any
 /// signal whose handler raises) stops the planner through its cancel flag and raises
@@ -317,8 +330,8 @@ fn invalid_plan(py: Python<'_>, v: &Violation) -> PyErr {
 /// and ``TypeError`` for an argument of the wrong type.
 #[pyfunction]
 #[pyo3(
-    signature = (instance, planner = DEFAULT_PLANNER, seed = None, time_limit = Some(60.0), iterations = None, anytime = false, threads = None),
-    text_signature = "(instance, planner='ms-mcts-fvs', seed=0, time_limit=60.0, iterations=None, anytime=False, threads=1)"
+    signature = (instance, planner = DEFAULT_PLANNER, seed = None, time_limit = Some(60.0), iterations = None, anytime = false, threads = None, check_walls = None),
+    text_signature = "(instance, planner='ms-mcts-fvs', seed=0, time_limit=60.0, iterations=None, anytime=False, threads=1, check_walls=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
@@ -330,6 +343,7 @@ fn plan<'py>(
     iterations: Option<&Bound<'py, PyAny>>,
     anytime: bool,
     threads: Option<&Bound<'py, PyAny>>,
+    check_walls: Option<bool>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let seed = seed.map(|s| uint("seed", s)).transpose()?.unwrap_or(0);
     let iterations = iterations.map(|i| uint("iterations", i)).transpose()?;
@@ -363,7 +377,7 @@ fn plan<'py>(
         )));
     };
     check_threads(planner, threads).map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
-    let scene = load_scene(instance)?;
+    let scene = load_scene_walls(instance, check_walls)?;
     let name = chosen.name().to_string();
     let cancel = Arc::new(AtomicBool::new(false));
     let options = PlanOptions {
@@ -438,13 +452,17 @@ fn wait_for_plan(
 /// that breaks a rule, an unknown object id, a static obstacle in the way and the three
 /// execution rules (a reach out of range, a turn that sweeps through an object or a wall,
 /// waypoints that are not those of the reach) included; ``ValueError`` for bad input.
+///
+/// ``check_walls``: ``None`` judges walls as the instance says, a bool overrides it.
 #[pyfunction]
+#[pyo3(signature = (instance, plan, check_walls = None))]
 fn validate<'py>(
     py: Python<'py>,
     instance: &Bound<'py, PyAny>,
     plan: &Bound<'py, PyAny>,
+    check_walls: Option<bool>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let scene = load_scene(instance)?;
+    let scene = load_scene_walls(instance, check_walls)?;
     let plan = load_plan(plan)?;
     match py.detach(|| validate_plan_file(&scene, &plan)) {
         Ok(mut metrics) => {
@@ -460,13 +478,16 @@ fn validate<'py>(
 /// bounds*), as a dict: ``steps`` (objects off their goal), ``relocation`` (sum of start-goal
 /// distances), ``steps_tight`` (``steps`` plus a minimum feedback vertex set of the precedence
 /// graph) and ``steps_tight_exact`` (whether that search finished; when not, ``steps_tight`` is
-/// a weaker bound that still holds).
+/// a weaker bound that still holds). ``check_walls`` is accepted as in ``plan`` (the bounds
+/// hold with and without wall checks).
 #[pyfunction]
+#[pyo3(signature = (instance, check_walls = None))]
 fn lower_bounds<'py>(
     py: Python<'py>,
     instance: &Bound<'py, PyAny>,
+    check_walls: Option<bool>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let scene = load_scene(instance)?;
+    let scene = load_scene_walls(instance, check_walls)?;
     let lb = py.detach(|| scene_lower_bounds(&scene));
     let d = PyDict::new(py);
     d.set_item("steps", lb.steps)?;
@@ -589,7 +610,9 @@ fn planners() -> Vec<&'static str> {
 /// ``plan``, ``validate``, ``lower_bounds``, ``generate``, ``render_svg`` and ``planners``, with
 /// instances and plans as dicts in the JSON formats of the command line (or paths to such
 /// files). See docs/MODEL.md, *Python*.
-#[pymodule(name = "msmcts")]
+///
+/// This is the compiled core, ``msmcts._core``; import ``msmcts``, which re-exports it.
+#[pymodule(name = "_core")]
 mod msmcts_module {
     #[pymodule_export]
     use super::{InvalidPlan, generate, lower_bounds, plan, planners, render_svg, validate};

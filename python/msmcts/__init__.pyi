@@ -3,7 +3,7 @@
 Instances and plans are dicts in the JSON formats of the command line (docs/MODEL.md,
 *File formats*), or paths (``str`` or ``os.PathLike``) to such files; a ``str`` is always a path.
 Bad input raises ``ValueError`` naming the field (or the file and the field) and the problem.
-See docs/MODEL.md, *Python*.
+See docs/MODEL.md, *Python*. The 3D simulation is ``msmcts.sim`` (the ``sim`` extra).
 """
 
 import os
@@ -38,6 +38,7 @@ def plan(
     iterations: Optional[int] = None,
     anytime: bool = False,
     threads: int = 1,
+    check_walls: Optional[bool] = None,
 ) -> Dict[str, Any]:
     """Plans ``instance`` and returns the plan dict ``msmcts plan`` writes.
 
@@ -57,13 +58,18 @@ def plan(
     every MS-MCTS stage with that many trees on as many threads, the iterations split evenly
     over them: the same seed and ``threads`` give the same plan, another ``threads`` in general
     another plan. More than 1 is for the MS-MCTS family only (``ms-mcts...``); 0, more than 64
-    or more than 1 for another planner raises ``ValueError``.
+    or more than 1 for another planner raises ``ValueError``. ``check_walls`` (``None``: the
+    instance's ``"check_walls"``; a bool overrides it) keeps tunnels and turns clear of the side
+    and back walls; a start or goal tunnel that crosses one makes the instance unsolvable,
+    answered at once with the object and the wall in the reason.
 
     The GIL is released while planning; Ctrl-C raises ``KeyboardInterrupt`` within about 0.1 s.
     Raises ``ValueError`` for bad input and ``TypeError`` for an argument of the wrong type.
     """
 
-def validate(instance: _Source, plan: _Source) -> Dict[str, Any]:
+def validate(
+    instance: _Source, plan: _Source, check_walls: Optional[bool] = None
+) -> Dict[str, Any]:
     """The metrics of a valid plan (those ``msmcts validate`` prints).
 
     Keys: ``steps``, ``relocation_distance``, ``gripper_distance``,
@@ -71,10 +77,12 @@ def validate(instance: _Source, plan: _Source) -> Dict[str, Any]:
     gives its ``retrieval_reach``), ``lower_bound_steps``, ``lower_bound_relocation``,
     ``lower_bound_steps_tight`` (and ``lower_bound_steps_tight_exact: False`` when that bound is
     not the exact one). Raises ``InvalidPlan`` for a plan that breaks a rule (static obstacles
-    and the three execution rules included), ``ValueError`` for bad input.
+    and the three execution rules included), ``ValueError`` for bad input. ``check_walls``
+    (``None``: the instance's value) also judges the walls; a crossing is reported under
+    ``pick-tunnel``, ``place-tunnel`` or ``rotation-blocked`` naming the wall.
     """
 
-def lower_bounds(instance: _Source) -> Dict[str, Any]:
+def lower_bounds(instance: _Source, check_walls: Optional[bool] = None) -> Dict[str, Any]:
     """Lower bounds on any valid plan: ``steps``, ``relocation``, ``steps_tight`` and
     ``steps_tight_exact`` (docs/MODEL.md, *Metrics and lower bounds*)."""
 

@@ -1,0 +1,373 @@
+"""The MJCF world of an instance: the shelf, its objects and obstacles, and the arm of the linear
+motion planner. Pure Python (no MuJoCo needed to build the XML).
+
+Every length of the instance is in scene units; the XML is in metres, one scene unit being
+``unit`` metres. Names: ``floor``, ``wall:left``, ``wall:right``, ``wall:back``, ``ceiling``,
+``table``; each object a body and a geom ``object:<id>`` (a free joint ``object:<id>``, a weld
+``grasp:<id>`` to the hand); each obstacle a geom ``obstacle:<id>``; the arm's parts ``arm:...``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional, Tuple
+from xml.sax.saxutils import quoteattr
+
+# The colours of ``msmcts render`` (the first ten; then golden-angle hues).
+_PALETTE = [
+    "#1f77b4",
+    "#ff7f0e",
+    "#2ca02c",
+    "#d62728",
+    "#9467bd",
+    "#8c564b",
+    "#e377c2",
+    "#7f7f7f",
+    "#bcbd22",
+    "#17becf",
+]
+
+#: Collision groups (MuJoCo's contype / conaffinity bits): the world and the objects collide
+#: with everything; the arm (and the object it handles) with the world and the objects only.
+WORLD_BITS = (1, 1)
+ARM_BITS = (2, 1)
+
+
+def colour(i: int) -> Tuple[float, float, float]:
+    """The RGB colour (0..1) of object ``i``, as ``msmcts render`` draws it."""
+    if i < len(_PALETTE):
+        h = _PALETTE[i]
+        return tuple(int(h[k : k + 2], 16) / 255.0 for k in (1, 3, 5))  # type: ignore[return-value]
+    hue = (i * 137.507764) % 360.0
+    return _hsl(hue / 360.0, 0.65, 0.45)
+
+
+def _hsl(h: float, s: float, l: float) -> Tuple[float, float, float]:
+    import colorsys
+
+    r, g, b = colorsys.hls_to_rgb(h, l, s)
+    return (r, g, b)
+
+
+def load_json(arg: str, value: Any) -> Dict[str, Any]:
+    """A dict argument as is, or the JSON file a ``str`` / ``os.PathLike`` names."""
+    if isinstance(value, (str, os.PathLike)):
+        path = os.fspath(value)
+        try:
+            with open(path, encoding="utf-8") as f:
+                text = f.read()
+        except OSError as e:
+            raise ValueError(f"{path}: cannot read the file: {e.strerror or e}") from None
+        try:
+            loaded = json.loads(text)
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{path}: malformed JSON: {e}") from None
+        if not isinstance(loaded, dict):
+            raise ValueError(f"{path}: the {arg} must be a JSON object")
+        return loaded
+    if isinstance(value, dict):
+        return value
+    raise TypeError(f"{arg}: expected a dict or a path, got {type(value).__name__}")
+
+
+@dataclass
+class Obstacle:
+    id: str
+    shape: str
+    center: Tuple[float, float]
+    radius: float = 0.0
+    half_extents: Tuple[float, float] = (0.0, 0.0)
+    angle: float = 0.0
+
+
+@dataclass
+class World:
+    """The geometry of an instance in scene units, with the sizes the simulation derives."""
+
+    width: float
+    depth: float
+    home: Tuple[float, float]
+    path_width: float
+    ids: List[str]
+    radii: List[float]
+    starts: List[Tuple[float, float]]
+    goals: List[Tuple[float, float]]
+    obstacles: List[Obstacle]
+    object_height: float
+    shelf_height: float
+    check_walls: bool
+    r_max: float
+    # Derived sizes of the arm.
+    sections: int = 0
+    section_length: float = 0.0
+    max_reach: float = 0.0
+    index: Dict[str, int] = field(default_factory=dict)
+
+    @staticmethod
+    def from_instance(inst: Dict[str, Any]) -> "World":
+        """The world of an instance dict that the core parser accepted."""
+        ws, robot = inst["workspace"], inst["robot"]
+        base_r = float(inst["object_radius"])
+        objs = inst.get("objects", [])
+        radii = [float(o.get("radius", base_r)) for o in objs]
+        r_max = max(radii) if radii else base_r
+        obstacles = []
+        for o in inst.get("obstacles", []):
+            obstacles.append(
+                Obstacle(
+                    id=str(o["id"]),
+                    shape=o["shape"],
+                    center=(float(o["center"][0]), float(o["center"][1])),
+                    radius=float(o.get("radius", 0.0) or 0.0),
+                    half_extents=tuple(o.get("half_extents", (0.0, 0.0))),  # type: ignore[arg-type]
+                    angle=float(o.get("angle", 0.0) or 0.0),
+                )
+            )
+        w = World(
+            width=float(ws["width"]),
+            depth=float(ws["depth"]),
+            home=(float(robot["home"][0]), float(robot["home"][1])),
+            path_width=float(robot["path_width"]),
+            ids=[str(o["id"]) for o in objs],
+            radii=radii,
+            starts=[(float(o["start"][0]), float(o["start"][1])) for o in objs],
+            goals=[(float(o["goal"][0]), float(o["goal"][1])) for o in objs],
+            obstacles=obstacles,
+            object_height=float(inst.get("object_height", 3.0 * r_max)),
+            shelf_height=float(inst.get("shelf_height", 5.0 * r_max)),
+            check_walls=bool(inst.get("check_walls", False)),
+            r_max=r_max,
+        )
+        w.index = {k: i for i, k in enumerate(w.ids)}
+        hx, hy = w.home
+        corners = [(0.0, 0.0), (w.width, 0.0), (0.0, w.depth), (w.width, w.depth)]
+        w.max_reach = max(math.hypot(x - hx, y - hy) for x, y in corners) + r_max
+        # Telescoping sections, each half the path width long (at least), that retract into
+        # the base: the arm at reach 0 ends r_max + one section behind the home.
+        w.section_length = 0.5 * w.path_width
+        w.sections = max(1, math.ceil(w.max_reach / w.section_length))
+        w.section_length = w.max_reach / w.sections
+        return w
+
+    # Heights of the arm: between 0.3 and 0.7 of the object height.
+    @property
+    def arm_z(self) -> float:
+        return 0.5 * self.object_height
+
+    @property
+    def arm_half_height(self) -> float:
+        return 0.2 * self.object_height
+
+    @property
+    def base_radius(self) -> float:
+        return 0.8 * min(abs(self.home[1]), 0.5 * self.path_width)
+
+    @property
+    def finger_range(self) -> Tuple[float, float]:
+        """The fingers' extent along the arm, relative to the grip point (the held object's
+        centre): from behind the largest object to half the smallest radius in front."""
+        r_min = min(self.radii) if self.radii else self.r_max
+        return (-self.r_max, 0.5 * r_min)
+
+    @property
+    def finger_thickness(self) -> float:
+        return 0.1 * self.path_width
+
+
+def _f(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def _v(*xs: float) -> str:
+    return " ".join(_f(x) for x in xs)
+
+
+def scene_xml_of(w: World, unit: float) -> str:
+    """The MJCF of world ``w`` with one scene unit = ``unit`` metres."""
+    u = unit
+    W, D, H = w.width * u, w.depth * u, w.shelf_height * u
+    t = 0.5 * w.r_max * u  # wall, floor and ceiling thickness
+    hx, hy = w.home[0] * u, w.home[1] * u
+    oh = w.object_height * u
+    pw = w.path_width * u
+    az, ah = w.arm_z * u, w.arm_half_height * u
+    contype = lambda bits: f'contype="{bits[0]}" conaffinity="{bits[1]}"'  # noqa: E731
+    world_c, arm_c = contype(WORLD_BITS), contype(ARM_BITS)
+    out: List[str] = []
+    add = out.append
+    add('<mujoco model="msmcts shelf">')
+    add('  <compiler angle="radian" autolimits="true"/>')
+    add(
+        '  <option timestep="0.002" integrator="implicitfast" cone="elliptic" '
+        'impratio="10"/>'
+    )
+    add('  <visual><global offwidth="1920" offheight="1080"/><quality shadowsize="2048"/></visual>')
+    add("  <default>")
+    add('    <geom friction="0.8 0.01 0.001" solref="0.004 1" solimp="0.95 0.99 0.0005"/>')
+    add("  </default>")
+    add("  <asset>")
+    add(
+        '    <texture name="grid" type="2d" builtin="checker" rgb1=".93 .91 .86" '
+        'rgb2=".88 .86 .80" width="256" height="256"/>'
+    )
+    add('    <material name="floor" texture="grid" texrepeat="8 8"/>')
+    add("  </asset>")
+    add("  <worldbody>")
+    add('    <light name="top" pos="%s" dir="0 0.3 -1" diffuse=".8 .8 .8"/>' % _v(W / 2, D / 3, 3 * H + D))
+    add('    <light name="front" pos="%s" dir="0 1 -0.6" diffuse=".4 .4 .4"/>' % _v(W / 2, hy - D, H + D / 2))
+    add('    <body name="shelf:centre" pos="%s"/>' % _v(W / 2, 0.45 * D, 0.0))
+    add(
+        '    <camera name="front" mode="targetbody" target="shelf:centre" pos="%s" fovy="45"/>'
+        % _v(W / 2, hy - 0.9 * D, H + 0.9 * D)
+    )
+    add(
+        '    <camera name="top" pos="%s" xyaxes="1 0 0 0 1 0" fovy="50"/>'
+        % _v(W / 2, (D + hy) / 2, 1.25 * max(W, D - hy) + H)
+    )
+    add(
+        '    <geom name="floor" type="box" pos="%s" size="%s" material="floor" %s/>'
+        % (_v(W / 2, D / 2, -t / 2), _v(W / 2 + t, D / 2 + t, t / 2), world_c)
+    )
+    wall_rgba = 'rgba=".72 .62 .48 0.35"'
+    add(
+        '    <geom name="wall:left" type="box" pos="%s" size="%s" %s %s/>'
+        % (_v(-t / 2, D / 2, H / 2), _v(t / 2, D / 2 + t, H / 2), wall_rgba, world_c)
+    )
+    add(
+        '    <geom name="wall:right" type="box" pos="%s" size="%s" %s %s/>'
+        % (_v(W + t / 2, D / 2, H / 2), _v(t / 2, D / 2 + t, H / 2), wall_rgba, world_c)
+    )
+    add(
+        '    <geom name="wall:back" type="box" pos="%s" size="%s" %s %s/>'
+        % (_v(W / 2, D + t / 2, H / 2), _v(W / 2 + t, t / 2, H / 2), wall_rgba, world_c)
+    )
+    add(
+        '    <geom name="ceiling" type="box" pos="%s" size="%s" rgba=".72 .62 .48 0.12" %s/>'
+        % (_v(W / 2, D / 2, H + t / 2), _v(W / 2 + t, D / 2 + t, t / 2), world_c)
+    )
+    # The robot's table outside the open front, its top level with the shelf's floor.
+    tx0, tx1 = min(0.0, hx - pw), max(W, hx + pw)
+    ty0 = min(hy - 2 * pw, hy - 2 * w.r_max * u)
+    add(
+        '    <geom name="table" type="box" pos="%s" size="%s" rgba=".45 .45 .5 1" %s/>'
+        % (_v((tx0 + tx1) / 2, ty0 / 2, -t / 2), _v((tx1 - tx0) / 2, -ty0 / 2, t / 2), world_c)
+    )
+    for ob in w.obstacles:
+        cx, cy = ob.center[0] * u, ob.center[1] * u
+        name = quoteattr(f"obstacle:{ob.id}")
+        if ob.shape == "disc":
+            add(
+                '    <geom name=%s type="cylinder" pos="%s" size="%s" rgba=".55 .55 .55 1" %s/>'
+                % (name, _v(cx, cy, H / 2), _v(ob.radius * u, H / 2), world_c)
+            )
+        else:
+            ex, ey = ob.half_extents
+            add(
+                '    <geom name=%s type="box" pos="%s" euler="0 0 %s" size="%s" '
+                'rgba=".55 .55 .55 1" %s/>'
+                % (name, _v(cx, cy, H / 2), _f(ob.angle), _v(ex * u, ey * u, H / 2), world_c)
+            )
+    for i, oid in enumerate(w.ids):
+        x, y = w.starts[i][0] * u, w.starts[i][1] * u
+        r = w.radii[i] * u
+        name = quoteattr(f"object:{oid}")
+        rgb = colour(i)
+        add('    <body name=%s pos="%s">' % (name, _v(x, y, oh / 2)))
+        add("      <freejoint name=%s/>" % name)
+        add(
+            '      <geom name=%s type="cylinder" size="%s" density="1000" rgba="%s 1" %s/>'
+            % (name, _v(r, oh / 2), _v(*rgb), world_c)
+        )
+        add("    </body>")
+    # The marker of the current action's object (a mocap body, no contacts).
+    add('    <body name="marker" mocap="true" pos="%s">' % _v(hx, hy, -1.0))
+    add(
+        '      <geom name="marker" type="sphere" size="%s" rgba="1 0.85 0 1" contype="0" '
+        'conaffinity="0"/>' % _f(0.35 * w.r_max * u)
+    )
+    add("    </body>")
+    # The arm: a base post at the home with a yaw hinge, a small lift slide, telescoping
+    # sections on slides along the arm, a hand with a wrist hinge and two fingers.
+    rb = w.base_radius * u
+    post_h = max(az - ah, 1e-3)
+    add('    <body name="arm:base" pos="%s" gravcomp="1">' % _v(hx, hy, 0.0))
+    add(
+        '      <geom name="arm:post" type="cylinder" pos="%s" size="%s" rgba=".25 .25 .3 1" '
+        'density="500" %s/>' % (_v(0, 0, post_h / 2), _v(rb, post_h / 2), arm_c)
+    )
+    add('      <joint name="arm:yaw" type="hinge" axis="0 0 1" armature="1" damping="0"/>')
+    add('      <body name="arm:lift" gravcomp="1">')
+    add(
+        '        <joint name="arm:lift" type="slide" axis="0 0 1" range="%s" armature="1"/>'
+        % _v(-0.05 * w.r_max * u, 0.3 * w.r_max * u)
+    )
+    ls = w.section_length * u
+    back = w.r_max * u
+    step = w.max_reach * u / w.sections
+    indent = "        "
+    for k in range(1, w.sections + 1):
+        shade = 0.55 + 0.3 * (k % 2)
+        add(indent + '<body name="arm:section%d" gravcomp="1">' % k)
+        add(
+            indent
+            + '  <joint name="arm:extend%d" type="slide" axis="1 0 0" range="%s" armature="1"/>'
+            % (k, _v(-0.01 * step, 1.01 * step))
+        )
+        add(
+            indent
+            + '  <geom name="arm:section%d" type="box" pos="%s" size="%s" rgba="%s 1" '
+            'density="300" %s/>'
+            % (
+                k,
+                _v(-back - ls / 2, 0, az),
+                _v(ls / 2, 0.49 * pw * (0.98 + 0.02 * k / w.sections), ah),
+                _v(shade, shade, shade + 0.05),
+                arm_c,
+            )
+        )
+        indent += "  "
+    f0, f1 = w.finger_range
+    ft = w.finger_thickness * u
+    add(indent + '<body name="arm:hand" gravcomp="1">')
+    add(indent + '  <joint name="arm:wrist" type="hinge" axis="0 0 1" armature="0.1"/>')
+    for side, sign in (("left", 1.0), ("right", -1.0)):
+        add(
+            indent
+            + '  <geom name="arm:finger_%s" type="box" pos="%s" size="%s" rgba=".2 .2 .25 1" '
+            'density="300" %s/>'
+            % (
+                side,
+                _v((f0 + f1) / 2 * u, sign * (0.49 * pw - ft / 2), az),
+                _v((f1 - f0) / 2 * u, ft / 2, ah),
+                arm_c,
+            )
+        )
+    add(indent + '  <site name="arm:grip" pos="%s" size="%s" rgba="1 1 1 0"/>' % (_v(0, 0, oh / 2), _f(0.1 * w.r_max * u)))
+    add(indent + "</body>")
+    for k in range(w.sections, 0, -1):
+        indent = indent[:-2]
+        add(indent + "</body>")
+    add("      </body>")
+    add("    </body>")
+    add("  </worldbody>")
+    add("  <equality>")
+    for oid in w.ids:
+        add(
+            '    <weld name=%s body1="arm:hand" body2=%s active="false" solref="0.004 1"/>'
+            % (quoteattr(f"grasp:{oid}"), quoteattr(f"object:{oid}"))
+        )
+    add("  </equality>")
+    add("  <actuator>")
+    # Position servos with velocity feed-forward (a position and a velocity actuator per joint).
+    gains = [("arm:yaw", 4000.0, 400.0), ("arm:lift", 20000.0, 1200.0), ("arm:wrist", 200.0, 20.0)]
+    gains += [(f"arm:extend{k}", 20000.0, 1200.0) for k in range(1, w.sections + 1)]
+    for joint, kp, kv in gains:
+        add('    <position name="%s:p" joint="%s" kp="%s"/>' % (joint, joint, _f(kp)))
+    for joint, kp, kv in gains:
+        add('    <velocity name="%s:v" joint="%s" kv="%s"/>' % (joint, joint, _f(kv)))
+    add("  </actuator>")
+    add("</mujoco>")
+    return "\n".join(out) + "\n"
