@@ -1,4 +1,4 @@
-//! The command line with wall checks (docs/MODEL.md, *Walls*): `--check-walls` on `plan`,
+//! The command line with wall checks (docs/MODEL.md, *Simulation*): `--check-walls` on `plan`,
 //! `validate` and `bench`, the instance's `"check_walls"`, the unsolvable case answered at once
 //! with exit 1 naming the object and the wall, and bad heights as bad input.
 

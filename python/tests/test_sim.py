@@ -1,4 +1,4 @@
-"""Tests of msmcts.sim, the MuJoCo simulation of plans (docs/SIMULATION.md).
+"""Tests of msmcts.sim, the MuJoCo simulation of plans (docs/MODEL.md, *Simulation*).
 
 They need the ``sim`` extra (``pip install "./python[sim]"``) and are skipped, with the reason
 printed by ``pytest -rs``, without it. The video tests also need an offscreen OpenGL context

@@ -282,7 +282,10 @@ mod tests {
         let too_far = Tunnel::new(home, Point::new(10.0, 19.5), 1.0, 4.0);
         assert!(too_far.hits_walls(20.0, 20.0, TOL));
         assert_eq!(too_far.wall_crossed(20.0, 20.0, TOL), Some(Wall::Back));
-        assert_eq!(corner.wall_crossed(20.0, 20.0, TOL).map(Wall::name), Some("back"));
+        assert_eq!(
+            corner.wall_crossed(20.0, 20.0, TOL).map(Wall::name),
+            Some("back")
+        );
         // Towards (2, 10) the tunnel's far left corner is at x = -0.22: the left wall only.
         let left = Tunnel::new(home, Point::new(2.0, 10.0), 1.0, 4.0);
         assert_eq!(left.wall_crossed(20.0, 20.0, TOL), Some(Wall::Left));

@@ -1,4 +1,4 @@
-//! Wall checks (docs/MODEL.md, *Walls*): the instance's `check_walls`, `object_height` and
+//! Wall checks (docs/MODEL.md, *Simulation*): the instance's `check_walls`, `object_height` and
 //! `shelf_height`; every planner's plans with walls checked pass the judge with walls checked
 //! (execution included); a start or goal tunnel crossing a checked wall is unsolvable at once,
 //! naming the object and the wall; and a turn that would sweep the back wall is held back.
@@ -209,7 +209,8 @@ fn every_planner_honours_checked_walls() {
                 .iter()
                 .map(|e| e.motion())
                 .collect();
-            crossing_without += usize::from(validate_with_motions(&s, &p.actions, &motions).is_err());
+            crossing_without +=
+                usize::from(validate_with_motions(&s, &p.actions, &motions).is_err());
         }
         for name in PLANNER_NAMES {
             let planner = planner_by_name(name).expect("registered");
@@ -235,5 +236,8 @@ fn every_planner_honours_checked_walls() {
         }
     }
     assert!(planned_some >= 30, "only {planned_some} plans");
-    assert!(crossing_without >= 1, "no plan made without walls crosses one");
+    assert!(
+        crossing_without >= 1,
+        "no plan made without walls crosses one"
+    );
 }

@@ -1,4 +1,4 @@
-"""The plan executed by an arm in 3D: a MuJoCo simulation of every plan (docs/SIMULATION.md).
+"""The plan executed by an arm in 3D: a MuJoCo simulation of every plan (docs/MODEL.md, *Simulation*).
 
 ``run(instance, plan, ...)`` simulates a plan and returns its report; ``scene_xml(instance)``
 is the MJCF of the world (shelf, objects, obstacles, arm) for users who put their own robot in

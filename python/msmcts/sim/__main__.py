@@ -1,5 +1,5 @@
 """``python -m msmcts.sim INSTANCE PLAN``: simulate a plan in MuJoCo and report what touched
-what (docs/SIMULATION.md). Exit 0 when the plan ran clean, 1 when it did not, 2 for bad input
+what (docs/MODEL.md, *Simulation*). Exit 0 when the plan ran clean, 1 when it did not, 2 for bad input
 (or without the ``sim`` extra)."""
 
 from __future__ import annotations

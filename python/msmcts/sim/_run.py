@@ -12,7 +12,7 @@ from ._world import ARM_BITS, WORLD_BITS, World, load_json, scene_xml_of
 
 INSTALL_HINT = 'the simulation needs the sim extra: pip install "msmcts[sim]"'
 
-#: Defaults of docs/SIMULATION.md.
+#: Defaults of docs/MODEL.md, *Simulation*.
 DEFAULT_UNIT = 0.05
 CONTACT_DEPTH = 0.02  # scene units
 DISTURB_DISTANCE = 0.01  # scene units
@@ -55,7 +55,7 @@ def _profile(tau: float) -> Tuple[float, float]:
 def _segments(
     w: World, k: int, frm, to, rho: float, yaw0: float, unit: float
 ) -> List[Segment]:
-    """The motion of one action (docs/SIMULATION.md): turn at home towards ``frm``, in along
+    """The motion of one action (docs/MODEL.md, *Simulation*): turn at home towards ``frm``, in along
     ``u_f``, grasp, lift, retract to ``rho``, turn, extend to ``to``, lower, release, return."""
     hx, hy = w.home
     r = w.radii[k]
@@ -267,7 +267,7 @@ def run(
     stop_after: Optional[Tuple[int, str]] = None,
     _frame: Optional[Dict[str, Any]] = None,
 ) -> Dict[str, Any]:
-    """Simulates ``plan`` on ``instance`` in MuJoCo and returns the report (docs/SIMULATION.md).
+    """Simulates ``plan`` on ``instance`` in MuJoCo and returns the report (docs/MODEL.md, *Simulation*).
 
     ``instance`` and ``plan`` are dicts in the JSON formats of the command line or paths to such
     files. ``unit`` is the length of one scene unit in metres; ``clearance`` (scene units,

@@ -201,8 +201,8 @@ def scene_xml_of(w: World, unit: float) -> str:
     add('<mujoco model="msmcts shelf">')
     add('  <compiler angle="radian" autolimits="true"/>')
     add(
-        '  <option timestep="0.002" integrator="implicitfast" cone="elliptic" '
-        'impratio="10"/>'
+        '  <option timestep="0.002" integrator="implicitfast"'
+        '/>'
     )
     add('  <visual><global offwidth="1920" offheight="1080"/><quality shadowsize="2048"/></visual>')
     add("  <default>")
@@ -228,8 +228,8 @@ def scene_xml_of(w: World, unit: float) -> str:
         % _v(W / 2, (D + hy) / 2, 1.25 * max(W, D - hy) + H)
     )
     add(
-        '    <geom name="floor" type="box" pos="%s" size="%s" material="floor" %s/>'
-        % (_v(W / 2, D / 2, -t / 2), _v(W / 2 + t, D / 2 + t, t / 2), world_c)
+        '    <geom name="floor" type="plane" pos="%s" size="%s" material="floor" %s/>'
+        % (_v(W / 2, D / 2, 0.0), _v(W / 2 + t, D / 2 + t, 0.1), world_c)
     )
     wall_rgba = 'rgba=".72 .62 .48 0.35"'
     add(
@@ -248,12 +248,17 @@ def scene_xml_of(w: World, unit: float) -> str:
         '    <geom name="ceiling" type="box" pos="%s" size="%s" rgba=".72 .62 .48 0.12" %s/>'
         % (_v(W / 2, D / 2, H + t / 2), _v(W / 2 + t, D / 2 + t, t / 2), world_c)
     )
-    # The robot's table outside the open front, its top level with the shelf's floor.
+    # The robot's table outside the open front, its top level with the shelf's floor (drawn only:
+    # the floor is a plane, which also holds whatever stands in front of the shelf).
     tx0, tx1 = min(0.0, hx - pw), max(W, hx + pw)
     ty0 = min(hy - 2 * pw, hy - 2 * w.r_max * u)
     add(
         '    <geom name="table" type="box" pos="%s" size="%s" rgba=".45 .45 .5 1" %s/>'
-        % (_v((tx0 + tx1) / 2, ty0 / 2, -t / 2), _v((tx1 - tx0) / 2, -ty0 / 2, t / 2), world_c)
+        % (
+            _v((tx0 + tx1) / 2, ty0 / 2, -t / 2 - 1e-4),
+            _v((tx1 - tx0) / 2, -ty0 / 2, t / 2),
+            'contype="0" conaffinity="0"',
+        )
     )
     for ob in w.obstacles:
         cx, cy = ob.center[0] * u, ob.center[1] * u
@@ -300,6 +305,7 @@ def scene_xml_of(w: World, unit: float) -> str:
     )
     add('      <joint name="arm:yaw" type="hinge" axis="0 0 1" armature="1" damping="0"/>')
     add('      <body name="arm:lift" gravcomp="1">')
+    add('        <inertial pos="0 0 0" mass="0.1" diaginertia="1e-4 1e-4 1e-4"/>')
     add(
         '        <joint name="arm:lift" type="slide" axis="0 0 1" range="%s" armature="1"/>'
         % _v(-0.05 * w.r_max * u, 0.3 * w.r_max * u)
