@@ -238,15 +238,26 @@ def test_without_the_extra_the_command_line_says_how_to_install_it(tmp_path):
     assert 'pip install "msmcts[sim]"' in run.stderr
 
 
+_GL = {}
+
+
 def _renderer_or_skip():
-    try:
-        r = mujoco.Renderer(mujoco.MjModel.from_xml_string(sim.scene_xml(SWAP)), 48, 64)
-    except Exception as e:  # noqa: BLE001
-        pytest.skip(
-            f"no offscreen OpenGL context ({e}); set MUJOCO_GL=egl or osmesa and install "
-            "libegl1 or libosmesa6"
+    """Skips (saying why) when no offscreen OpenGL context can be made. Probed in a child
+    process: a failing GL back end may abort the process that tries."""
+    if "reason" not in _GL:
+        probe = (
+            "import mujoco; m = mujoco.MjModel.from_xml_string('<mujoco/>'); "
+            "r = mujoco.Renderer(m, 48, 64); r.render(); print('ok')"
         )
-    r.close()
+        run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=False)
+        ok = run.returncode == 0 and run.stdout.strip() == "ok"
+        tail = (run.stderr.strip().splitlines() or ["no output"])[-1]
+        _GL["reason"] = None if ok else (
+            f"no offscreen OpenGL context (MUJOCO_GL={os.environ.get('MUJOCO_GL', 'unset')}: {tail}); "
+            "set MUJOCO_GL=egl or osmesa and install libegl1 or libosmesa6"
+        )
+    if _GL["reason"]:
+        pytest.skip(_GL["reason"])
 
 
 ONE = {

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 
@@ -53,6 +54,10 @@ def main(argv=None) -> int:
     p.add_argument("--camera", default="front", help="front (default) or top")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     a = p.parse_args(argv)
+    if a.video and not os.environ.get("MUJOCO_GL") and not os.environ.get("DISPLAY"):
+        # No display: render offscreen with EGL unless told otherwise (docs/MODEL.md,
+        # *Simulation*). MuJoCo reads the variable when it is imported.
+        os.environ["MUJOCO_GL"] = "egl"
     try:
         import mujoco  # noqa: F401
         import numpy  # noqa: F401

@@ -8,13 +8,14 @@ import time
 from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from ._world import ARM_BITS, WORLD_BITS, World, load_json, scene_xml_of
+from ._world import ARM_BITS, OBJECT_BITS, World, load_json, scene_xml_of
 
 INSTALL_HINT = 'the simulation needs the sim extra: pip install "msmcts[sim]"'
 
 #: Defaults of docs/MODEL.md, *Simulation*.
 DEFAULT_UNIT = 0.05
 CONTACT_DEPTH = 0.02  # scene units
+CONTACT_FORCE = 0.5  # newtons: a push, however shallow
 DISTURB_DISTANCE = 0.01  # scene units
 DISTURB_ANGLE = 0.01  # radians
 FINAL_TOLERANCE = 0.01  # scene units
@@ -23,6 +24,7 @@ ANGULAR_SPEED = 1.0  # rad/s
 SETTLE_S = 0.5
 DWELL_S = 0.15
 CAMERAS = ("front", "top")
+WALL_NAMES = ("wall:left", "wall:right", "wall:back", "ceiling")
 
 
 def _import_mujoco():
@@ -81,6 +83,7 @@ def _segments(
         Segment((th_f, d_f, lift), (th_f, rho, lift), lin(d_f, rho), "retract"),
         Segment((th_f, rho, lift), (th_t, rho, lift), rot(th_f, th_t, rho), "turn"),
         Segment((th_t, rho, lift), (th_t, d_t, lift), lin(rho, d_t), "extend"),
+        Segment((th_t, d_t, lift), (th_t, d_t, lift), DWELL_S, "settle"),
         Segment((th_t, d_t, lift), (th_t, d_t, 0), lin(0, lift), "lower"),
         Segment((th_t, d_t, 0), (th_t, d_t, 0), DWELL_S, "release", "release"),
         Segment((th_t, d_t, 0), (th_t, 0, 0), lin(d_t, 0), "return"),
@@ -138,7 +141,50 @@ class _Sim:
             f"arm:extend{k}" for k in range(1, w.sections + 1)
         ]
         self.nj = len(self.joints)
+        # The arm's boxes (sections and fingers), whose crossing of the walls is measured.
+        self.boxes = np.array(
+            [g for g in range(m.ngeom) if kind[g] == 1 and m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX],
+            dtype=np.int64,
+        )
+        half = m.geom_size[self.boxes][:, :2]
+        signs = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=float)
+        self.box_offsets = signs[None, :, :] * half[:, None, :]  # (n, 4, 2)
+        self.box_top = m.geom_size[self.boxes][:, 2]
         self.jq = [m.jnt_qposadr[name(J, j)] for j in self.joints]
+
+    def wall_depths(self, handled: int):
+        """How deep (scene units) the arm's boxes and the handled object reach into the left,
+        right and back walls and the ceiling now: per part, the four depths (the part of a box
+        in front of the opening, y < 0, never counts)."""
+        np, d, u = self.np, self.data, self.unit
+        W, D, H = self.w.width * u, self.w.depth * u, self.w.shelf_height * u
+        pos = d.geom_xpos[self.boxes]
+        rot = d.geom_xmat[self.boxes].reshape(-1, 3, 3)[:, :2, :2]
+        c = pos[:, None, :2] + np.einsum("nij,nkj->nki", rot, self.box_offsets)  # (n, 4, 2)
+        a, b = c, np.roll(c, -1, axis=1)
+        inside = a[..., 1] >= 0
+        cross = (a[..., 1] < 0) != (b[..., 1] < 0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            t = a[..., 1] / (a[..., 1] - b[..., 1])
+        px = a[..., 0] + (b[..., 0] - a[..., 0]) * t
+        xs = np.concatenate([np.where(inside, a[..., 0], np.nan), np.where(cross, px, np.nan)], axis=1)
+        any_in = np.isfinite(xs).any(axis=1)
+        xs = np.where(np.isfinite(xs), xs, W / 2)
+        left = np.where(any_in, -xs.min(axis=1), 0.0)
+        right = np.where(any_in, xs.max(axis=1) - W, 0.0)
+        back = c[..., 1].max(axis=1) - D
+        top = pos[:, 2] + self.box_top - H
+        out = np.stack([left, right, back, top], axis=1) / u
+        parts = [self.label[g] for g in self.boxes]
+        if handled >= 0:
+            r = self.w.radii[handled] * u
+            x, y = d.xpos[self.obj_body[handled]][:2]
+            z = d.xpos[self.obj_body[handled]][2] + 0.5 * self.w.object_height * u
+            half = r if y >= 0 else math.sqrt(max(0.0, r * r - y * y))
+            row = [half - x, x + half - W, y + r - D, z - H] if y + r > 0 else [0, 0, 0, z - H]
+            out = np.vstack([out, np.array(row)[None, :] / u])
+            parts = parts + [self.label[self.obj_geom[handled]]]
+        return out, parts
 
     def set_targets(self, yaw, reach, lift, dyaw, dreach, dlift):
         ctrl = self.data.ctrl
@@ -264,6 +310,7 @@ def run(
     camera: str = "front",
     progress: bool = True,
     contact_depth: float = CONTACT_DEPTH,
+    contact_force: float = CONTACT_FORCE,
     stop_after: Optional[Tuple[int, str]] = None,
     _frame: Optional[Dict[str, Any]] = None,
 ) -> Dict[str, Any]:
@@ -298,6 +345,7 @@ def run(
         if not (clearance >= 0 and math.isfinite(clearance)):
             raise ValueError(f"clearance: must be a non-negative number, got {clearance!r}")
     contact_depth = _check_positive("contact_depth", contact_depth)
+    contact_force = _check_positive("contact_force", contact_force)
     video = _check_video(video)
     inst, pl, violation = _prepare(instance, plan, check_walls)
     mujoco = _import_mujoco()
@@ -378,11 +426,15 @@ def run(
             frames.append(img)
 
     kind = sim.kind
-    obj_of = sim.obj_of_geom
     label = sim.label
 
     # Per-step contact bookkeeping for the current action.
     cur = {"collisions": {}, "walls": {}, "carried": -1, "handled": -1}
+
+    force6 = np.zeros(6)
+    # Geoms that count as the arm: its parts, and the handled object (set per action).
+    armish = kind == 1
+    target = (kind == 2) | (kind == 3)
 
     def step(n=1):
         for _ in range(n):
@@ -391,35 +443,29 @@ def run(
             ncon = d.ncon
             if ncon:
                 con = d.contact
-                dist = con.dist[:ncon]
-                deep = np.nonzero(dist < -contact_depth * unit)[0]
-                for c in deep:
-                    g1, g2 = int(con.geom[c][0]), int(con.geom[c][1])
-                    depth = -float(dist[c]) / unit
-                    _record(g1, g2, depth)
+                pairs = con.geom[:ncon]
+                a_arm = armish[pairs[:, 0]]
+                b_arm = armish[pairs[:, 1]]
+                hits = np.nonzero((a_arm & target[pairs[:, 1]]) | (b_arm & target[pairs[:, 0]]))[0]
+                for c in hits:
+                    g1, g2 = int(pairs[c, 0]), int(pairs[c, 1])
+                    if not armish[g1]:
+                        g1, g2 = g2, g1
+                    depth = -float(con.dist[c]) / unit
+                    mujoco.mj_contactForce(m, d, int(c), force6)
+                    if depth > contact_depth or force6[0] > contact_force:
+                        key = (label[g1], label[g2])
+                        old = cur["collisions"].get(key, (0.0, 0.0))
+                        cur["collisions"][key] = (max(old[0], depth), max(old[1], float(force6[0])))
+            depths, parts = sim.wall_depths(cur["handled"])
+            hit = np.nonzero(depths > contact_depth)
+            for i, j in zip(*hit):
+                key = (parts[i], WALL_NAMES[j])
+                table = cur["walls"]
+                table[key] = max(table.get(key, 0.0), float(depths[i, j]))
             capture()
         if bar is not None and stepped[0] % 500 < n:
             bar.update(stepped[0] - bar.n)
-
-    def _is_arm(g):
-        return kind[g] == 1 or (kind[g] == 2 and obj_of[g] == cur["handled"])
-
-    def _record(g1, g2, depth):
-        for a, b in ((g1, g2), (g2, g1)):
-            if not _is_arm(a):
-                continue
-            kb = kind[b]
-            if _is_arm(b):
-                return
-            if kb == 2 or kb == 3:
-                table = cur["collisions"]
-            elif kb == 4:
-                table = cur["walls"]
-            else:
-                return
-            key = (label[a], label[b])
-            table[key] = max(table.get(key, 0.0), depth)
-            return
 
     # Start: arm home, pointing into the shelf; settle.
     sim.set_arm(math.pi / 2, 0.0, 0.0)
@@ -435,6 +481,8 @@ def run(
     for n_action, (k, frm, to, rho, segs) in enumerate(motions):
         cur["collisions"], cur["walls"] = {}, {}
         cur["handled"] = k
+        armish[sim.obj_geom[k]] = True
+        target[sim.obj_geom[k]] = False
         sim.set_group(k, ARM_BITS)
         before = [sim.centre(i) for i in range(len(w.ids))]
         tilt_before = [sim.tilt(i) for i in range(len(w.ids))]
@@ -481,7 +529,9 @@ def run(
                 break
         if stop:
             break
-        sim.set_group(k, WORLD_BITS)
+        sim.set_group(k, OBJECT_BITS)
+        armish[sim.obj_geom[k]] = False
+        target[sim.obj_geom[k]] = True
         cur["handled"] = -1
         disturbed = []
         for i in range(len(w.ids)):
@@ -498,7 +548,8 @@ def run(
                 "object": w.ids[k],
                 "reach": rho,
                 "collisions": [
-                    {"pair": list(p), "max_depth": dep} for p, dep in sorted(cur["collisions"].items())
+                    {"pair": list(p), "max_depth": dep, "max_force_n": f}
+                    for p, (dep, f) in sorted(cur["collisions"].items())
                 ],
                 "wall_contacts": [
                     {"pair": list(p), "max_depth": dep} for p, dep in sorted(cur["walls"].items())

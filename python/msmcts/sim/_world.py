@@ -30,9 +30,14 @@ _PALETTE = [
     "#17becf",
 ]
 
-#: Collision groups (MuJoCo's contype / conaffinity bits): the world and the objects collide
-#: with everything; the arm (and the object it handles) with the world and the objects only.
+#: Collision groups (MuJoCo's contype / conaffinity bits): the floor and the obstacles collide
+#: with everything; the walls and the ceiling with the objects at rest only; the objects at rest
+#: with everything; the arm (and the object it handles) with the floor, the obstacles and the
+#: objects at rest, not with the walls, whose crossing the runner measures instead
+#: (docs/MODEL.md, *Simulation*).
 WORLD_BITS = (1, 1)
+WALL_BITS = (4, 4)
+OBJECT_BITS = (5, 5)
 ARM_BITS = (2, 1)
 
 
@@ -196,6 +201,7 @@ def scene_xml_of(w: World, unit: float) -> str:
     az, ah = w.arm_z * u, w.arm_half_height * u
     contype = lambda bits: f'contype="{bits[0]}" conaffinity="{bits[1]}"'  # noqa: E731
     world_c, arm_c = contype(WORLD_BITS), contype(ARM_BITS)
+    wall_c, object_c = contype(WALL_BITS), contype(OBJECT_BITS)
     out: List[str] = []
     add = out.append
     add('<mujoco model="msmcts shelf">')
@@ -234,19 +240,19 @@ def scene_xml_of(w: World, unit: float) -> str:
     wall_rgba = 'rgba=".72 .62 .48 0.35"'
     add(
         '    <geom name="wall:left" type="box" pos="%s" size="%s" %s %s/>'
-        % (_v(-t / 2, D / 2, H / 2), _v(t / 2, D / 2 + t, H / 2), wall_rgba, world_c)
+        % (_v(-t / 2, (D + t) / 2, H / 2), _v(t / 2, (D + t) / 2, H / 2), wall_rgba, wall_c)
     )
     add(
         '    <geom name="wall:right" type="box" pos="%s" size="%s" %s %s/>'
-        % (_v(W + t / 2, D / 2, H / 2), _v(t / 2, D / 2 + t, H / 2), wall_rgba, world_c)
+        % (_v(W + t / 2, (D + t) / 2, H / 2), _v(t / 2, (D + t) / 2, H / 2), wall_rgba, wall_c)
     )
     add(
         '    <geom name="wall:back" type="box" pos="%s" size="%s" %s %s/>'
-        % (_v(W / 2, D + t / 2, H / 2), _v(W / 2 + t, t / 2, H / 2), wall_rgba, world_c)
+        % (_v(W / 2, D + t / 2, H / 2), _v(W / 2 + t, t / 2, H / 2), wall_rgba, wall_c)
     )
     add(
         '    <geom name="ceiling" type="box" pos="%s" size="%s" rgba=".72 .62 .48 0.12" %s/>'
-        % (_v(W / 2, D / 2, H + t / 2), _v(W / 2 + t, D / 2 + t, t / 2), world_c)
+        % (_v(W / 2, (D + t) / 2, H + t / 2), _v(W / 2 + t, (D + t) / 2, t / 2), wall_c)
     )
     # The robot's table outside the open front, its top level with the shelf's floor (drawn only:
     # the floor is a plane, which also holds whatever stands in front of the shelf).
@@ -284,7 +290,7 @@ def scene_xml_of(w: World, unit: float) -> str:
         add("      <freejoint name=%s/>" % name)
         add(
             '      <geom name=%s type="cylinder" size="%s" density="1000" rgba="%s 1" %s/>'
-            % (name, _v(r, oh / 2), _v(*rgb), world_c)
+            % (name, _v(r, oh / 2), _v(*rgb), object_c)
         )
         add("    </body>")
     # The marker of the current action's object (a mocap body, no contacts).
@@ -368,8 +374,10 @@ def scene_xml_of(w: World, unit: float) -> str:
     add("  </equality>")
     add("  <actuator>")
     # Position servos with velocity feed-forward (a position and a velocity actuator per joint).
-    gains = [("arm:yaw", 4000.0, 400.0), ("arm:lift", 20000.0, 1200.0), ("arm:wrist", 200.0, 20.0)]
-    gains += [(f"arm:extend{k}", 20000.0, 1200.0) for k in range(1, w.sections + 1)]
+    # The sections' servos act in series: each is K times stiffer than the arm should be.
+    kx = 2.0e5
+    gains = [("arm:yaw", 8000.0, 600.0), ("arm:lift", kx, 1500.0), ("arm:wrist", 200.0, 20.0)]
+    gains += [(f"arm:extend{k}", kx, 1500.0) for k in range(1, w.sections + 1)]
     for joint, kp, kv in gains:
         add('    <position name="%s:p" joint="%s" kp="%s"/>' % (joint, joint, _f(kp)))
     for joint, kp, kv in gains:
