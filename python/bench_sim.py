@@ -63,6 +63,8 @@ def main() -> int:
                 "ok": rep["ok"],
             }
         rows.append(row)
+        if a.out:  # partial results survive an interrupted run
+            a.out.write_text(json.dumps({"rows": rows}, indent=1) + "\n")
         f, w = row["free"], row["walls"]
         print(
             f"{name}: free {f.get('collisions')} coll, {f.get('wall_contacts')} wall, err "

@@ -24,7 +24,6 @@ ANGULAR_SPEED = 1.0  # rad/s
 SETTLE_S = 0.5
 DWELL_S = 0.15
 CAMERAS = ("front", "top")
-WALL_NAMES = ("wall:left", "wall:right", "wall:back", "ceiling")
 
 
 def _import_mujoco():
@@ -141,50 +140,64 @@ class _Sim:
             f"arm:extend{k}" for k in range(1, w.sections + 1)
         ]
         self.nj = len(self.joints)
-        # The arm's boxes (sections and fingers), whose crossing of the walls is measured.
-        self.boxes = np.array(
-            [g for g in range(m.ngeom) if kind[g] == 1 and m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX],
-            dtype=np.int64,
-        )
-        half = m.geom_size[self.boxes][:, :2]
-        signs = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=float)
-        self.box_offsets = signs[None, :, :] * half[:, None, :]  # (n, 4, 2)
-        self.box_top = m.geom_size[self.boxes][:, 2]
         self.jq = [m.jnt_qposadr[name(J, j)] for j in self.joints]
+        # The sections' slides are consecutive in qpos (a chain of bodies).
+        self.ext0 = self.jq[3]
+        assert self.jq[3:] == list(range(self.ext0, self.ext0 + w.sections))
+        # No part of the arm within this distance of the home can reach a wall.
+        hx, hy = w.home
+        self.wall_clearance = min(hx, w.width - hx, w.depth - hy)
 
-    def wall_depths(self, handled: int):
-        """How deep (scene units) the arm's boxes and the handled object reach into the left,
-        right and back walls and the ceiling now: per part, the four depths (the part of a box
-        in front of the opening, y < 0, never counts)."""
-        np, d, u = self.np, self.data, self.unit
-        W, D, H = self.w.width * u, self.w.depth * u, self.w.shelf_height * u
-        pos = d.geom_xpos[self.boxes]
-        rot = d.geom_xmat[self.boxes].reshape(-1, 3, 3)[:, :2, :2]
-        c = pos[:, None, :2] + np.einsum("nij,nkj->nki", rot, self.box_offsets)  # (n, 4, 2)
-        a, b = c, np.roll(c, -1, axis=1)
-        inside = a[..., 1] >= 0
-        cross = (a[..., 1] < 0) != (b[..., 1] < 0)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            t = a[..., 1] / (a[..., 1] - b[..., 1])
-        px = a[..., 0] + (b[..., 0] - a[..., 0]) * t
-        xs = np.concatenate([np.where(inside, a[..., 0], np.nan), np.where(cross, px, np.nan)], axis=1)
-        any_in = np.isfinite(xs).any(axis=1)
-        xs = np.where(np.isfinite(xs), xs, W / 2)
-        left = np.where(any_in, -xs.min(axis=1), 0.0)
-        right = np.where(any_in, xs.max(axis=1) - W, 0.0)
-        back = c[..., 1].max(axis=1) - D
-        top = pos[:, 2] + self.box_top - H
-        out = np.stack([left, right, back, top], axis=1) / u
-        parts = [self.label[g] for g in self.boxes]
+    def wall_hits(self, handled: int, threshold: float):
+        """Where the arm and the handled object reach into the left, right and back walls by
+        more than ``threshold`` (scene units) now: a list of ``(part, wall, depth)``. The arm's
+        footprint is one rectangle along its direction (its sections and fingers share the yaw;
+        the wrist is held at 0), from the back of the retracted sections to the fingertips,
+        ``0.98 w`` wide; its part in front of the opening (y < 0) never counts. The ceiling is
+        above the arm and a lifted object by construction (checked once, in ``World``)."""
+        w, q = self.w, self.data.qpos
+        hx, hy = w.home
+        s = float(q[self.ext0 : self.ext0 + w.sections].sum()) / self.unit
+        front = s + w.finger_range[1]
+        half = 0.49 * w.path_width
+        out = []
+        if math.hypot(front, half) > self.wall_clearance:
+            yaw = float(q[self.jq[0]])
+            c, sn = math.cos(yaw), math.sin(yaw)
+            back = -(w.r_max + w.section_length)
+            pts = []
+            for along, side in ((back, -half), (front, -half), (front, half), (back, half)):
+                pts.append((hx + along * c - side * sn, hy + along * sn + side * c))
+            xs, ys = [], []
+            for k in range(4):
+                (ax, ay), (bx, by) = pts[k], pts[(k + 1) % 4]
+                if ay >= 0:
+                    xs.append(ax)
+                    ys.append(ay)
+                if (ay < 0) != (by < 0):
+                    t = ay / (ay - by)
+                    xs.append(ax + (bx - ax) * t)
+            if xs:
+                for wall, depth in (
+                    ("wall:left", -min(xs)),
+                    ("wall:right", max(xs) - w.width),
+                    ("wall:back", max(ys, default=0.0) - w.depth),
+                ):
+                    if depth > threshold:
+                        out.append(("arm", wall, depth))
         if handled >= 0:
-            r = self.w.radii[handled] * u
-            x, y = d.xpos[self.obj_body[handled]][:2]
-            z = d.xpos[self.obj_body[handled]][2] + 0.5 * self.w.object_height * u
-            half = r if y >= 0 else math.sqrt(max(0.0, r * r - y * y))
-            row = [half - x, x + half - W, y + r - D, z - H] if y + r > 0 else [0, 0, 0, z - H]
-            out = np.vstack([out, np.array(row)[None, :] / u])
-            parts = parts + [self.label[self.obj_geom[handled]]]
-        return out, parts
+            r = w.radii[handled]
+            x, y = self.centre(handled)
+            if y + r > 0:
+                chord = r if y >= 0 else math.sqrt(max(0.0, r * r - y * y))
+                for wall, depth in (
+                    ("wall:left", chord - x),
+                    ("wall:right", x + chord - w.width),
+                    ("wall:back", y + r - w.depth),
+                ):
+                    if depth > threshold:
+                        out.append((self.label[self.obj_geom[handled]], wall, depth))
+        return out
 
     def set_targets(self, yaw, reach, lift, dyaw, dreach, dlift):
         ctrl = self.data.ctrl
@@ -457,12 +470,9 @@ def run(
                         key = (label[g1], label[g2])
                         old = cur["collisions"].get(key, (0.0, 0.0))
                         cur["collisions"][key] = (max(old[0], depth), max(old[1], float(force6[0])))
-            depths, parts = sim.wall_depths(cur["handled"])
-            hit = np.nonzero(depths > contact_depth)
-            for i, j in zip(*hit):
-                key = (parts[i], WALL_NAMES[j])
+            for part, wall, depth in sim.wall_hits(cur["handled"], contact_depth):
                 table = cur["walls"]
-                table[key] = max(table.get(key, 0.0), float(depths[i, j]))
+                table[(part, wall)] = max(table.get((part, wall), 0.0), depth)
             capture()
         if bar is not None and stepped[0] % 500 < n:
             bar.update(stepped[0] - bar.n)
