@@ -859,3 +859,47 @@ def test_the_notebook_plans_the_shelf_with_obstacles(tmp_path):
         assert "skipping the drawing" in run.stdout
     else:
         assert out.stat().st_size > 0
+
+
+# --- walls ---------------------------------------------------------------------------------
+
+# b's start tunnel crosses the left wall (its far corner is at x = -0.22).
+BY_THE_WALL = {
+    "workspace": {"width": 20.0, "depth": 20.0},
+    "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+    "object_radius": 1.0,
+    "objects": [{"id": "b", "start": [2.0, 10.0], "goal": [10.0, 10.0]}],
+}
+
+
+def test_check_walls_makes_a_tunnel_across_a_wall_unsolvable_at_once():
+    free = msmcts.plan(BY_THE_WALL, iterations=500, time_limit=None)
+    assert free["solved"]
+    t0 = time.monotonic()
+    walls = msmcts.plan(BY_THE_WALL, check_walls=True)
+    assert time.monotonic() - t0 < 2.0
+    assert not walls["solved"]
+    assert '"b"' in walls["reason"] and "left wall" in walls["reason"]
+    # The instance's own flag, and False overriding it.
+    flagged = dict(BY_THE_WALL, check_walls=True)
+    assert not msmcts.plan(flagged)["solved"]
+    assert msmcts.plan(flagged, check_walls=False, iterations=500, time_limit=None)["solved"]
+    # The judge names the wall.
+    assert msmcts.validate(BY_THE_WALL, free)["steps"] == 1
+    with pytest.raises(msmcts.InvalidPlan) as e:
+        msmcts.validate(BY_THE_WALL, free, check_walls=True)
+    assert e.value.rule == "pick-tunnel" and "left wall" in e.value.message
+    with pytest.raises(msmcts.InvalidPlan):
+        msmcts.validate(flagged, free)
+    assert msmcts.lower_bounds(flagged, check_walls=True)["steps"] == 1
+
+
+def test_heights_are_read_and_checked():
+    ok = dict(SWAP, object_height=2.0, shelf_height=2.5)
+    assert msmcts.lower_bounds(ok)["steps"] == 2
+    with pytest.raises(ValueError, match="shelf_height"):
+        msmcts.plan(dict(SWAP, object_height=3.0, shelf_height=3.0))
+    with pytest.raises(ValueError, match="check_walls"):
+        msmcts.plan(dict(SWAP, check_walls="yes"))
+    with pytest.raises(TypeError):
+        msmcts.plan(SWAP, check_walls="yes")

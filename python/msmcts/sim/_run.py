@@ -154,7 +154,7 @@ class _Sim:
         footprint is one rectangle along its direction (its sections and fingers share the yaw;
         the wrist is held at 0), from the back of the retracted sections to the fingertips,
         ``0.98 w`` wide; its part in front of the opening (y < 0) never counts. The ceiling is
-        above the arm and a lifted object by construction (checked once, in ``World``)."""
+        checked against the handled object (the arm is lower)."""
         w, q = self.w, self.data.qpos
         hx, hy = w.home
         s = float(q[self.ext0 : self.ext0 + w.sections].sum()) / self.unit
@@ -197,6 +197,10 @@ class _Sim:
                 ):
                     if depth > threshold:
                         out.append((self.label[self.obj_geom[handled]], wall, depth))
+            # A lifted object under a low ceiling (the arm stays at 0.7 of the object height).
+            top = self.data.xpos[self.obj_body[handled]][2] / self.unit + 0.5 * w.object_height
+            if top - w.shelf_height > threshold:
+                out.append((self.label[self.obj_geom[handled]], "ceiling", top - w.shelf_height))
         return out
 
     def set_targets(self, yaw, reach, lift, dyaw, dreach, dlift):
