@@ -220,6 +220,10 @@ def scene_xml_of(w: World, unit: float) -> str:
         'rgb2=".88 .86 .80" width="256" height="256"/>'
     )
     add('    <material name="floor" texture="grid" texrepeat="8 8"/>')
+    add(
+        '    <texture name="sky" type="skybox" builtin="gradient" rgb1=".85 .88 .92" rgb2=".55 .6 .68" '
+        'width="64" height="64"/>'
+    )
     add("  </asset>")
     add("  <worldbody>")
     add('    <light name="top" pos="%s" dir="0 0.3 -1" diffuse=".8 .8 .8"/>' % _v(W / 2, D / 3, 3 * H + D))
@@ -335,7 +339,8 @@ def scene_xml_of(w: World, unit: float) -> str:
             % (
                 k,
                 _v(-back - ls / 2, 0, az),
-                _v(ls / 2, 0.49 * pw * (0.98 + 0.02 * k / w.sections), ah),
+                # Nested like a telescope: each section a little slimmer than the one before.
+                _v(ls / 2, 0.49 * pw * (1 - 0.04 * (k - 1) / w.sections), ah * (1 - 0.15 * (k - 1) / w.sections)),
                 _v(shade, shade, shade + 0.05),
                 arm_c,
             )
