@@ -27,6 +27,11 @@ def main() -> int:
     p.add_argument("--iterations", type=int, default=20_000)
     p.add_argument("--limit", type=int, default=None, help="only the first N instances")
     p.add_argument("--out", type=pathlib.Path, default=None)
+    p.add_argument(
+        "--walls-solvable",
+        action="store_true",
+        help="keep only the instances that stay solvable with walls checked",
+    )
     a = p.parse_args()
     counts = {int(c) for c in a.objects.split(",")}
     files = sorted(a.instances.glob("*.json"), key=lambda f: (len(f.stem), f.stem))
@@ -34,6 +39,10 @@ def main() -> int:
     for f in files:
         inst = json.loads(f.read_text())
         if len(inst["objects"]) in counts:
+            if a.walls_solvable:
+                probe = msmcts.plan(inst, check_walls=True, iterations=1, time_limit=None)
+                if not probe["solved"] and "wall" in probe.get("reason", ""):
+                    continue
             cases.append((f.name, inst))
     if a.limit:
         cases = cases[: a.limit]
