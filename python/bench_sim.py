@@ -69,6 +69,7 @@ def main() -> int:
                 "max_tracking_error": max((x["max_tracking_error"] for x in rep["actions"]), default=0.0),
                 "sim_time_s": rep["sim_time_s"],
                 "wall_time_s": rep["wall_time_s"],
+                "cpu_time_s": rep["cpu_time_s"],
                 "ok": rep["ok"],
             }
         rows.append(row)
@@ -104,6 +105,8 @@ def main() -> int:
             "max_tracking_error": max(s["max_tracking_error"] for s in solved),
             "ok": sum(s["ok"] for s in solved),
             "sim_s_per_wall_s": sum(s["sim_time_s"] for s in solved) / sum(s["wall_time_s"] for s in solved),
+            "sim_s_per_cpu_s": sum(s["sim_time_s"] for s in solved)
+            / sum(s.get("cpu_time_s", s["wall_time_s"]) for s in solved),
             "sim_time_s_mean": statistics.mean(s["sim_time_s"] for s in solved),
         }
 

@@ -373,6 +373,7 @@ def run(
     m, d = sim.model, sim.data
     actions = pl.get("actions", [])
     t_wall0 = time.perf_counter()
+    t_cpu0 = time.process_time()
 
     # The whole motion, planned ahead (so the progress bar knows its length).
     yaw = math.pi / 2
@@ -604,6 +605,7 @@ def run(
         _frame["frame"] = snap.render().copy()
         snap.close()
     wall_time = time.perf_counter() - t_wall0
+    cpu_time = time.process_time() - t_cpu0
     del poses0, tilts0
     return {
         "ok": ok,
@@ -617,5 +619,6 @@ def run(
         "plan_violation": violation,
         "sim_time_s": d.time,
         "wall_time_s": wall_time,
+        "cpu_time_s": cpu_time,
         "unit_m": unit,
     }
