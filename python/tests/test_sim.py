@@ -279,8 +279,9 @@ def test_a_gif_of_one_action_at_a_small_size(tmp_path):
     assert report["ok"]
     frames = iio.imread(out, index=None)
     assert frames.shape[1:3] == (48, 64)
-    # One frame per 1/5 s of simulated time.
-    assert abs(len(frames) - report["sim_time_s"] * 5) <= 2
+    # One frame per 1/5 s of simulated time (the GIF may merge identical frames: the arm at rest).
+    assert abs(report["frames"] - report["sim_time_s"] * 5) <= 1
+    assert 2 <= len(frames) <= report["frames"]
     # Frames differ: the arm moves.
     assert (frames[0] != frames[len(frames) // 2]).any()
 

@@ -94,7 +94,7 @@ def main(argv=None) -> int:
         print(_summary(report))
     else:
         print(text)
-    if not a.quiet:
+    if not a.quiet and not a.json:
         sys.stderr.write(_summary(report) + "\n")
     return 0 if report["ok"] else 1
 

@@ -429,6 +429,7 @@ def run(
     frame_every = 1.0 / fps
     next_frame = [0.0]
     stepped = [0]
+    rendered = [0]
 
     def capture():
         if renderer is None:
@@ -436,6 +437,7 @@ def run(
         if d.time + 1e-12 < next_frame[0]:
             return
         next_frame[0] += frame_every
+        rendered[0] += 1
         renderer.update_scene(d, camera=camera)
         img = renderer.render().copy()
         if writer is not None:
@@ -620,5 +622,6 @@ def run(
         "sim_time_s": d.time,
         "wall_time_s": wall_time,
         "cpu_time_s": cpu_time,
+        "frames": rendered[0],
         "unit_m": unit,
     }
