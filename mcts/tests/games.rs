@@ -363,7 +363,11 @@ fn nothing_is_proven_through_a_repetition() {
     // Node 1 has every child, one of them a proven draw, but the repetition blocks the proof.
     assert_eq!(tree.node(node1).proof(), None);
     assert_eq!(s.root_proof(), None);
-    assert_eq!(r.stats.stop_reason, StopReason::Iterations);
+    // Nothing is left to search (the repetition was rolled out once, the draw is settled), so
+    // the run ends exhausted, not proven, well before its budget.
+    assert_eq!(r.stats.stop_reason, StopReason::Exhausted);
+    assert!(tree.node(node1).is_exhausted());
+    assert!(r.stats.iterations < 500);
 }
 
 /// Reach 2 from 0 with +1 steps: the first iteration's rollout from the root reaches the goal.
