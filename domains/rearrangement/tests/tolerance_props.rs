@@ -332,3 +332,38 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 32, .. ProptestConfig::default() })]
+
+    /// Starts written up to `tol` off their goals load as the goals themselves: the scene, and so
+    /// its lower bounds, its precedence graph and every planner's view of it, is exactly that of
+    /// the instance with those starts at their goals.
+    #[test]
+    fn starts_written_off_their_goals_load_as_the_goals(
+        index in 0usize..40,
+        which in proptest::collection::vec(any::<bool>(), 6),
+        angles in proptest::collection::vec(0.0f64..TAU, 6),
+    ) {
+        let base = rearrangement::generate::paper_instance(6, 0, index).to_instance();
+        let mut exact = base.clone();
+        let mut shifted = base;
+        for i in 0..6 {
+            if which[i] {
+                let g = exact.objects[i].goal;
+                exact.objects[i].start = g;
+                let d = shift(angles[i]);
+                shifted.objects[i].start = [g[0] + d.x, g[1] + d.y];
+            }
+        }
+        // Moving a start onto its goal may make it overlap another start: not this test's case.
+        let Ok(exact) = Scene::from_instance(&exact) else { return Ok(()) };
+        let Ok(shifted) = Scene::from_instance(&shifted) else { return Ok(()) };
+        prop_assert_eq!(&shifted, &exact);
+        prop_assert_eq!(lower_bounds(&shifted), lower_bounds(&exact));
+        prop_assert_eq!(
+            rearrangement::validate::precedence_graph(&shifted),
+            rearrangement::validate::precedence_graph(&exact)
+        );
+    }
+}
