@@ -80,7 +80,7 @@ impl Suite {
                     )));
                 }
                 let side = SuiteParams::scaled_density(max_objects, k).width;
-                if !(side <= rearrangement::scene::MAX_MAGNITUDE) {
+                if !side.is_finite() || side > rearrangement::scene::MAX_MAGNITUDE {
                     return Err(CliError::usage(format!(
                         "--density: {k} gives {max_objects} objects a floor of side {side}, above {}",
                         rearrangement::scene::MAX_MAGNITUDE

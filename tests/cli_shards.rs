@@ -451,7 +451,7 @@ fn merge_refuses_what_is_not_one_runs_shards() {
     let out = dir.join("merged");
     let name = |p: &Path, f: &str| p.join(f).display().to_string();
 
-    let r = merge(&[s1.clone()], &out);
+    let r = merge(std::slice::from_ref(&s1), &out);
     assert_bad_input(&r, &["shard 2/2 missing"]);
     let r = merge(&[s1.clone(), s1.clone()], &out);
     assert_bad_input(&r, &[&name(&s1, "bench.json"), "shard 1/2 again"]);
