@@ -94,6 +94,10 @@ pub struct BenchArgs {
     /// joins the shards.
     #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
+    /// Check tunnels and turns against the side and back walls in every instance (as if each said
+    /// "check_walls": true; instances that become unsolvable count as failures).
+    #[arg(long)]
+    pub check_walls: bool,
 }
 
 /// The subcommands of `msmcts bench`.
@@ -533,7 +537,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
         boxes: None,
         scaling: args.scaling,
         density: suite.density(),
-        check_walls: false,
+        check_walls: args.check_walls,
         shard,
         version: env!("CARGO_PKG_VERSION").to_string(),
         threads: args.threads,
@@ -542,7 +546,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
             .map(|f| f.iter().map(|p| file_name(p)).collect()),
     };
     let held = |i: usize| shard.is_none_or(|s| s.holds(i));
-    let cases = match &files {
+    let mut cases = match &files {
         Some(paths) => load_files(paths, args.seed, &held)?,
         None => generate_suite(
             &counts,
@@ -553,6 +557,9 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
             &held,
         )?,
     };
+    for case in &mut cases {
+        case.scene.check_walls |= args.check_walls;
+    }
     if let Some(out) = &args.out {
         std::fs::create_dir_all(out).map_err(|e| CliError::io(out, "create the directory", &e))?;
     }
@@ -586,6 +593,18 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
         cases.len(),
         &format!("{load}; wall time {:.1} s", wall.as_secs_f64()),
     );
+    let header = if args.check_walls {
+        let unsolvable = cases
+            .iter()
+            .filter(|c| c.scene.obstacle_infeasibility().is_some())
+            .count();
+        format!(
+            "{header} Walls checked: {unsolvable} of {} instances are unsolvable by the rule (a start or goal tunnel crosses a wall).",
+            cases.len()
+        )
+    } else {
+        header
+    };
     write_outputs(&settings, &records, &header, args.out.as_deref())?;
     if invalid > 0 {
         eprintln!("error: {invalid} invalid plan(s): see the messages above");

@@ -61,9 +61,9 @@
 //! the depth, by at most that much. [`Turn::box_blocks_judge`] and [`Turn::box_blocks_planner`]
 //! take the two sides of that bound as the wall checks do.
 
-use crate::geometry::{Point, TOL, Tunnel};
+use crate::geometry::{Point, TOL, Tunnel, Wall, rectangle_wall_crossed};
 use crate::obstacles::{Obstacle, ObstacleShape, obstacle_blocks_tunnel};
-use crate::plan::{Action, Motion};
+use crate::plan::{Action, Motion, PlanFile};
 use crate::scene::Scene;
 
 /// The margin the planner keeps on the reach: it writes a reach whose turn is free at a reach
@@ -213,11 +213,17 @@ impl Turn {
         tol: f64,
         clip_y: f64,
         samples: usize,
-    ) -> bool {
+    ) -> Option<Wall> {
         let n = samples.max(1);
-        (0..=n).any(|i| {
+        (0..=n).find_map(|i| {
             let theta = self.theta_lo + self.span * i as f64 / n as f64;
-            rectangle_hits_walls(&self.rectangle(theta, length), width, depth, tol, clip_y)
+            rectangle_wall_crossed(
+                &self.rectangle(theta, length).corners(),
+                width,
+                depth,
+                tol,
+                clip_y,
+            )
         })
     }
 
@@ -226,6 +232,11 @@ impl Turn {
     /// rectangle itself crosses a wall by more than `tol`. It never calls a turn blocked that
     /// is clear; it may miss a crossing of up to `2 tol`.
     pub fn hits_walls_judge(&self, length: f64, width: f64, depth: f64, tol: f64) -> bool {
+        self.wall_hit_judge(length, width, depth, tol).is_some()
+    }
+
+    /// The first wall that [`Turn::hits_walls_judge`] finds crossed (what the judge names).
+    pub fn wall_hit_judge(&self, length: f64, width: f64, depth: f64, tol: f64) -> Option<Wall> {
         let radius = (length * length + self.half_width * self.half_width).sqrt();
         let step = 2.0 * tol / radius.max(1e-12);
         let samples = ((self.span / step).ceil() as usize).clamp(1, JUDGE_WALL_SAMPLES);
@@ -243,6 +254,7 @@ impl Turn {
         let step = self.span / samples as f64;
         let e = radius * step / 2.0;
         self.walls_sampled(length, width, depth, tol - e, -e, samples)
+            .is_some()
     }
 
     /// Whether some of `samples + 1` rectangles (ends included) that the box obstacle `o` can
@@ -326,27 +338,6 @@ impl Turn {
             },
         }
     }
-}
-
-/// Whether the part of rectangle `t` above `y = clip_y` crosses a side wall or the back wall by
-/// more than `tol` (the clipped convex polygon's vertices decide, as for a tunnel).
-fn rectangle_hits_walls(t: &Tunnel, w: f64, d: f64, tol: f64, clip_y: f64) -> bool {
-    let c = t.corners();
-    let check = |p: Point| p.x < -tol || p.x > w + tol || p.y > d + tol;
-    for k in 0..4 {
-        let a = c[k];
-        let b = c[(k + 1) % 4];
-        if a.y >= clip_y && check(a) {
-            return true;
-        }
-        if (a.y < clip_y) != (b.y < clip_y) {
-            let s = (a.y - clip_y) / (a.y - b.y);
-            if check(a + (b - a) * s) {
-                return true;
-            }
-        }
-    }
-    false
 }
 
 /// Which of the two predicates a check uses.
@@ -541,6 +532,19 @@ impl Execution {
     }
 }
 
+/// Written here, above the plan format, which knows nothing of execution.
+impl PlanFile {
+    /// The plan with each action's execution written beside it (`retrieval_reach` and
+    /// `waypoints`; `executions` in the order of the actions).
+    pub fn with_executions(mut self, executions: &[Execution]) -> Self {
+        for (a, e) in self.actions.iter_mut().zip(executions) {
+            a.retrieval_reach = Some(e.reach);
+            a.waypoints = Some(e.waypoints.iter().map(|p| [p.x, p.y]).collect());
+        }
+        self
+    }
+}
+
 /// The execution of one action at `arrangement` (the arrangement before it), with the
 /// planner's predicate.
 pub fn execute_action(scene: &Scene, arrangement: &[Point], action: &Action) -> Execution {
@@ -571,13 +575,16 @@ pub fn execute_action(scene: &Scene, arrangement: &[Point], action: &Action) -> 
 
 /// The execution of every action of a plan, replaying the arrangement from the start: the
 /// annotation every planner's plan gets after planning (the planners themselves are untouched).
-/// Actions naming an object the scene does not have get reach 0 and do not move anything.
+/// Each action is executed as the judge reads it ([`Action::judged`]: from where the object
+/// stands, to its goal exactly when the written `to` lies within `tol` of it). Actions naming
+/// an object the scene does not have get reach 0 and do not move anything.
 pub fn execute(scene: &Scene, actions: &[Action]) -> Vec<Execution> {
     let mut arrangement = scene.starts.clone();
     actions
         .iter()
         .map(|a| {
-            let e = execute_action(scene, &arrangement, a);
+            let a = a.judged(scene, &arrangement);
+            let e = execute_action(scene, &arrangement, &a);
             if let Some(p) = arrangement.get_mut(a.object) {
                 *p = a.to;
             }

@@ -10,8 +10,14 @@ use std::fmt::Write as _;
 
 use crate::execution::{Judge, TurnCase};
 use crate::geometry::{Point, TOL, discs_overlap, same_position};
-use crate::plan::{Action, Metrics, Motion, PlanFile};
+use crate::plan::{Action, Metrics, Motion, PlanFile, judged_actions};
 use crate::scene::Scene;
+
+/// The lower bounds, reported with the metrics, live in [`crate::bounds`]; these paths stay.
+pub use crate::bounds::{
+    FeedbackVertexBounds, LowerBounds, TIGHT_BOUND_SEARCH_NODES, feedback_vertex_bounds,
+    lower_bounds, min_feedback_vertex_set, precedence_graph,
+};
 
 /// The rule an action (or the plan as a whole) breaks (docs/MODEL.md, *Actions and plans*).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -118,6 +124,11 @@ fn list_at(scene: &Scene, objs: &[usize], arrangement: &[Point]) -> String {
 
 /// Checks one action at `arrangement` (rules 1 to 4 of docs/MODEL.md, *Actions and plans*, in that
 /// order), reporting it as step `step`. The arrangement is not changed.
+///
+/// Rule 1 compares the written `from` with the object's position (within `tol`); rules 2 to 4
+/// then judge the action as [`Action::judged`] reads it: picked where the object stands in
+/// `arrangement`, placed at its goal exactly when the written `to` lies within `tol` of it. So
+/// the tolerance forgives rounding in a written position but never moves a tunnel.
 pub fn check_action(
     scene: &Scene,
     arrangement: &[Point],
@@ -150,6 +161,9 @@ pub fn check_action(
             ),
         });
     }
+    // Rules 2 to 4 at the positions the judge reads: where the object stands, and its goal
+    // exactly for a `to` within `tol` of it.
+    let action = &action.judged(scene, arrangement);
     // Rule 2: `to` is inside the floor and overlaps no other object.
     if !scene.inside(k, action.to, TOL) {
         return Err(Violation {
@@ -215,13 +229,13 @@ pub fn check_action(
             "to"
         };
         let t = scene.tunnel(p, k);
-        if !scene.tunnel_clear_of_walls(&t, TOL) {
+        if let Some(wall) = scene.wall_crossed(&t, TOL) {
             return Err(Violation {
                 step,
                 rule,
                 objects: vec![k],
                 message: format!(
-                    "step {step}: {verb} {id:?} {dir} {} crosses a wall of the shelf",
+                    "step {step}: {verb} {id:?} {dir} {} crosses {wall} of the shelf",
                     pt(p)
                 ),
             });
@@ -265,8 +279,9 @@ pub fn validate(scene: &Scene, actions: &[Action]) -> Result<Metrics, Violation>
 }
 
 /// Checks how one action is executed (docs/MODEL.md, *Execution*), after rules 1 to 4 held, at
-/// the arrangement before it: a reach outside `[0, min(d_f, d_t)]` (up to `tol`) is
-/// [`Rule::ReachOutOfRange`]; a turn at that reach that is not free is [`Rule::RotationBlocked`]
+/// the arrangement before it and at the positions [`Action::judged`] reads (`from` where the
+/// object stands, a `to` within `tol` of its goal at the goal): a reach outside
+/// `[0, min(d_f, d_t)]` (up to `tol`) is [`Rule::ReachOutOfRange`]; a turn at that reach that is not free is [`Rule::RotationBlocked`]
 /// (reach 0 always passes; a reach within `tol` above the range is judged at its end); waypoints
 /// other than the six points of that reach (up to `tol` each; of reach 0 when no reach is given)
 /// are [`Rule::WaypointsMismatch`].
@@ -279,6 +294,8 @@ pub fn check_motion(
 ) -> Result<(), Violation> {
     let k = action.object;
     let id = &scene.ids[k];
+    // `d_f`, `d_t`, the turn and the waypoints at the positions the judge reads.
+    let action = &action.judged(scene, arrangement);
     let home = scene.home;
     let d_f = (action.from - home).length();
     let d_t = (action.to - home).length();
@@ -317,7 +334,14 @@ pub fn check_motion(
                 .map(|&o| format!("obstacle {:?}", scene.obstacles[o].id))
                 .collect();
             let what = match (blockers.is_empty(), named.is_empty()) {
-                (true, true) => "a wall of the shelf".to_string(),
+                (true, true) => match scene.check_walls {
+                    true => turn
+                        .wall_hit_judge(length, scene.width, scene.depth, TOL)
+                        .map_or("a wall of the shelf".to_string(), |w| {
+                            format!("{w} of the shelf")
+                        }),
+                    false => "a wall of the shelf".to_string(),
+                },
                 (false, true) => list_at(scene, &blockers, arrangement),
                 (true, false) => named.join(" and "),
                 (false, false) => format!(
@@ -386,6 +410,7 @@ pub fn validate_with_motions(
 ) -> Result<Metrics, Violation> {
     check_plan_with_motions(scene, actions, motions)?;
     let mut m = metrics(scene, actions);
+    let actions = &judged_actions(scene, actions);
     let reaches: Option<Vec<f64>> = (0..actions.len())
         .map(|i| motions.get(i).and_then(|m| m.reach))
         .collect();
@@ -424,7 +449,7 @@ pub fn check_plan_with_motions(
         if let Some(m) = motions.get(step) {
             check_motion(scene, &arrangement, step, a, m)?;
         }
-        arrangement[a.object] = a.to;
+        arrangement[a.object] = scene.placed(a.object, a.to);
     }
     let off: Vec<usize> = (0..scene.len())
         .filter(|&i| !same_position(arrangement[i], scene.goals[i], TOL))
@@ -452,9 +477,11 @@ pub fn check_plan_with_motions(
 }
 
 /// The metrics of a plan (docs/MODEL.md, *Metrics and lower bounds*) with every lower bound,
-/// without checking it.
+/// without checking it. Distances are those of the plan as the judge reads it
+/// ([`judged_actions`]): from where each object stands to where it is placed.
 pub fn metrics(scene: &Scene, actions: &[Action]) -> Metrics {
     let lb = lower_bounds(scene);
+    let actions = &judged_actions(scene, actions);
     // Sums start at +0.0 (`f64`'s `Sum` starts at -0.0, which an empty plan would write as
     // `-0.0`).
     let relocation_distance = actions.iter().map(Action::distance).fold(0.0, |s, d| s + d);
@@ -474,270 +501,6 @@ pub fn metrics(scene: &Scene, actions: &[Action]) -> Metrics {
         executed_gripper_distance: None,
         full_retrieval_gripper_distance: Some(2.0 * gripper_distance),
     }
-}
-
-/// Lower bounds on any valid plan of a scene (docs/MODEL.md, *Metrics and lower bounds*).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LowerBounds {
-    /// Objects whose start differs from their goal.
-    pub steps: usize,
-    /// `sum |start_i - goal_i|`.
-    pub relocation: f64,
-    /// `steps` plus the minimum feedback vertex set of the [`precedence_graph`] (when
-    /// `steps_tight_exact`; otherwise plus a packing of disjoint cycles, still a valid bound).
-    pub steps_tight: usize,
-    /// Whether the feedback vertex set search finished within [`TIGHT_BOUND_SEARCH_NODES`].
-    pub steps_tight_exact: bool,
-}
-
-/// Search nodes the exact tight bound may take (deterministic). Enough for every instance of the
-/// paper's suite and the scaled suite up to 32 objects by far; some scenes of 40 or more objects
-/// need more, and get a weaker but still valid bound instead of an unbounded wait.
-pub const TIGHT_BOUND_SEARCH_NODES: u64 = 3_000;
-
-/// Whether object `i` is away from its goal at the start.
-pub(crate) fn off_goal(scene: &Scene, i: usize) -> bool {
-    !same_position(scene.starts[i], scene.goals[i], TOL)
-}
-
-/// The lower bounds of docs/MODEL.md, *Metrics and lower bounds*.
-pub fn lower_bounds(scene: &Scene) -> LowerBounds {
-    let steps = (0..scene.len()).filter(|&i| off_goal(scene, i)).count();
-    let relocation = (0..scene.len())
-        .map(|i| (scene.goals[i] - scene.starts[i]).length())
-        .sum();
-    let fvs = feedback_vertex_bounds(&precedence_graph(scene), TIGHT_BOUND_SEARCH_NODES);
-    LowerBounds {
-        steps,
-        relocation,
-        steps_tight: steps + fvs.lower,
-        steps_tight_exact: fvs.exact,
-    }
-}
-
-/// The precedence graph of docs/MODEL.md, *Metrics and lower bounds*, as adjacency lists indexed by
-/// object: an edge `i -> j` means that, if both move only once (start to goal), `i` must move
-/// before `j`. That is the case when `s_i` blocks `T(s_j)` or `T(g_j)` or overlaps `g_j`, or when
-/// `g_j` blocks `T(s_i)` or `T(g_i)`. Only objects away from their goal take part; the others have
-/// no edges.
-pub fn precedence_graph(scene: &Scene) -> Vec<Vec<usize>> {
-    let n = scene.len();
-    let tunnels_s: Vec<_> = (0..n).map(|i| scene.tunnel(scene.starts[i], i)).collect();
-    let tunnels_g: Vec<_> = (0..n).map(|i| scene.tunnel(scene.goals[i], i)).collect();
-    let moving: Vec<bool> = (0..n).map(|i| off_goal(scene, i)).collect();
-    let mut graph = vec![Vec::new(); n];
-    for i in 0..n {
-        for j in 0..n {
-            if i == j || !moving[i] || !moving[j] {
-                continue;
-            }
-            let (si, gj, ri, rj) = (
-                scene.starts[i],
-                scene.goals[j],
-                scene.radii[i],
-                scene.radii[j],
-            );
-            let start_i_in_way = tunnels_s[j].blocked_by(si, ri, TOL)
-                || tunnels_g[j].blocked_by(si, ri, TOL)
-                || discs_overlap(si, ri, gj, rj, TOL);
-            let goal_j_in_way =
-                tunnels_s[i].blocked_by(gj, rj, TOL) || tunnels_g[i].blocked_by(gj, rj, TOL);
-            if start_i_in_way || goal_j_in_way {
-                graph[i].push(j);
-            }
-        }
-    }
-    graph
-}
-
-/// A shortest cycle of `graph` among the nodes not `removed`, as a node list, or `None`.
-fn shortest_cycle(graph: &[Vec<usize>], removed: &[bool]) -> Option<Vec<usize>> {
-    let n = graph.len();
-    let mut best: Option<Vec<usize>> = None;
-    let mut parent = vec![usize::MAX; n];
-    let mut queue = std::collections::VecDeque::new();
-    for s in 0..n {
-        if removed[s] {
-            continue;
-        }
-        parent.iter_mut().for_each(|p| *p = usize::MAX);
-        queue.clear();
-        queue.push_back(s);
-        parent[s] = s;
-        let mut dist = vec![0usize; n];
-        'bfs: while let Some(v) = queue.pop_front() {
-            if best.as_ref().is_some_and(|b| dist[v] + 1 >= b.len()) {
-                break;
-            }
-            for &w in &graph[v] {
-                if w >= n || removed[w] {
-                    continue;
-                }
-                if w == s {
-                    let mut cycle = vec![v];
-                    let mut u = v;
-                    while u != s {
-                        u = parent[u];
-                        cycle.push(u);
-                    }
-                    cycle.reverse();
-                    if best.as_ref().is_none_or(|b| cycle.len() < b.len()) {
-                        best = Some(cycle);
-                    }
-                    break 'bfs;
-                }
-                if parent[w] == usize::MAX {
-                    parent[w] = v;
-                    dist[w] = dist[v] + 1;
-                    queue.push_back(w);
-                }
-            }
-        }
-        if best.as_ref().is_some_and(|b| b.len() == 1) {
-            break;
-        }
-    }
-    best
-}
-
-/// A lower bound on the feedback vertex set still needed: a greedy packing of vertex-disjoint
-/// cycles.
-fn disjoint_cycles(graph: &[Vec<usize>], removed: &[bool]) -> usize {
-    let mut removed = removed.to_vec();
-    let mut count = 0;
-    while let Some(c) = shortest_cycle(graph, &removed) {
-        for v in c {
-            removed[v] = true;
-        }
-        count += 1;
-    }
-    count
-}
-
-/// Branch and bound: one node of any cycle must go; try each node of a shortest cycle in turn,
-/// keeping (forbidding) the ones tried before so that no set is visited twice. Gives up (setting
-/// `gave_up`) when it would visit more than `budget` search nodes.
-fn fvs_search(
-    graph: &[Vec<usize>],
-    removed: &mut [bool],
-    forbidden: &mut [bool],
-    current: &mut Vec<usize>,
-    best: &mut Vec<usize>,
-    budget: &mut u64,
-    gave_up: &mut bool,
-) {
-    if *budget == 0 {
-        *gave_up = true;
-        return;
-    }
-    *budget -= 1;
-    let Some(cycle) = shortest_cycle(graph, removed) else {
-        if current.len() < best.len() {
-            *best = current.clone();
-        }
-        return;
-    };
-    if current.len() + disjoint_cycles(graph, removed).max(1) >= best.len() {
-        return;
-    }
-    let mut newly_forbidden = Vec::new();
-    for &v in &cycle {
-        if forbidden[v] {
-            continue;
-        }
-        removed[v] = true;
-        current.push(v);
-        fvs_search(graph, removed, forbidden, current, best, budget, gave_up);
-        current.pop();
-        removed[v] = false;
-        forbidden[v] = true;
-        newly_forbidden.push(v);
-        if current.len() + 1 >= best.len() || *gave_up {
-            break;
-        }
-    }
-    for v in newly_forbidden {
-        forbidden[v] = false;
-    }
-}
-
-/// What [`feedback_vertex_bounds`] found.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct FeedbackVertexBounds {
-    /// No feedback vertex set is smaller (a packing of vertex-disjoint cycles, or the exact
-    /// minimum when `exact`).
-    pub lower: usize,
-    /// The smallest feedback vertex set found (sorted); minimum when `exact`.
-    pub set: Vec<usize>,
-    /// Whether the search finished, so that `lower == set.len()` is the minimum.
-    pub exact: bool,
-}
-
-/// The minimum feedback vertex set of a directed graph (adjacency lists; edges to nodes outside
-/// the graph are ignored) by branch and bound over shortest cycles with a disjoint-cycle lower
-/// bound, giving up after `max_nodes` search nodes: then the bounds are the greedy set found and
-/// the disjoint-cycle packing. Deterministic (the budget counts nodes, not time).
-pub fn feedback_vertex_bounds(graph: &[Vec<usize>], max_nodes: u64) -> FeedbackVertexBounds {
-    let n = graph.len();
-    let mut removed = vec![false; n];
-    // Greedy upper bound: drop the node of a shortest cycle with the most edges.
-    let mut greedy = Vec::new();
-    {
-        let mut indeg = vec![0usize; n];
-        for adj in graph {
-            for &w in adj {
-                if w < n {
-                    indeg[w] += 1;
-                }
-            }
-        }
-        let mut r = vec![false; n];
-        while let Some(c) = shortest_cycle(graph, &r) {
-            let v = c
-                .iter()
-                .copied()
-                .max_by_key(|&v| (graph[v].len() * indeg[v], usize::MAX - v))
-                .unwrap_or(c[0]);
-            r[v] = true;
-            greedy.push(v);
-        }
-    }
-    let mut best = greedy;
-    let mut exact = true;
-    let mut lower = 0;
-    if !best.is_empty() {
-        lower = disjoint_cycles(graph, &removed);
-        if lower < best.len() {
-            let mut forbidden = vec![false; n];
-            let mut current = Vec::new();
-            let mut budget = max_nodes;
-            let mut gave_up = false;
-            fvs_search(
-                graph,
-                &mut removed,
-                &mut forbidden,
-                &mut current,
-                &mut best,
-                &mut budget,
-                &mut gave_up,
-            );
-            exact = !gave_up;
-        }
-    }
-    best.sort_unstable();
-    FeedbackVertexBounds {
-        lower: if exact { best.len() } else { lower },
-        set: best,
-        exact,
-    }
-}
-
-/// A minimum feedback vertex set of a directed graph (adjacency lists; edges to nodes outside the
-/// graph are ignored), found exactly by branch and bound over shortest cycles with a
-/// disjoint-cycle lower bound. Exponential in the worst case; fast up to ~30 nodes (see
-/// [`feedback_vertex_bounds`] for a bounded search). Sorted.
-pub fn min_feedback_vertex_set(graph: &[Vec<usize>]) -> Vec<usize> {
-    feedback_vertex_bounds(graph, u64::MAX).set
 }
 
 /// Judges a plan file: object ids are resolved first (an unknown id is
@@ -773,34 +536,5 @@ mod tests {
         assert_eq!(num(2.5), "2.5");
         assert_eq!(num(1.0 / 3.0), "0.333333");
         assert_eq!(pt(Point::new(5.0, 15.0)), "(5, 15)");
-    }
-
-    #[test]
-    fn tight_bound_search_is_bounded_and_says_so() {
-        // The complete digraph on 12 nodes: the minimum feedback vertex set is 11 nodes, a
-        // packing of disjoint 2-cycles proves only 6, and the search must visit many sets.
-        let k: Vec<Vec<usize>> = (0..12)
-            .map(|v| (0..12).filter(|&w| w != v).collect())
-            .collect();
-        let full = feedback_vertex_bounds(&k, u64::MAX);
-        assert!(full.exact);
-        assert_eq!((full.lower, full.set.len()), (11, 11));
-        let cut = feedback_vertex_bounds(&k, 1);
-        assert!(!cut.exact);
-        assert_eq!(cut.lower, 6);
-        assert!(cut.set.len() >= 11);
-    }
-
-    #[test]
-    fn fvs_small_graphs() {
-        assert!(min_feedback_vertex_set(&[]).is_empty());
-        assert!(min_feedback_vertex_set(&[vec![1], vec![2], vec![]]).is_empty());
-        assert_eq!(min_feedback_vertex_set(&[vec![0]]), vec![0]);
-        assert_eq!(
-            min_feedback_vertex_set(&[vec![1], vec![2], vec![0]]).len(),
-            1
-        );
-        let two = [vec![1], vec![0], vec![3], vec![2]];
-        assert_eq!(min_feedback_vertex_set(&two).len(), 2);
     }
 }

@@ -13,6 +13,7 @@ pub mod buffers;
 pub mod postopt;
 pub mod stage;
 pub mod topology;
+mod ziggurat;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -160,6 +161,15 @@ impl MsMctsConfig {
             restarts: 1,
             exec_candidates: 1,
             stage_round: 4,
+        }
+    }
+
+    /// The variant `ms-mcts-fvs`: the paper's algorithm, after first trying the constructive
+    /// plan of [`crate::planners::fvs`] ([`MsMctsConfig::tight_first`]).
+    pub fn fvs() -> Self {
+        MsMctsConfig {
+            tight_first: true,
+            ..MsMctsConfig::paper()
         }
     }
 }

@@ -1,252 +1,37 @@
-//! The search driver: configuration, budgets, the iteration loop and results.
+//! The search driver: the iteration loop (selection walk, expansion, evaluation, backup).
+//!
+//! Its parts live in submodules: the settings (`config`), what a run returns (`result`), the
+//! selection step at one node (`select_step`), the final choice (`final_choice`) and
+//! re-rooting (`reroot`).
 
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, Gamma};
-use serde::{Deserialize, Serialize};
 
 use crate::backup::{Backup, MeanBackup};
-use crate::expand::{ExpandTiming, ProgressiveWidening};
+use crate::expand::ExpandTiming;
+use crate::game::Player;
 use crate::rollout::{Rollout, UniformRollout, uniform_index};
-use crate::select::{ChildStats, SelectContext, Selection, Ucb1Tuned, UnvisitedChild};
+use crate::select::{Selection, Ucb1Tuned};
 use crate::tree::{
-    FLAG_DEAD, FLAG_EXHAUSTED, FLAG_EXPANDED, FLAG_GOAL, FLAG_TERMINAL, Node, NodeId, NodeStats,
-    Tree,
+    FLAG_DEAD, FLAG_EXHAUSTED, FLAG_EXPANDED, FLAG_GOAL, FLAG_NEG, FLAG_PROVEN, FLAG_REPEAT,
+    FLAG_SECOND, FLAG_TERMINAL, NO_SLOT, Node, NodeId, NodeStats, Proof, Tree,
 };
 use crate::{Domain, SearchRng, StopMode};
 
-/// Limits of one [`Search::run`]. The run stops when any set limit is reached; unset limits
-/// (`None`) do not apply. With no limit at all a run ends only at a goal
-/// ([`StopMode::FirstGoal`]) or when the tree is exhausted.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Budget {
-    /// Maximum number of iterations (playouts).
-    pub iterations: Option<u64>,
-    /// Maximum wall-clock time.
-    pub time: Option<Duration>,
-    /// Maximum number of tree nodes.
-    pub nodes: Option<usize>,
-    /// A stop request from outside (another thread, a signal handler): the run reads it before
-    /// every iteration and stops with [`StopReason::Cancelled`] once it is `true`, so it returns
-    /// within one iteration of the request. Not serialised (a flag belongs to one process).
-    #[serde(skip)]
-    pub cancel: Option<Arc<AtomicBool>>,
-}
+mod config;
+mod final_choice;
+mod reroot;
+mod result;
+mod select_step;
 
-impl PartialEq for Budget {
-    /// Equal limits, and the same cancel flag (the same `Arc`) or none on both sides.
-    fn eq(&self, other: &Self) -> bool {
-        self.iterations == other.iterations
-            && self.time == other.time
-            && self.nodes == other.nodes
-            && match (&self.cancel, &other.cancel) {
-                (None, None) => true,
-                (Some(a), Some(b)) => Arc::ptr_eq(a, b),
-                _ => false,
-            }
-    }
-}
+pub use config::{Budget, FinalChoice, SearchConfig};
+use result::BestSolution;
+pub use result::{SearchResult, SearchStats, Solution, StopReason};
 
-impl Eq for Budget {}
-
-impl Default for Budget {
-    /// 10,000 iterations, no time or node limit.
-    fn default() -> Self {
-        Budget {
-            iterations: Some(10_000),
-            time: None,
-            nodes: None,
-            cancel: None,
-        }
-    }
-}
-
-impl Budget {
-    /// A budget of `n` iterations only.
-    pub fn iterations(n: u64) -> Self {
-        Budget {
-            iterations: Some(n),
-            time: None,
-            nodes: None,
-            cancel: None,
-        }
-    }
-
-    /// Whether a stop was requested through [`Budget::cancel`].
-    pub fn cancelled(&self) -> bool {
-        self.cancel
-            .as_ref()
-            .is_some_and(|c| c.load(Ordering::Relaxed))
-    }
-}
-
-/// How a run's [`SearchResult::best_action`] is chosen among the root's children (the "final
-/// move" of a game engine).
-///
-/// A root child is *proven* when its value is exact: it has been visited, is not a dead end,
-/// and is terminal or exhausted (with [`SearchConfig::prune_exhausted`], every branch below it
-/// has been enumerated). Its proven return is the best return backed up through it. This
-/// reading assumes a deterministic domain with a complete [`Domain::expand`] (see [`Domain`],
-/// *Assumptions of the search*).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum FinalChoice {
-    /// The first action of the returned solution when there is one, so that `best_action`
-    /// always agrees with [`SearchResult::solution`]; without a solution, as
-    /// [`FinalChoice::ProvenBest`]. The default.
-    #[default]
-    Solution,
-    /// The most visited child (ties: the earliest), the classic robust child. With pruning a
-    /// solved child stops being visited, so this can name a worse child than the solution's.
-    MostVisits,
-    /// The visited child with the best value under the backup policy (mean return for
-    /// [`MeanBackup`], best return for [`MaxBackup`](crate::MaxBackup); ties: the earliest);
-    /// the most visited child if none is visited.
-    BestValue,
-    /// Proven best first: the proven child with the best return (ties: the earliest) if no
-    /// return backed up through any other child is better; otherwise the most visited child.
-    ProvenBest,
-}
-
-/// Search settings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SearchConfig {
-    /// When a run stops.
-    pub budget: Budget,
-    /// Stop at the first goal node or keep the best solution until the budget ends.
-    pub stop: StopMode,
-    /// Maximum number of moves of one rollout.
-    pub max_rollout_depth: usize,
-    /// Exploration constant `c` of the default selection policy ([`Ucb1Tuned`]).
-    pub exploration: f64,
-    /// When nodes are expanded.
-    pub expand: ExpandTiming,
-    /// Optional progressive widening of the number of children.
-    pub widening: Option<ProgressiveWidening>,
-    /// Whether rollouts that reach the goal are recorded as solutions (the action path is
-    /// kept during each rollout). In [`StopMode::FirstGoal`] a rollout solution is only
-    /// returned if no goal node was created before the budget ended.
-    pub record_rollout_goals: bool,
-    /// Whether exhausted subtrees (terminal nodes already evaluated once, dead ends, and
-    /// nodes whose children are all exhausted) are no longer selected. Terminal returns are
-    /// deterministic, so revisiting them only reinforces statistics; pruning makes small
-    /// problems enumerable (the run stops with [`StopReason::Exhausted`] once the whole tree
-    /// is known, the best solution then being optimal). Default true; plain-UCT benchmarks
-    /// turn it off.
-    ///
-    /// Pruning assumes a deterministic domain whose [`Domain::expand`] is complete (see
-    /// [`Domain`], *Assumptions of the search*): with sampled children, "exhausted" means
-    /// "every sampled child was tried", and the best solution of an exhausted tree is the best
-    /// among those, not necessarily optimal.
-    pub prune_exhausted: bool,
-    /// How [`SearchResult::best_action`] is chosen (default [`FinalChoice::Solution`]: the
-    /// first action of the returned solution).
-    #[serde(default)]
-    pub final_choice: FinalChoice,
-}
-
-impl Default for SearchConfig {
-    /// Budget of 10,000 iterations, [`StopMode::Anytime`], rollouts of at most 50 moves,
-    /// `c = 1`, [`ExpandTiming::WhenVisited`], no widening, rollout goals recorded, exhausted
-    /// subtrees pruned, [`FinalChoice::Solution`].
-    fn default() -> Self {
-        SearchConfig {
-            budget: Budget::default(),
-            stop: StopMode::Anytime,
-            max_rollout_depth: 50,
-            exploration: 1.0,
-            expand: ExpandTiming::WhenVisited,
-            widening: None,
-            record_rollout_goals: true,
-            prune_exhausted: true,
-            final_choice: FinalChoice::Solution,
-        }
-    }
-}
-
-/// A path from the search root that reaches the goal.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Solution<A> {
-    /// The actions, from the root.
-    pub actions: Vec<A>,
-    /// The path's return: the sum of its transition rewards plus the terminal reward of its
-    /// final state.
-    pub reward: f64,
-    /// Whether the goal state is a tree node (otherwise it was reached by a rollout).
-    pub in_tree: bool,
-    /// The iteration (counted over the search's lifetime, from 1) that found it.
-    pub iteration: u64,
-}
-
-/// Why a run stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum StopReason {
-    /// A goal node was created ([`StopMode::FirstGoal`]), or one was already known.
-    Goal,
-    /// The iteration budget was used.
-    Iterations,
-    /// The time budget was used.
-    Time,
-    /// The node budget was used.
-    Nodes,
-    /// A stop was requested through [`Budget::cancel`].
-    Cancelled,
-    /// Every branch of the tree is a dead end, or (with
-    /// [`SearchConfig::prune_exhausted`]) the whole tree has been enumerated.
-    Exhausted,
-    /// The root is terminal: there is nothing to search.
-    RootTerminal,
-}
-
-/// Statistics of a run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct SearchStats {
-    /// Iterations (playouts) of this run.
-    pub iterations: u64,
-    /// Nodes in the tree at the end.
-    pub nodes: usize,
-    /// Greatest node depth below the root.
-    pub max_depth: usize,
-    /// Wall-clock time of the run.
-    pub elapsed: Duration,
-    /// Goal states reached (tree nodes created at a goal plus rollouts ending at one) over
-    /// the search's lifetime.
-    pub goals_found: u64,
-    /// Dead-end evaluations (dead-end nodes reached plus rollouts ending at a dead end) over
-    /// the search's lifetime.
-    pub dead_ends: u64,
-    /// Calls of [`Domain::expand`] over the search's lifetime.
-    pub expansions: u64,
-    /// Why the run stopped.
-    pub stop_reason: StopReason,
-}
-
-/// The outcome of a run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SearchResult<A> {
-    /// The best goal path known (see [`StopMode`]), if any.
-    pub solution: Option<Solution<A>>,
-    /// Run statistics.
-    pub stats: SearchStats,
-    /// The action to commit at the root, chosen by [`SearchConfig::final_choice`] (by default
-    /// the first action of `solution` when there is one, see [`FinalChoice`]), if any.
-    pub best_action: Option<A>,
-    /// Value of the root under the backup policy (0 if unvisited).
-    pub root_value: f64,
-}
-
-#[derive(Debug, Clone)]
-struct BestSolution<A> {
-    leaf: NodeId,
-    tail: Vec<A>,
-    reward: f64,
-    in_tree: bool,
-    iteration: u64,
-}
-
-/// A Monte Carlo tree search over a [`Domain`].
+/// A Monte Carlo tree search over a [`Domain`] (single-agent planning), or over a two-player
+/// [`Game`](crate::Game) wrapped in [`GameDomain`](crate::GameDomain) (see [`crate::game`]).
 ///
 /// Type parameters: the selection policy `S` (default [`Ucb1Tuned`]), the rollout policy `R`
 /// (default [`UniformRollout`]) and the backup policy `B` (default [`MeanBackup`]); swap them
@@ -277,23 +62,50 @@ pub struct Search<D: Domain, S = Ucb1Tuned, R = UniformRollout, B = MeanBackup> 
     dead_ends: u64,
     expansions: u64,
     max_depth: usize,
+    /// Two-player mode (the domain names a player at the root, see [`crate::game`]).
+    two_player: bool,
+    /// Neither two-player mode nor transpositions: the plain backup loop.
+    plain: bool,
 }
 
 impl<D: Domain> Search<D> {
     /// A search from `root` with the default policies: [`Ucb1Tuned`] with
     /// `c = config.exploration`, [`UniformRollout`] and [`MeanBackup`].
     /// The search owns `domain`; pass `&mut domain` to keep it (see [`Domain`]).
+    ///
+    /// # Panics
+    ///
+    /// If the domain is a two-player game ([`Domain::player`] names a player at `root`) and
+    /// `config.stop` is [`StopMode::FirstGoal`]: goals do not apply to games.
     pub fn new(domain: D, root: D::State, config: SearchConfig, seed: u64) -> Self {
-        let goal = domain.is_goal(&root);
+        let player = domain.player(&root);
+        let two_player = player.is_some();
+        assert!(
+            !(two_player && config.stop == StopMode::FirstGoal),
+            "StopMode::FirstGoal does not apply to a two-player game (use StopMode::Anytime)"
+        );
+        let goal = !two_player && domain.is_goal(&root);
         let terminal = goal || domain.is_terminal(&root);
         let rollout_rng = SearchRng::seed_from_u64(seed);
         let mut tree_rng = SearchRng::seed_from_u64(seed);
         tree_rng.set_stream(1);
         let exploration = config.exploration;
+        let mut tree = Tree::new(root, goal, terminal);
+        if player == Some(Player::Second) {
+            tree.nodes[0].flags |= FLAG_SECOND | FLAG_NEG;
+        }
+        let keyed = config.transpositions;
+        if keyed {
+            let key = domain.key(&tree.nodes[0].state);
+            tree.keys.push(key);
+            let neg = tree.nodes[0].flags & FLAG_NEG != 0;
+            let slot = key.map_or(NO_SLOT, |k| shared_slot(&mut tree, k, neg));
+            tree.slots.push(slot);
+        }
         Search {
             domain,
             config,
-            tree: Tree::new(root, goal, terminal),
+            tree,
             selection: Ucb1Tuned::new(exploration),
             rollout: UniformRollout,
             backup: MeanBackup,
@@ -311,8 +123,21 @@ impl<D: Domain> Search<D> {
             dead_ends: 0,
             expansions: 0,
             max_depth: 0,
+            two_player,
+            plain: !two_player && !keyed,
         }
     }
+}
+
+/// The shared statistics entry of `key` for statistics of the second player (`neg`) or the
+/// first, created if needed.
+fn shared_slot<S, A>(tree: &mut Tree<S, A>, key: u64, neg: bool) -> u32 {
+    let next = tree.shared.len() as u32;
+    let slot = *tree.table.entry((key, neg)).or_insert(next);
+    if slot == next {
+        tree.shared.push(NodeStats::default());
+    }
+    slot
 }
 
 impl<D: Domain, S, R, B> Search<D, S, R, B> {
@@ -396,6 +221,8 @@ impl<D: Domain, S, R, B> Search<D, S, R, B> {
             dead_ends: self.dead_ends,
             expansions: self.expansions,
             max_depth: self.max_depth,
+            two_player: self.two_player,
+            plain: self.plain,
         }
     }
 
@@ -443,6 +270,17 @@ impl<D: Domain, S, R, B> Search<D, S, R, B> {
     /// Iterations run over the search's lifetime.
     pub fn total_iterations(&self) -> u64 {
         self.total_iterations
+    }
+
+    /// Whether the search is in two-player mode (the domain is a game, see [`crate::game`]).
+    pub fn is_two_player(&self) -> bool {
+        self.two_player
+    }
+
+    /// What the solver proved about the root, for the player to move there (two-player search
+    /// with [`SearchConfig::solver`]; `None` while unproven and in single-agent search).
+    pub fn root_proof(&self) -> Option<Proof> {
+        self.tree.nodes[0].proof()
     }
 
     /// The best solution known so far.
@@ -526,8 +364,12 @@ where
             if root.flags & FLAG_TERMINAL != 0 {
                 break StopReason::RootTerminal;
             }
-            if root.flags & (FLAG_DEAD | FLAG_EXHAUSTED) != 0 {
-                break StopReason::Exhausted;
+            if root.flags & (FLAG_DEAD | FLAG_EXHAUSTED | FLAG_PROVEN) != 0 {
+                break if root.flags & FLAG_PROVEN != 0 {
+                    StopReason::Proven
+                } else {
+                    StopReason::Exhausted
+                };
             }
             if self.config.stop == StopMode::FirstGoal
                 && self.best.as_ref().is_some_and(|b| b.in_tree)
@@ -578,88 +420,11 @@ where
         }
     }
 
-    /// The root action `rule` chooses now (see [`FinalChoice`]), if any.
-    pub fn final_action(&self, rule: FinalChoice) -> Option<D::Action> {
-        if rule == FinalChoice::Solution
-            && let Some(b) = &self.best
-        {
-            if b.leaf != self.tree.root() {
-                let c = self.root_child_above(b.leaf);
-                return self.tree.action(c).cloned();
-            }
-            if let Some(a) = b.tail.first() {
-                return Some(a.clone());
-            }
-        }
-        let c = self.final_child(rule)?;
-        self.tree.action(c).cloned()
-    }
-
-    /// The root child `rule` chooses now (see [`FinalChoice`]), if the root has children. For
-    /// [`FinalChoice::Solution`]: the root child on the solution's path when that path leaves
-    /// the root through a tree node; otherwise (no solution, or one found by a rollout from the
-    /// root) as [`FinalChoice::ProvenBest`].
-    pub fn final_child(&self, rule: FinalChoice) -> Option<NodeId> {
-        let tree = &self.tree;
-        let root = tree.root();
-        let kids = tree.children(root);
-        let earliest_max = |key: &dyn Fn(&Node<D::State>) -> Option<f64>| {
-            let mut best: Option<(NodeId, f64)> = None;
-            for &c in kids {
-                if let Some(v) = key(tree.node(c))
-                    && best.is_none_or(|(_, b)| v > b)
-                {
-                    best = Some((c, v));
-                }
-            }
-            best
-        };
-        match rule {
-            FinalChoice::MostVisits => tree.most_visited_child(root),
-            FinalChoice::BestValue => {
-                earliest_max(&|n| (n.stats.visits > 0).then(|| self.backup.value(&n.stats)))
-                    .map(|(c, _)| c)
-                    .or_else(|| tree.most_visited_child(root))
-            }
-            FinalChoice::Solution => match &self.best {
-                Some(b) if b.leaf != root => Some(self.root_child_above(b.leaf)),
-                _ => self.final_child(FinalChoice::ProvenBest),
-            },
-            FinalChoice::ProvenBest => {
-                let proven = |n: &Node<D::State>| {
-                    n.stats.visits > 0
-                        && n.flags & FLAG_DEAD == 0
-                        && n.flags & (FLAG_TERMINAL | FLAG_EXHAUSTED) != 0
-                };
-                let Some((c, v)) = earliest_max(&|n| proven(n).then_some(n.stats.best)) else {
-                    return tree.most_visited_child(root);
-                };
-                let beaten = kids.iter().any(|&o| o != c && tree.node(o).stats.best > v);
-                if beaten {
-                    tree.most_visited_child(root)
-                } else {
-                    Some(c)
-                }
-            }
-        }
-    }
-
-    /// The root child on the path from the root to `id` (`id` not the root).
-    fn root_child_above(&self, id: NodeId) -> NodeId {
-        let mut cur = id;
-        while let Some(p) = self.tree.parent(cur)
-            && p != self.tree.root()
-        {
-            cur = p;
-        }
-        cur
-    }
-
     /// Runs exactly one iteration (selection, expansion, rollout, backup) unless the root is
     /// terminal or exhausted. Returns whether it created a goal node.
     pub fn step(&mut self) -> bool {
         let root = &self.tree.nodes[0];
-        if root.flags & (FLAG_TERMINAL | FLAG_DEAD | FLAG_EXHAUSTED) != 0 {
+        if root.flags & (FLAG_TERMINAL | FLAG_DEAD | FLAG_EXHAUSTED | FLAG_PROVEN) != 0 {
             return false;
         }
         self.iterate()
@@ -672,7 +437,7 @@ where
         let mut cur = NodeId(0);
         let leaf = loop {
             let n = &self.tree.nodes[cur.index()];
-            if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD) != 0 {
+            if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD | FLAG_REPEAT | FLAG_PROVEN) != 0 {
                 break cur;
             }
             if n.flags & FLAG_EXPANDED == 0 {
@@ -779,7 +544,7 @@ where
         let action = &self.tree.actions[edge as usize];
         let r = self.domain.reward(&p.state, action);
         let state = self.domain.apply(&p.state, action);
-        let goal = self.domain.is_goal(&state);
+        let goal = !self.two_player && self.domain.is_goal(&state);
         let terminal = goal || self.domain.is_terminal(&state);
         let depth = p.depth + 1;
         let path_reward = p.path_reward + r;
@@ -790,6 +555,19 @@ where
         if terminal {
             flags |= FLAG_TERMINAL;
         }
+        if self.two_player {
+            if p.flags & FLAG_SECOND != 0 {
+                flags |= FLAG_NEG;
+            }
+            if self.domain.player(&state) == Some(Player::Second) {
+                flags |= FLAG_SECOND;
+            }
+        }
+        let key = if self.plain || self.tree.keys.is_empty() {
+            None
+        } else {
+            Some(self.domain.key(&state))
+        };
         self.tree.nodes.push(Node {
             state,
             stats: NodeStats::default(),
@@ -805,13 +583,119 @@ where
         self.tree.child_ids[edge as usize] = id;
         self.tree.nodes[parent.index()].num_children += 1;
         self.max_depth = self.max_depth.max(depth as usize);
-        if expand_now && !terminal {
+        if let Some(key) = key {
+            self.attach_key(id, key);
+        }
+        if expand_now && !terminal && self.tree.nodes[id.index()].flags & FLAG_REPEAT == 0 {
             self.expand(id);
         }
         id
     }
 
-    fn all_children_flagged(&self, p: NodeId, flag: u8) -> bool {
+    /// Records the transposition key of the new node `id`: a repetition of an ancestor's key
+    /// marks it [`FLAG_REPEAT`] (with no shared entry), any other key gives it its entry.
+    fn attach_key(&mut self, id: NodeId, key: Option<u64>) {
+        let tree = &mut self.tree;
+        tree.keys.push(key);
+        let Some(k) = key else {
+            tree.slots.push(NO_SLOT);
+            return;
+        };
+        let mut cur = tree.nodes[id.index()].parent;
+        while cur != NodeId::NONE {
+            if tree.keys[cur.index()] == Some(k) {
+                tree.nodes[id.index()].flags |= FLAG_REPEAT;
+                tree.slots.push(NO_SLOT);
+                return;
+            }
+            cur = tree.nodes[cur.index()].parent;
+        }
+        let neg = tree.nodes[id.index()].flags & FLAG_NEG != 0;
+        let slot = shared_slot(tree, k, neg);
+        tree.slots.push(slot);
+    }
+
+    /// MCTS-Solver: records `proof` (for the player to move at `id`) and proves the ancestors
+    /// it settles: a parent is a win when a child is a loss for its own mover (seen from the
+    /// parent's mover: a win), a loss when every child is a win for its mover, a draw when
+    /// every child is settled and the best is a draw. Loss and draw proofs need every child
+    /// created and no progressive widening; a dead end or a repetition has no proof, so it
+    /// blocks them.
+    fn prove(&mut self, id: NodeId, proof: Proof) {
+        let tree = &mut self.tree;
+        let (mut cur, mut proof) = (id, proof);
+        loop {
+            tree.nodes[cur.index()].flags |= proof.flag();
+            let p = tree.nodes[cur.index()].parent;
+            if p == NodeId::NONE || tree.nodes[p.index()].flags & FLAG_PROVEN != 0 {
+                return;
+            }
+            let pn = &tree.nodes[p.index()];
+            let p_second = pn.flags & FLAG_SECOND;
+            // A child's proof seen by the parent's mover.
+            let view = |c: &Node<D::State>| {
+                Proof::from_flags(c.flags).map(|r| {
+                    if c.flags & FLAG_SECOND == p_second {
+                        r
+                    } else {
+                        r.flip()
+                    }
+                })
+            };
+            let next = if view(&tree.nodes[cur.index()]) == Some(Proof::Win) {
+                Proof::Win
+            } else {
+                let complete = pn.flags & FLAG_EXPANDED != 0
+                    && pn.num_children == pn.num_actions
+                    && self.config.widening.is_none();
+                if !complete {
+                    return;
+                }
+                let mut draw = false;
+                let mut win = false;
+                for &c in tree.children(p) {
+                    match view(&tree.nodes[c.index()]) {
+                        None => return,
+                        Some(Proof::Win) => win = true,
+                        Some(Proof::Draw) => draw = true,
+                        Some(Proof::Loss) => {}
+                    }
+                }
+                if win {
+                    Proof::Win
+                } else if draw {
+                    Proof::Draw
+                } else {
+                    Proof::Loss
+                }
+            };
+            proof = next;
+            cur = p;
+        }
+    }
+
+    /// The return of an iteration ending at a terminal or dead-end `leaf` of a two-player
+    /// search; with the solver, proves a terminal leaf.
+    fn evaluate_game_end(&mut self, leaf: NodeId) -> (f64, bool) {
+        let n = &self.tree.nodes[leaf.index()];
+        let ret = n.path_reward + self.domain.terminal_reward(&n.state);
+        if n.flags & FLAG_DEAD != 0 {
+            self.dead_ends += 1;
+            return (ret, false);
+        }
+        if self.config.solver && n.flags & FLAG_PROVEN == 0 {
+            // `ret` is for the first player; the proof is for the player to move at the leaf.
+            let own = if n.flags & FLAG_SECOND != 0 {
+                -ret
+            } else {
+                ret
+            };
+            self.prove(leaf, Proof::of_outcome(own));
+        }
+        (ret, false)
+    }
+
+    fn all_children_flagged(&self, p: NodeId, flag: u16) -> bool {
         self.tree
             .children(p)
             .iter()
@@ -820,7 +704,7 @@ where
 
     /// Sets `flag` on `id` and on every ancestor whose children all exist and all carry it;
     /// returns the topmost node flagged.
-    fn flag_upwards(&mut self, id: NodeId, flag: u8) -> NodeId {
+    fn flag_upwards(&mut self, id: NodeId, flag: u16) -> NodeId {
         let mut cur = id;
         loop {
             self.tree.nodes[cur.index()].flags |= flag;
@@ -852,153 +736,30 @@ where
         }
     }
 
-    /// The selection step at an expanded node whose allowed children all exist.
-    fn select_child(&mut self, id: NodeId) -> Option<NodeId> {
-        let tree = &self.tree;
-        let p = &tree.nodes[id.index()];
-        let ctx = SelectContext::new(p.stats.visits, self.min_ret, self.max_ret);
-        let start = p.edge_start as usize;
-        let kids = &tree.child_ids[start..start + p.num_children as usize];
-        let uniform_prior = 1.0 / p.num_actions as f64;
-        let has_priors = !tree.priors.is_empty();
-        let mut best = f64::NEG_INFINITY;
-        let mut best_id = None;
-        let mut first_live = None;
-        let mut ties = 0usize;
-        let skip = if self.config.prune_exhausted {
-            FLAG_DEAD | FLAG_EXHAUSTED
-        } else {
-            FLAG_DEAD
-        };
-        for (k, &c) in kids.iter().enumerate() {
-            let n = &tree.nodes[c.index()];
-            if n.flags & skip != 0 {
-                continue;
-            }
-            if n.stats.visits == 0 {
-                return Some(c);
-            }
-            first_live.get_or_insert(c);
-            let inv = 1.0 / n.stats.visits as f64;
-            let cs = ChildStats {
-                visits: n.stats.visits,
-                value: self.backup.value(&n.stats),
-                mean: n.stats.sum * inv,
-                mean_sq: n.stats.sum_sq * inv,
-                prior: if has_priors {
-                    tree.priors[start + k]
-                } else {
-                    uniform_prior
-                },
-            };
-            let s = self.selection.score(&ctx, &cs);
-            if s > best {
-                best = s;
-                best_id = Some(c);
-                ties = 1;
-            } else if s == best {
-                ties += 1;
-                if uniform_index(&mut self.tree_rng, ties) == 0 {
-                    best_id = Some(c);
-                }
-            }
-        }
-        best_id.or(first_live)
-    }
-
-    /// The selection step of a policy that scores unvisited children, at an expanded node:
-    /// `Ok(child)` to walk into an existing child, `Err(k)` to create the child of the action
-    /// at position `k` (among the node's actions; the first uncreated one with the highest
-    /// prior), `None` if every child exists and is a dead end or exhausted. Uncreated children
-    /// compete only while the node has fewer than `limit` children (progressive widening), or
-    /// when no existing child can be selected.
-    fn select_scored(&mut self, id: NodeId, limit: usize) -> Option<Result<NodeId, usize>> {
-        let tree = &self.tree;
-        let p = &tree.nodes[id.index()];
-        let ctx = SelectContext::new(p.stats.visits, self.min_ret, self.max_ret);
-        let start = p.edge_start as usize;
-        let (created, total) = (p.num_children as usize, p.num_actions as usize);
-        let uniform_prior = 1.0 / total as f64;
-        let priors = if tree.priors.is_empty() {
-            &[][..]
-        } else {
-            &tree.priors[start..start + total]
-        };
-        let prior = |k: usize| priors.get(k).copied().unwrap_or(uniform_prior);
-        let skip = if self.config.prune_exhausted {
-            FLAG_DEAD | FLAG_EXHAUSTED
-        } else {
-            FLAG_DEAD
-        };
-        let mut best = Argmax {
-            score: f64::NEG_INFINITY,
-            pick: None,
-            ties: 0,
-        };
-        // Visited children first (their prior mass feeds the first-play urgency).
-        let mut visited_prior = 0.0;
-        let mut unvisited = false;
-        for (k, &c) in tree.child_ids[start..start + created].iter().enumerate() {
-            let n = &tree.nodes[c.index()];
-            if n.stats.visits == 0 {
-                unvisited |= n.flags & skip == 0;
-                continue;
-            }
-            visited_prior += prior(k);
-            if n.flags & skip != 0 {
-                continue;
-            }
-            let inv = 1.0 / n.stats.visits as f64;
-            let cs = ChildStats {
-                visits: n.stats.visits,
-                value: self.backup.value(&n.stats),
-                mean: n.stats.sum * inv,
-                mean_sq: n.stats.sum_sq * inv,
-                prior: prior(k),
-            };
-            best.offer(self.selection.score(&ctx, &cs), Ok(c), &mut self.tree_rng);
-        }
-        let parent_value = if p.stats.visits == 0 {
-            0.0
-        } else {
-            self.backup.value(&p.stats)
-        };
-        let unvisited_score = |prior: f64| {
-            let u = UnvisitedChild {
-                prior,
-                parent_value,
-                visited_prior,
-            };
-            self.selection.unvisited_score(&ctx, &u)
-        };
-        if unvisited {
-            for (k, &c) in tree.child_ids[start..start + created].iter().enumerate() {
-                let n = &tree.nodes[c.index()];
-                if n.stats.visits == 0 && n.flags & skip == 0 {
-                    best.offer(unvisited_score(prior(k)), Ok(c), &mut self.tree_rng);
-                }
-            }
-        }
-        if created < total && (created < limit || best.pick.is_none()) {
-            let mut k_best = created;
-            for k in created + 1..total {
-                if prior(k) > prior(k_best) {
-                    k_best = k;
-                }
-            }
-            best.offer(
-                unvisited_score(prior(k_best)),
-                Err(k_best),
-                &mut self.tree_rng,
-            );
-        }
-        best.pick
-    }
-
     /// The return of an iteration ending at `leaf`, and whether a goal node was new.
     fn evaluate(&mut self, leaf: NodeId) -> (f64, bool) {
         let n = &self.tree.nodes[leaf.index()];
-        if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD) != 0 {
+        if n.flags & (FLAG_GOAL | FLAG_TERMINAL | FLAG_DEAD | FLAG_REPEAT | FLAG_PROVEN) != 0 {
+            if n.flags & (FLAG_PROVEN | FLAG_REPEAT) != 0 {
+                if let Some(r) = self.evaluate_proven_or_repetition(leaf) {
+                    return r;
+                }
+                // A repetition: rolled out below.
+            } else {
+                return self.evaluate_end(leaf);
+            }
+        }
+        self.rollout_from(leaf)
+    }
+
+    /// [`Search::evaluate`] at a goal, terminal or dead-end leaf.
+    #[inline]
+    fn evaluate_end(&mut self, leaf: NodeId) -> (f64, bool) {
+        let n = &self.tree.nodes[leaf.index()];
+        {
+            if self.two_player {
+                return self.evaluate_game_end(leaf);
+            }
             let ret = n.path_reward + self.domain.terminal_reward(&n.state);
             if self.config.prune_exhausted && n.flags & FLAG_EXHAUSTED == 0 {
                 self.mark_exhausted(leaf);
@@ -1031,9 +792,32 @@ where
                 return (self.dead_end_score(ret), false);
             }
             self.note_return(ret);
-            return (ret, false);
+            (ret, false)
         }
-        self.rollout_from(leaf)
+    }
+
+    /// The evaluation of a proven leaf (its exact result, or a proven terminal's outcome), or
+    /// `None` for a repetition, which is marked exhausted (with pruning or in two-player
+    /// search) and then rolled out once: its subtree is its ancestor's, searched there.
+    #[inline(never)]
+    fn evaluate_proven_or_repetition(&mut self, leaf: NodeId) -> Option<(f64, bool)> {
+        let n = &self.tree.nodes[leaf.index()];
+        if n.flags & FLAG_PROVEN != 0 {
+            if n.flags & FLAG_TERMINAL != 0 {
+                return Some(self.evaluate_game_end(leaf));
+            }
+            // A proven node is not searched again: its exact result, for the first player.
+            let v = match n.proof() {
+                Some(Proof::Win) => 1.0,
+                Some(Proof::Loss) => -1.0,
+                _ => 0.0,
+            };
+            return Some((if n.flags & FLAG_SECOND != 0 { -v } else { v }, false));
+        }
+        if self.config.prune_exhausted || self.two_player {
+            self.mark_exhausted(leaf);
+        }
+        None
     }
 
     fn rollout_from(&mut self, leaf: NodeId) -> (f64, bool) {
@@ -1124,6 +908,10 @@ where
     }
 
     fn backpropagate(&mut self, leaf: NodeId, ret: f64) {
+        if !self.plain {
+            self.backpropagate_general(leaf, ret);
+            return;
+        }
         if ret < self.min_ret {
             self.min_ret = ret;
         }
@@ -1141,80 +929,80 @@ where
         }
     }
 
-    /// Commits the root action with index `action_index` (among the root's actions as
-    /// [`Tree::actions`] lists them now): the
-    /// child becomes the new root, its subtree is kept (compacted, statistics re-based so
-    /// returns are measured from the new root) and the rest is dropped. Expands the root
-    /// and creates the child if needed. Returns the new root's old id, or `None` if the root
-    /// has no such action.
-    pub fn advance(&mut self, action_index: usize) -> Option<NodeId> {
-        let root = NodeId(0);
-        let n = &self.tree.nodes[0];
-        if n.flags & FLAG_TERMINAL != 0 {
-            return None;
+    /// The backup of a two-player search or one with transpositions: each node records the
+    /// return for the player its statistics are for, a shared entry the return below its node;
+    /// with a best-value backup in two-player search, each node's best becomes its negamax
+    /// value.
+    fn backpropagate_general(&mut self, leaf: NodeId, ret: f64) {
+        let rets: &[f64] = if self.two_player {
+            &[ret, -ret]
+        } else {
+            &[ret]
+        };
+        for &r in rets {
+            self.min_ret = self.min_ret.min(r);
+            self.max_ret = self.max_ret.max(r);
         }
-        if n.flags & FLAG_EXPANDED == 0 && !self.expand(root) {
-            return None;
-        }
-        if action_index >= self.tree.nodes[0].num_actions as usize {
-            return None;
-        }
-        while (self.tree.nodes[0].num_children as usize) <= action_index {
-            self.create_child(root, false);
-        }
-        let child = self.tree.children(root)[action_index];
-        self.advance_to(child);
-        Some(child)
-    }
-
-    /// Commits the root child `child` (see [`Search::advance`]). Returns false (and does
-    /// nothing) if `child` is not a child of the root.
-    pub fn advance_to(&mut self, child: NodeId) -> bool {
-        if self.tree.get(child).is_none_or(|n| n.parent != NodeId(0)) {
-            return false;
-        }
-        let g0 = self.tree.nodes[child.index()].path_reward;
-        let (tree, map) = self.tree.subtree(child);
-        self.tree = tree;
-        self.best = self.best.take().and_then(|mut b| {
-            let l = map[b.leaf.index()];
-            (l != NodeId::NONE).then(|| {
-                b.leaf = l;
-                b.reward -= g0;
-                b
-            })
-        });
-        self.min_ret -= g0;
-        self.max_ret -= g0;
-        self.worst_ret -= g0;
-        self.max_depth = self.tree.max_depth();
-        if self.tree.nodes[0].flags & FLAG_EXPANDED != 0 {
-            self.noise_root();
-        }
-        true
-    }
-}
-
-/// The running best of a selection step: the highest score, exact ties broken uniformly (a
-/// reservoir of one, drawing from the tree RNG only on a tie).
-struct Argmax<T> {
-    score: f64,
-    pick: Option<T>,
-    ties: usize,
-}
-
-impl<T> Argmax<T> {
-    #[inline]
-    fn offer(&mut self, score: f64, cand: T, rng: &mut SearchRng) {
-        if score > self.score || self.pick.is_none() {
-            self.score = score;
-            self.pick = Some(cand);
-            self.ties = 1;
-        } else if score == self.score {
-            self.ties += 1;
-            if uniform_index(rng, self.ties) == 0 {
-                self.pick = Some(cand);
+        let keyed = !self.tree.slots.is_empty();
+        let mut cur = leaf;
+        loop {
+            let n = &mut self.tree.nodes[cur.index()];
+            let (own, path) = if n.flags & FLAG_NEG != 0 {
+                (-ret, -n.path_reward)
+            } else {
+                (ret, n.path_reward)
+            };
+            self.backup.update(&mut n.stats, own);
+            let parent = n.parent;
+            if keyed {
+                let slot = self.tree.slots[cur.index()];
+                if slot != NO_SLOT {
+                    self.backup
+                        .update(&mut self.tree.shared[slot as usize], own - path);
+                }
             }
+            if parent == NodeId::NONE {
+                break;
+            }
+            cur = parent;
+        }
+        if self.two_player && self.backup.uses_best() {
+            self.negamax_path(leaf, keyed);
+        }
+    }
+
+    /// Sets the best value of every node from `leaf` to the root to its negamax value: the
+    /// best of its visited children's best for the player to move at it (seen by the player
+    /// its statistics are for), or its mean if no child is visited.
+    fn negamax_path(&mut self, leaf: NodeId, keyed: bool) {
+        let tree = &mut self.tree;
+        let mut cur = leaf;
+        while cur != NodeId::NONE {
+            let n = &tree.nodes[cur.index()];
+            let mut best = f64::NEG_INFINITY;
+            for &c in tree.children(cur) {
+                let cs = &tree.nodes[c.index()].stats;
+                if cs.visits > 0 && cs.best > best {
+                    best = cs.best;
+                }
+            }
+            let same = (n.flags & FLAG_NEG != 0) == (n.flags & FLAG_SECOND != 0);
+            let v = if best == f64::NEG_INFINITY {
+                n.stats.mean()
+            } else if same {
+                best
+            } else {
+                -best
+            };
+            let parent = n.parent;
+            tree.nodes[cur.index()].stats.best = v;
+            if keyed {
+                let slot = tree.slots[cur.index()];
+                if slot != NO_SLOT {
+                    tree.shared[slot as usize].best = v;
+                }
+            }
+            cur = parent;
         }
     }
 }
