@@ -447,6 +447,7 @@ fn merge_refuses_what_is_not_one_runs_shards() {
     let s2 = run("s2", &["--shard", "2/2"]);
     let t2 = run("t2", &["--shard", "2/3"]);
     let seed = run("seed", &["--shard", "2/2", "--seed", "9"]);
+    let walls = run("walls", &["--shard", "2/2", "--check-walls"]);
     let whole = run("whole", &[]);
     let out = dir.join("merged");
     let name = |p: &Path, f: &str| p.join(f).display().to_string();
@@ -462,6 +463,14 @@ fn merge_refuses_what_is_not_one_runs_shards() {
     );
     let r = merge(&[s1.clone(), seed.clone()], &out);
     assert_bad_input(&r, &[&name(&seed, "bench.json"), "setting seed is 9 but 0"]);
+    let r = merge(&[s1.clone(), walls.clone()], &out);
+    assert_bad_input(
+        &r,
+        &[
+            &name(&walls, "bench.json"),
+            "setting check_walls is true but false",
+        ],
+    );
     let r = merge(&[s1.clone(), whole.clone()], &out);
     assert_bad_input(&r, &[&name(&whole, "bench.json"), "not a shard"]);
     let r = merge(&[s1.clone(), dir.join("nowhere")], &out);

@@ -90,8 +90,7 @@ pub struct Settings {
     pub scaling: bool,
     /// The scaled suite's density (`null` without `--scaling`).
     pub density: Option<f64>,
-    /// Whether the instances' walls are checked (this version's `bench` has no `--check-walls`:
-    /// `false`).
+    /// `--check-walls`: every instance planned and judged with its walls checked.
     pub check_walls: bool,
     /// `--shard` (`null` for a whole run).
     pub shard: Option<Shard>,
