@@ -71,6 +71,13 @@ pub fn jittered_grid<R: Rng + ?Sized>(
     }
 }
 
+/// The squared distance limits of the rounds of a scan but the last, in squared grid
+/// spacings (increasing): the first round checks the candidates within four grid spacings of
+/// the object (about 50), the second within eight (about 200). (Five rounds, limits 4, 12,
+/// 36 and 108, cost 2 % more instructions on the hard level.)
+const ROUND_LIMITS: [f64; ROUNDS - 1] = [16.0, 64.0];
+const ROUNDS: usize = 3;
+
 /// Candidate sets kept per object for [`BufferProposer::prepare_pooled`].
 pub const POOL: usize = 8;
 
@@ -138,15 +145,11 @@ pub struct BufferProposer {
     fresh: CandidateSet,
     pool: Vec<Vec<CandidateSet>>,
     source: Source,
-    /// The active set's candidates with their cached checks, in the set's order.
-    candidates: Vec<Candidate>,
-    /// Where the candidates of the second and the third round of a scan start in
-    /// `candidates` (grouped by round by [`BufferProposer::reset`]).
-    rounds: [usize; 2],
-    /// Scratch: the candidates of the later rounds while grouping, the nearest admissible
-    /// candidates so far during a scan (nearest first), and the tunnels to keep free with the
-    /// buffered object's radius applied.
-    later: [Vec<Candidate>; 2],
+    /// The active set's candidates with their cached checks, grouped by the round of a scan
+    /// that checks them (see [`BufferProposer::scan_prefix`]), each group in the set's order.
+    rounds: [Vec<Candidate>; ROUNDS],
+    /// Scratch of a scan: the nearest admissible candidates so far, nearest first, and the
+    /// tunnels to keep free with the buffered object's radius applied.
     best: Vec<Candidate>,
     probes: Vec<TunnelProbe>,
     /// The other objects of the arrangement with the object's radius applied.
@@ -176,9 +179,7 @@ impl BufferProposer {
             fresh: CandidateSet::default(),
             pool: Vec::new(),
             source: Source::Fresh,
-            candidates: Vec::new(),
-            rounds: [0; 2],
-            later: [Vec::new(), Vec::new()],
+            rounds: [Vec::new(), Vec::new(), Vec::new()],
             best: Vec::new(),
             probes: Vec::new(),
             others: Vec::new(),
@@ -263,17 +264,17 @@ impl BufferProposer {
     fn reset(&mut self, scene: &Scene, positions: &[Point], i: usize, shadow: &[(Point, f64)]) {
         let here = positions[i];
         let grid = &active(self.source, &self.fresh, &self.pool).points;
-        // The rounds of a scan: nearer than about 50 grid cells around the object, than
-        // about 200, and the rest.
+        // The rounds of a scan: the candidates nearer than each limit of `ROUND_LIMITS` (in
+        // grid cells: squared spacings), not nearer than the previous one; then the rest.
         let step = self.params.spacing * scene.radii[i];
         let cell = step * step;
         let [first, second] = if cell > 0.0 && cell.is_finite() {
-            [16.0 * cell, 64.0 * cell]
+            ROUND_LIMITS.map(|l| l * cell)
         } else {
             [f64::INFINITY; 2]
         };
-        self.candidates.clear();
-        let [round2, round3] = &mut self.later;
+        let [round1, round2, round3] = &mut self.rounds;
+        round1.clear();
         round2.clear();
         round3.clear();
         for (idx, &p) in grid.iter().enumerate() {
@@ -286,17 +287,13 @@ impl BufferProposer {
                 blocked_at: UNCHECKED,
             };
             if d < first {
-                self.candidates.push(c);
+                round1.push(c);
             } else if d < second {
                 round2.push(c);
             } else {
                 round3.push(c);
             }
         }
-        let n1 = self.candidates.len();
-        self.rounds = [n1, n1 + round2.len()];
-        self.candidates.extend_from_slice(round2);
-        self.candidates.extend_from_slice(round3);
         let r = scene.radii[i];
         self.others.clear();
         self.others.extend(
@@ -333,11 +330,10 @@ impl BufferProposer {
         out: &mut Vec<Point>,
     ) {
         // The result is the `m` nearest admissible candidates, nearest first (ties broken by
-        // position). Candidates are checked in up to three rounds: those nearer than a first
-        // squared-distance limit, then a second, then the rest; a candidate not nearer than the
-        // `m`-th nearest admissible one found so far is not checked at all. Once `m` are found
-        // at the end of a round, every candidate left is beyond its limit, so farther than
-        // them all.
+        // position). Candidates are checked in rounds of growing distance (`ROUND_LIMITS`, set
+        // by `reset`); a candidate not nearer than the `m`-th nearest admissible one found so
+        // far is not checked at all. Once `m` are found at the end of a round, every candidate
+        // left is beyond its limit, so farther than them all.
         let m = self.params.max_candidates;
         if m == 0 {
             return;
@@ -359,10 +355,8 @@ impl BufferProposer {
         };
         let best = &mut self.best;
         best.clear();
-        let [a, b] = self.rounds;
-        let n = self.candidates.len();
-        for (lo, hi) in [(0, a), (a, b), (b, n)] {
-            for c in &mut self.candidates[lo..hi] {
+        for round in &mut self.rounds {
+            for c in round.iter_mut() {
                 consider(&mut check, points, c, best, m);
             }
             if best.len() == m {
