@@ -34,9 +34,9 @@ impl Default for BufferParams {
     }
 }
 
-/// A standard normal draw (rand_distr's ziggurat sampler, written out in
-/// [`super::ziggurat`] so that its common path is inlined: every proposal draws two per grid
-/// point).
+/// A standard normal draw (rand_distr's ziggurat sampler, written out in this crate so that
+/// its common path is inlined: every proposal draws two per grid point); the same values from
+/// the same random numbers as `rng.sample(rand_distr::StandardNormal)`.
 #[inline(always)]
 pub fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
     super::ziggurat::standard_normal(rng)
@@ -155,7 +155,6 @@ pub struct BufferProposer {
     /// The other objects of the arrangement with the object's radius applied.
     others: Vec<Other>,
     object: usize,
-    positions: Vec<Point>,
     shadow: Vec<(Point, f64)>,
 }
 
@@ -184,7 +183,6 @@ impl BufferProposer {
             probes: Vec::new(),
             others: Vec::new(),
             object: 0,
-            positions: Vec::new(),
             shadow: Vec::new(),
         }
     }
@@ -305,8 +303,6 @@ impl BufferProposer {
                 .map(|(_, (&q, &rj))| Other::new(q, r, rj)),
         );
         self.object = i;
-        self.positions.clear();
-        self.positions.extend_from_slice(positions);
         self.shadow.clear();
         self.shadow.extend_from_slice(shadow);
     }
@@ -400,8 +396,8 @@ struct Check<'a> {
 }
 
 impl Check<'_> {
-    /// Whether prepared candidate `c` is admissible with the first `len` tunnels of
-    /// `keep_all` kept free, filling its caches.
+    /// Whether prepared candidate `c` is admissible with the first `len` tunnels of the
+    /// scan's `keep_all` (here `probes`) kept free, filling its caches.
     fn passes(&mut self, c: &mut Candidate) -> bool {
         if c.base == REJECTED {
             return false;
