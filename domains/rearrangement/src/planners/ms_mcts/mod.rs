@@ -811,7 +811,9 @@ mod tests {
         };
         let result = std::thread::scope(|s| {
             let planning = s.spawn(|| planner.plan(&scene, &options, 0));
-            std::thread::sleep(Duration::from_millis(100));
+            // Long enough for a first plan on a loaded machine (about 10 ms idle); the flag is
+            // what stops it, the sleep only decides how many plans it builds.
+            std::thread::sleep(Duration::from_millis(1000));
             cancel.store(true, Ordering::Relaxed);
             planning.join().unwrap()
         });
