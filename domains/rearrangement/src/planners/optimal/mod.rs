@@ -11,8 +11,8 @@
 //!   used any number of times: the search space is the whole graph of arrangements over the
 //!   candidate set, so the certificate covers every plan whose positions lie in it.
 //! - **Validity.** The same rules as the judge, through the shared geometric predicates:
-//!   [`TOL`] between positions the instance fixes (starts, goals), [`BUFFER_TOL`] wherever a
-//!   candidate buffer is involved.
+//!   [`TOL`](crate::geometry::TOL) between positions the instance fixes (starts, goals),
+//!   [`BUFFER_TOL`](crate::geometry::BUFFER_TOL) wherever a candidate buffer is involved.
 //! - **Heuristic** (`Heuristic`): from the current arrangement, objects off their goal, plus
 //!   the minimum feedback vertex set of the precedence graph among them (the tight bound of
 //!   docs/MODEL.md, *Metrics and lower bounds*, with the current positions in place of the
@@ -36,6 +36,11 @@
 //! every shorter plan over the candidate set was ruled out; `best-found` when the budget ended
 //! first. Scenes of more than [`MAX_SEARCH_OBJECTS`] objects get the `ms-mcts-fvs` plan with its
 //! certificate (`proven` when it meets the bound, else `best-found`).
+//!
+//! The code, one file per job, each using only those before it: `candidates` (the layout and the
+//! candidate set), `cost` (the ranking of plans), `feedback` (feedback vertex sets of bit-mask
+//! graphs), `rules` (arrangements and the move rules), `heuristic` (the step and distance
+//! bounds), `search` (the IDA* and the tie-break), and here the planner that runs the stages.
 
 use std::time::{Duration, Instant};
 
