@@ -91,8 +91,36 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode, CliError> {
     }
     let json = file.to_json();
     match &args.output {
-        Some(path) => error::write_text(path, &format!("{json}\n"))?,
+        Some(path) => {
+            error::write_text(path, &format!("{json}\n"))?;
+            if let Outcome::Solved { .. } = &outcome {
+                eprintln!("{}", summary(&name, &outcome));
+            }
+        }
         None => error::print(&format!("{json}\n")),
     }
     Ok(code)
+}
+
+/// The one line `msmcts plan --output FILE` writes on stderr for a plan found:
+/// `<planner>: <steps> steps (tight bound <b>), <optimality or "solved">, <t> s` (the
+/// certificate's level for a certifying planner such as `optimal`, else `solved`; the planning
+/// time to the millisecond). Empty for a failure, whose reason is written instead.
+pub fn summary(planner: &str, outcome: &Outcome) -> String {
+    match outcome {
+        Outcome::Solved {
+            metrics,
+            optimality,
+            ..
+        } => format!(
+            "{planner}: {} steps (tight bound {}), {}, {:.3} s",
+            metrics.steps,
+            metrics
+                .lower_bound_steps_tight
+                .unwrap_or(metrics.lower_bound_steps),
+            optimality.map_or("solved", |c| c.level.as_str()),
+            metrics.planning_time_s.unwrap_or(0.0),
+        ),
+        Outcome::Failed { .. } => String::new(),
+    }
 }

@@ -305,6 +305,47 @@ fn plan_writes_output_and_svg() {
     let v: Value = serde_json::from_str(&text).expect("plan JSON");
     assert_eq!(v["solved"], json!(true));
     assert!(std::fs::read_to_string(&svg).expect("svg").contains("<svg"));
+    // One line on stderr: planner, steps, tight bound, "solved" (no certificate), time.
+    let steps = v["metrics"]["steps"].as_u64().expect("steps");
+    let time = v["metrics"]["planning_time_s"].as_f64().expect("time");
+    assert_eq!(
+        stderr(&out),
+        format!("ms-mcts-fvs: {steps} steps (tight bound 3), solved, {time:.3} s\n")
+    );
+}
+
+/// With `--output`, the certified planner's line names what it proved; without `--output` the
+/// plan goes to stdout and stderr stays empty.
+#[test]
+fn plan_output_line_names_the_certificate() {
+    let dir = scratch("plan_output_line");
+    let inst = write_json(&dir, "scene.json", &spec_instance());
+    let plan = dir.join("plan.json");
+    let out = msmcts([
+        "plan".as_ref(),
+        inst.as_os_str(),
+        "--planner".as_ref(),
+        "optimal".as_ref(),
+        "--output".as_ref(),
+        plan.as_os_str(),
+        "--time-limit".as_ref(),
+        "20".as_ref(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    let line = stderr(&out);
+    assert!(
+        line.starts_with("optimal: 3 steps (tight bound 3), proven, ") && line.ends_with(" s\n"),
+        "{line:?}"
+    );
+    assert_eq!(line.lines().count(), 1, "{line:?}");
+    let out = msmcts([
+        "plan".as_ref(),
+        inst.as_os_str(),
+        "--iterations".as_ref(),
+        "2000".as_ref(),
+    ]);
+    assert_eq!(code(&out), 0, "stderr: {}", stderr(&out));
+    assert!(out.stderr.is_empty(), "{}", stderr(&out));
 }
 
 #[test]
