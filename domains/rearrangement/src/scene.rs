@@ -385,7 +385,7 @@ impl Scene {
     /// Whether the tunnel may be used at all: always, unless [`Scene::check_walls`] is on and the
     /// tunnel crosses a side or the back wall.
     pub fn tunnel_clear_of_walls(&self, t: &Tunnel, tol: f64) -> bool {
-        !self.check_walls || !t.hits_walls(self.width, self.depth, tol)
+        self.wall_crossed(t, tol).is_none()
     }
 
     /// The wall that the tunnel crosses by more than `tol` when [`Scene::check_walls`] is on

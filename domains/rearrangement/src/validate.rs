@@ -334,13 +334,13 @@ pub fn check_motion(
                 .map(|&o| format!("obstacle {:?}", scene.obstacles[o].id))
                 .collect();
             let what = match (blockers.is_empty(), named.is_empty()) {
-                (true, true) => match scene.check_walls {
-                    true => turn
-                        .wall_hit_judge(length, scene.width, scene.depth, TOL)
-                        .map_or("a wall of the shelf".to_string(), |w| {
-                            format!("{w} of the shelf")
-                        }),
-                    false => "a wall of the shelf".to_string(),
+                (true, true) => match scene
+                    .check_walls
+                    .then(|| turn.wall_hit_judge(length, scene.width, scene.depth, TOL))
+                    .flatten()
+                {
+                    Some(wall) => format!("{wall} of the shelf"),
+                    None => "a wall of the shelf".to_string(),
                 },
                 (false, true) => list_at(scene, &blockers, arrangement),
                 (true, false) => named.join(" and "),
@@ -419,11 +419,7 @@ pub fn validate_with_motions(
         let executed = actions
             .iter()
             .zip(&reaches)
-            .map(|(a, &rho)| {
-                let (d_f, d_t) = ((a.from - home).length(), (a.to - home).length());
-                let turn = crate::execution::turn_angle(home, a.from, a.to);
-                2.0 * (d_f + d_t) - rho * (2.0 - turn)
-            })
+            .map(|(a, &rho)| crate::execution::motion_length(home, a.from, a.to, rho))
             .fold(0.0, |s, d| s + d);
         m.executed_gripper_distance = Some(executed);
     }
