@@ -89,9 +89,14 @@ fn plan_then_validate() {
         "lower_bound_steps",
         "lower_bound_relocation",
         "lower_bound_steps_tight",
+        "optimality_gap",
     ] {
         assert!(m.get(key).is_some(), "metrics lack {key}: {m}");
     }
+    assert_eq!(
+        m["optimality_gap"].as_i64(),
+        Some(m["steps"].as_i64().unwrap_or(0) - m["lower_bound_steps_tight"].as_i64().unwrap_or(0))
+    );
     assert_eq!(m["lower_bound_steps"], json!(2));
     assert!(
         m["steps"].as_u64().unwrap_or(0) >= 3,
@@ -107,6 +112,7 @@ fn plan_then_validate() {
     assert_eq!(v["lower_bound_steps"], json!(2));
     assert!(v.get("lower_bound_relocation").is_some());
     assert!(v.get("lower_bound_steps_tight").is_some());
+    assert_eq!(v["optimality_gap"], m["optimality_gap"]);
     // Every action carries its execution; validate reports the executed distance from them.
     for a in plan["actions"].as_array().expect("actions") {
         assert!(a["retrieval_reach"].as_f64().is_some(), "{a}");

@@ -216,6 +216,8 @@ fn the_worked_example_is_real() {
     assert_eq!(m.lower_bound_steps, doc.lower_bound_steps);
     assert_eq!(m.lower_bound_steps_tight, doc.lower_bound_steps_tight);
     assert_eq!((m.steps, m.lower_bound_steps_tight), (3, Some(3)));
+    assert_eq!(m.optimality_gap, doc.optimality_gap);
+    assert_eq!(m.optimality_gap, Some(0));
     for (got, want) in [
         (m.relocation_distance, doc.relocation_distance),
         (m.gripper_distance, doc.gripper_distance),

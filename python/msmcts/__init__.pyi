@@ -76,7 +76,8 @@ def validate(
     ``full_retrieval_gripper_distance``, ``executed_gripper_distance`` (only when every action
     gives its ``retrieval_reach``), ``lower_bound_steps``, ``lower_bound_relocation``,
     ``lower_bound_steps_tight`` (and ``lower_bound_steps_tight_exact: False`` when that bound is
-    not the exact one). Raises ``InvalidPlan`` for a plan that breaks a rule (static obstacles
+    not the exact one), ``optimality_gap`` (``steps - lower_bound_steps_tight``: 0 proves the
+    plan optimal in steps; docs/MODEL.md, *The optimality gap*). Raises ``InvalidPlan`` for a plan that breaks a rule (static obstacles
     and the three execution rules included), ``ValueError`` for bad input. The tolerance gives
     no shortcut (docs/MODEL.md, *Tunnels and tolerances*): each action is judged where its
     object stands, a ``to`` within ``1e-4`` of the object's goal at the goal, and a start within
@@ -89,12 +90,23 @@ def lower_bounds(instance: _Source, check_walls: Optional[bool] = None) -> Dict[
     """Lower bounds on any valid plan: ``steps``, ``relocation``, ``steps_tight`` and
     ``steps_tight_exact`` (docs/MODEL.md, *Metrics and lower bounds*)."""
 
-def generate(objects: int, seed: int, count: int = 1, obstacles: int = 0) -> List[Dict[str, Any]]:
+def generate(
+    objects: int,
+    seed: int,
+    count: int = 1,
+    obstacles: int = 0,
+    scaled: bool = False,
+    density: Optional[float] = None,
+) -> List[Dict[str, Any]]:
     """Instances ``0 .. count-1`` of the paper's suite for ``objects`` objects and ``seed``, as
     instance dicts (those ``msmcts generate`` writes). With ``obstacles=K`` (0 to 100) each also
     gets ``K`` static obstacles ``obs0``, ``obs1``, ... around the same objects, as
     ``msmcts generate --obstacles K`` writes (docs/MODEL.md, *Static obstacles*); an instance
-    with no room for all ``K`` keeps fewer and a ``UserWarning`` says so."""
+    with no room for all ``K`` keeps fewer and a ``UserWarning`` says so. With ``scaled=True``,
+    the scaled suite instead: a square floor of side ``max(20, sqrt(400 objects / density))``,
+    ``density`` (objects per 20 x 20 floor, any positive number; 8 is the paper's hard level) 6
+    unless given, as ``msmcts generate --scaled [--density K]`` writes (docs/MODEL.md, *The
+    benchmark suite*); ``density`` without ``scaled=True`` is a ``ValueError``."""
 
 def render_svg(instance: _Source, plan: Optional[_Source] = None) -> str:
     """SVG text of the scene, or of ``plan`` step by step (validated first: an invalid plan

@@ -14,7 +14,8 @@ use pyo3::exceptions::{PyTypeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use rearrangement::generate::{
-    OBSTACLE_TRIES, SuiteParams, obstacle_instance_name, try_instance, try_instance_with_obstacles,
+    OBSTACLE_TRIES, SCALED_DENSITY, SuiteParams, obstacle_instance_name, try_instance,
+    try_instance_with_obstacles,
 };
 use rearrangement::plan::PlanFile;
 use rearrangement::planner::PlanOptions;
@@ -23,7 +24,7 @@ use rearrangement::registry::{
 };
 use rearrangement::render::{scene_svg, storyboard_svg};
 use rearrangement::run::{Outcome, plan_checked};
-use rearrangement::scene::{Instance, Scene, SceneError};
+use rearrangement::scene::{Instance, MAX_MAGNITUDE, Scene, SceneError};
 use rearrangement::validate::{Violation, lower_bounds as scene_lower_bounds, validate_plan_file};
 use serde_json::Value;
 
@@ -446,7 +447,8 @@ fn wait_for_plan(
 /// ``full_retrieval_gripper_distance``, ``executed_gripper_distance`` (only when every action
 /// gives its ``retrieval_reach``), ``lower_bound_steps``, ``lower_bound_relocation``,
 /// ``lower_bound_steps_tight`` (and ``lower_bound_steps_tight_exact: False`` when that bound is
-/// not the exact one). The tolerance gives no shortcut (docs/MODEL.md, *Tunnels and
+/// not the exact one), ``optimality_gap`` (``steps - lower_bound_steps_tight``: 0 proves the
+/// plan optimal in steps; docs/MODEL.md, *The optimality gap*). The tolerance gives no shortcut (docs/MODEL.md, *Tunnels and
 /// tolerances*): each action is judged where its object stands, a ``to`` within ``1e-4`` of the
 /// object's goal at the goal, and a start within ``1e-4`` of its goal is the goal.
 ///
@@ -508,17 +510,26 @@ fn lower_bounds<'py>(
 /// without obstacles, and the instances are the ones ``msmcts generate ... --obstacles K``
 /// writes. When an instance has no room for all ``K`` (1,000 rejected draws for one), it keeps
 /// the obstacles it has and a ``UserWarning`` says so (the command line's note on stderr).
+///
+/// With ``scaled=True``, the instances of the scaled suite instead (docs/MODEL.md, *The
+/// benchmark suite*): a square floor of side ``max(20, sqrt(400 objects / density))``, ``density``
+/// (objects per 20 x 20 floor, any positive number; 8 is the paper's hard level) 6 unless given;
+/// the ones ``msmcts generate --objects N --scaled [--density K]`` writes. ``density`` without
+/// ``scaled=True`` is a ``ValueError``.
 #[pyfunction]
 #[pyo3(
-    signature = (objects, seed, count = None, obstacles = None),
-    text_signature = "(objects, seed, count=1, obstacles=0)"
+    signature = (objects, seed, count = None, obstacles = None, scaled = false, density = None),
+    text_signature = "(objects, seed, count=1, obstacles=0, scaled=False, density=None)"
 )]
+#[allow(clippy::too_many_arguments)]
 fn generate<'py>(
     py: Python<'py>,
     objects: &Bound<'py, PyAny>,
     seed: &Bound<'py, PyAny>,
     count: Option<&Bound<'py, PyAny>>,
     obstacles: Option<&Bound<'py, PyAny>>,
+    scaled: bool,
+    density: Option<f64>,
 ) -> PyResult<Bound<'py, PyList>> {
     let n = uint("objects", objects)?;
     let seed = uint("seed", seed)?;
@@ -539,7 +550,30 @@ fn generate<'py>(
         )));
     }
     let n = n as usize;
-    let params = SuiteParams::paper();
+    let params = match (scaled, density) {
+        (false, None) => SuiteParams::paper(),
+        (false, Some(_)) => {
+            return Err(PyValueError::new_err(
+                "density: only with scaled=True (the paper's suite has a fixed 20 x 20 floor)",
+            ));
+        }
+        (true, density) => {
+            let k = density.unwrap_or(SCALED_DENSITY);
+            if !(k.is_finite() && k > 0.0) {
+                return Err(PyValueError::new_err(format!(
+                    "density: must be a positive number of objects per 20 x 20 floor, got {k}"
+                )));
+            }
+            let params = SuiteParams::scaled_density(n, k);
+            if !params.width.is_finite() || params.width > MAX_MAGNITUDE {
+                return Err(PyValueError::new_err(format!(
+                    "density: {k} gives {n} objects a floor of side {}, above {MAX_MAGNITUDE}",
+                    params.width
+                )));
+            }
+            params
+        }
+    };
     let out = PyList::empty(py);
     for i in 0..count {
         // A long list can be stopped with Ctrl-C between instances.
@@ -556,9 +590,15 @@ fn generate<'py>(
             })
             .map_err(|e| PyValueError::new_err(format!("objects: {e}")))?;
         if scene.obstacles().len() < k {
+            let name = match (scaled, density) {
+                (false, _) => obstacle_instance_name(n, seed, k, index),
+                (true, Some(d)) if d != SCALED_DENSITY => {
+                    format!("scaled-n{n}-s{seed}-d{d}-k{k}-{index}")
+                }
+                (true, _) => format!("scaled-n{n}-s{seed}-k{k}-{index}"),
+            };
             let note = format!(
-                "{}: {} of {k} obstacles (no room for more in {OBSTACLE_TRIES} draws)",
-                obstacle_instance_name(n, seed, k, index),
+                "{name}: {} of {k} obstacles (no room for more in {OBSTACLE_TRIES} draws)",
                 scene.obstacles().len(),
             );
             let warning = py.get_type::<PyUserWarning>();

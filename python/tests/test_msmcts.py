@@ -840,6 +840,44 @@ def test_generated_obstacle_instances_are_the_command_line_s(tmp_path):
     assert run.stderr.strip() == "note: " + str(w[0].message)
 
 
+def test_generate_scaled_gives_the_command_line_s_scaled_suite(tmp_path):
+    # The scaled floor grows with the objects: side max(20, sqrt(400 n / density)).
+    (default,) = msmcts.generate(24, 1, scaled=True)
+    assert default == msmcts.generate(24, 1, scaled=True, density=6)[0]
+    assert default["width"] == pytest.approx(40.0)
+    (hard,) = msmcts.generate(24, 1, scaled=True, density=8)
+    assert hard["width"] == pytest.approx((50 * 24) ** 0.5)
+    assert len(hard["objects"]) == 24
+    assert msmcts.generate(6, 3, scaled=True) == msmcts.generate(6, 3), "6 objects: the paper's floor"
+    for bad in (0, -1.5, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match=r"^density: "):
+            msmcts.generate(24, 1, scaled=True, density=bad)
+    with pytest.raises(ValueError, match=r"^density: only with scaled=True"):
+        msmcts.generate(24, 1, density=8)
+    binary = cli()
+    for flags, name in ((["--density", "8"], "scaled-n24-s1-d8"), ([], "scaled-n24-s1")):
+        run = subprocess.run(
+            [binary, "generate", "--objects", "24", "--seed", "1", "--count", "2", "--scaled",
+             *flags, "--out", str(tmp_path)],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        assert run.returncode == 0, run.stderr
+        mine = msmcts.generate(24, 1, count=2, scaled=True, density=8 if flags else None)
+        for i, instance in enumerate(mine):
+            assert json.loads((tmp_path / f"{name}-{i}.json").read_text()) == instance
+
+
+def test_every_plan_reports_its_optimality_gap():
+    (instance,) = msmcts.generate(24, 1, scaled=True, density=8)
+    plan = msmcts.plan(instance, seed=0, iterations=2000)
+    assert plan["solved"] is True, plan.get("reason")
+    m = plan["metrics"]
+    assert m["optimality_gap"] == m["steps"] - m["lower_bound_steps_tight"] >= 0
+    assert msmcts.validate(instance, plan)["optimality_gap"] == m["optimality_gap"]
+
+
 def test_the_notebook_plans_the_shelf_with_obstacles(tmp_path):
     # Without matplotlib it plans, checks and prints, and says it skips the drawing; with it, it
     # writes the picture.

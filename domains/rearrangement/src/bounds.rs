@@ -14,16 +14,19 @@ pub struct LowerBounds {
     /// `sum |start_i - goal_i|`.
     pub relocation: f64,
     /// `steps` plus the minimum feedback vertex set of the [`precedence_graph`] (when
-    /// `steps_tight_exact`; otherwise plus a packing of disjoint cycles, still a valid bound).
+    /// `steps_tight_exact`; otherwise plus the lower bound on it that the search proved within
+    /// [`TIGHT_BOUND_SEARCH_NODES`], still a valid bound).
     pub steps_tight: usize,
     /// Whether the feedback vertex set search finished within [`TIGHT_BOUND_SEARCH_NODES`].
     pub steps_tight_exact: bool,
 }
 
 /// Search nodes the exact tight bound may take (deterministic). Enough for every instance of the
-/// paper's suite and the scaled suite up to 32 objects by far; some scenes of 40 or more objects
-/// need more, and get a weaker but still valid bound instead of an unbounded wait.
-pub const TIGHT_BOUND_SEARCH_NODES: u64 = 3_000;
+/// paper's suite and of the scaled suite up to 32 objects by far, and for every one of the first
+/// 20 instances (seed 0) at 40 and 60 objects, density 6 and 8 (the most, 20,557 nodes, took
+/// about 0.4 s on a loaded machine). A scene that needs more gets the bound proven so far: no
+/// smaller feedback vertex set exists than the size being searched when the budget ran out.
+pub const TIGHT_BOUND_SEARCH_NODES: u64 = 30_000;
 
 /// Whether object `i` is away from its goal at the start.
 pub(crate) fn off_goal(scene: &Scene, i: usize) -> bool {
@@ -194,8 +197,8 @@ fn fvs_search(
 /// What [`feedback_vertex_bounds`] found.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct FeedbackVertexBounds {
-    /// No feedback vertex set is smaller (a packing of vertex-disjoint cycles, or the exact
-    /// minimum when `exact`).
+    /// No feedback vertex set is smaller (what the search proved within its budget, or the
+    /// exact minimum when `exact`).
     pub lower: usize,
     /// The smallest feedback vertex set found (sorted); minimum when `exact`.
     pub set: Vec<usize>,
@@ -203,11 +206,13 @@ pub struct FeedbackVertexBounds {
     pub exact: bool,
 }
 
-/// The minimum feedback vertex set of a directed graph (adjacency lists; edges to nodes outside
-/// the graph are ignored) by branch and bound over shortest cycles with a disjoint-cycle lower
-/// bound, giving up after `max_nodes` search nodes: then the bounds are the greedy set found and
-/// the disjoint-cycle packing. Deterministic (the budget counts nodes, not time).
-pub fn feedback_vertex_bounds(graph: &[Vec<usize>], max_nodes: u64) -> FeedbackVertexBounds {
+/// The most search nodes [`cycle_branch_bounds`] may take (each is slow on a large graph).
+const LARGE_GRAPH_SEARCH_NODES: u64 = 3_000;
+
+/// The search [`feedback_vertex_bounds`] uses for graphs of more than 128 nodes: branch and
+/// bound over shortest cycles with a disjoint-cycle lower bound, giving up after `max_nodes`
+/// search nodes: then the bounds are the greedy set found and the disjoint-cycle packing.
+fn cycle_branch_bounds(graph: &[Vec<usize>], max_nodes: u64) -> FeedbackVertexBounds {
     let n = graph.len();
     let mut removed = vec![false; n];
     // Greedy upper bound: drop the node of a shortest cycle with the most edges.
@@ -263,11 +268,312 @@ pub fn feedback_vertex_bounds(graph: &[Vec<usize>], max_nodes: u64) -> FeedbackV
 }
 
 /// A minimum feedback vertex set of a directed graph (adjacency lists; edges to nodes outside the
-/// graph are ignored), found exactly by branch and bound over shortest cycles with a
-/// disjoint-cycle lower bound. Exponential in the worst case; fast up to ~30 nodes (see
-/// [`feedback_vertex_bounds`] for a bounded search). Sorted.
+/// graph are ignored), found exactly by the search of [`feedback_vertex_bounds`] without a node
+/// budget. Exponential in the worst case; fast at the sizes of the project's suites. Sorted.
 pub fn min_feedback_vertex_set(graph: &[Vec<usize>]) -> Vec<usize> {
     feedback_vertex_bounds(graph, u64::MAX).set
+}
+
+/// Node sets of the bit-mask search of [`feedback_vertex_bounds`]: one bit per node.
+type Mask = u128;
+
+/// The most nodes [`feedback_vertex_bounds`] searches with bit masks; larger graphs get
+/// [`cycle_branch_bounds`].
+const MASK_NODES: usize = Mask::BITS as usize;
+
+fn bit(v: usize) -> Mask {
+    1 << v
+}
+
+/// The nodes of a mask, lowest first.
+fn nodes(mut m: Mask) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (m != 0).then(|| {
+            let v = m.trailing_zeros() as usize;
+            m &= m - 1;
+            v
+        })
+    })
+}
+
+/// A graph as bit masks, shrinking as the search decides nodes: a node taken into the set is
+/// removed; a node kept out of it is bypassed (every edge into it joined to every edge out of it,
+/// so that the cycles through it remain, shortened). Masks may hold nodes no longer `alive`.
+#[derive(Clone)]
+struct MaskGraph {
+    out: Vec<Mask>,
+    inn: Vec<Mask>,
+    alive: Mask,
+}
+
+impl MaskGraph {
+    fn new(graph: &[Vec<usize>]) -> Self {
+        let n = graph.len();
+        let mut out = vec![0; n];
+        let mut inn = vec![0; n];
+        for (v, adj) in graph.iter().enumerate() {
+            for &w in adj.iter().filter(|&&w| w < n) {
+                out[v] |= bit(w);
+                inn[w] |= bit(v);
+            }
+        }
+        let alive = if n == MASK_NODES {
+            Mask::MAX
+        } else {
+            bit(n) - 1
+        };
+        MaskGraph { out, inn, alive }
+    }
+
+    fn out(&self, v: usize) -> Mask {
+        self.out[v] & self.alive
+    }
+
+    fn inn(&self, v: usize) -> Mask {
+        self.inn[v] & self.alive
+    }
+
+    /// `v` kept out of the set: its cycles now run through the edges that bypass it.
+    fn bypass(&mut self, v: usize) {
+        let o = self.out(v) & !bit(v);
+        let i = self.inn(v) & !bit(v);
+        for u in nodes(i) {
+            self.out[u] |= o;
+        }
+        for w in nodes(o) {
+            self.inn[w] |= i;
+        }
+        self.alive &= !bit(v);
+    }
+
+    /// The classic safe reductions, to a fixed point: a node with a loop is in every feedback
+    /// vertex set (taken, returned); a node with no edge in or none out lies on no cycle
+    /// (removed); a node with a single edge in (or out) lies only on cycles through that
+    /// neighbour, which may stand in for it (bypassed).
+    fn reduce(&mut self) -> Mask {
+        let mut taken = 0;
+        loop {
+            let mut changed = false;
+            for v in nodes(self.alive) {
+                if self.alive & bit(v) == 0 {
+                    continue;
+                }
+                let (o, i) = (self.out(v), self.inn(v));
+                if o & bit(v) != 0 {
+                    taken |= bit(v);
+                    self.alive &= !bit(v);
+                } else if o == 0 || i == 0 {
+                    self.alive &= !bit(v);
+                } else if o.count_ones() == 1 || i.count_ones() == 1 {
+                    self.bypass(v);
+                } else {
+                    continue;
+                }
+                changed = true;
+            }
+            if !changed {
+                return taken;
+            }
+        }
+    }
+
+    /// A shortest cycle among the nodes of `within` (a mask), or 0.
+    fn shortest_cycle(&self, within: Mask) -> Mask {
+        let mut best = 0;
+        let mut best_len = usize::MAX;
+        let mut parent = [0u8; MASK_NODES];
+        for s in nodes(within) {
+            let mut seen = bit(s);
+            let mut frontier = bit(s);
+            let mut depth = 0;
+            'bfs: while frontier != 0 && depth + 1 < best_len {
+                depth += 1;
+                let mut next = 0;
+                for v in nodes(frontier) {
+                    let o = self.out[v] & within;
+                    if o & bit(s) != 0 {
+                        let mut cycle = bit(v) | bit(s);
+                        let mut u = v;
+                        while u != s {
+                            u = parent[u] as usize;
+                            cycle |= bit(u);
+                        }
+                        best = cycle;
+                        best_len = depth;
+                        break 'bfs;
+                    }
+                    for x in nodes(o & !seen) {
+                        parent[x] = v as u8;
+                        seen |= bit(x);
+                        next |= bit(x);
+                    }
+                }
+                frontier = next;
+            }
+            if best_len <= 2 {
+                break;
+            }
+        }
+        best
+    }
+
+    /// A packing of vertex-disjoint cycles among `within`, longer ones after shorter ones: the
+    /// number of cycles.
+    fn cycle_packing(&self, mut within: Mask) -> usize {
+        let mut count = 0;
+        loop {
+            let c = self.shortest_cycle(within);
+            if c == 0 {
+                return count;
+            }
+            within &= !c;
+            count += 1;
+        }
+    }
+
+    /// A lower bound on the feedback vertex set of the graph: a packing of vertex-disjoint
+    /// subgraphs, each with a known minimum feedback vertex set. Nodes joined both ways form
+    /// two-cycles; a set of `c` nodes all joined both ways needs `c - 1` of them. The greater of
+    /// a packing of cycles and a packing of such cliques completed with cycles.
+    fn lower_bound(&self) -> usize {
+        let alive = self.alive;
+        let both: Vec<Mask> = (0..self.out.len())
+            .map(|v| self.out[v] & self.inn[v] & alive)
+            .collect();
+        let mut free = alive;
+        let mut cliques = 0;
+        loop {
+            // The free node with the most free two-way neighbours starts a clique.
+            let Some(v) = nodes(free)
+                .filter(|&v| both[v] & free != 0)
+                .max_by_key(|&v| (both[v] & free).count_ones())
+            else {
+                break;
+            };
+            let mut clique = bit(v);
+            let mut candidates = both[v] & free;
+            while candidates != 0 {
+                let w = nodes(candidates)
+                    .max_by_key(|&w| (both[w] & candidates).count_ones())
+                    .unwrap_or(0);
+                clique |= bit(w);
+                candidates &= both[w];
+            }
+            cliques += clique.count_ones() as usize - 1;
+            free &= !clique;
+        }
+        (cliques + self.cycle_packing(free)).max(self.cycle_packing(alive))
+    }
+
+    /// The node to branch on: the most edges in times edges out, two-way neighbours first.
+    fn branch_node(&self) -> usize {
+        nodes(self.alive)
+            .max_by_key(|&v| {
+                let (o, i) = (self.out(v), self.inn(v));
+                (
+                    (o & i).count_ones(),
+                    o.count_ones() * i.count_ones(),
+                    usize::MAX - v,
+                )
+            })
+            .unwrap_or(0)
+    }
+
+    /// A feedback vertex set by the reductions and, while cycles remain, the branch node taken.
+    fn greedy(&self) -> Mask {
+        let mut g = self.clone();
+        let mut set = 0;
+        loop {
+            set |= g.reduce();
+            if g.alive == 0 {
+                return set;
+            }
+            let v = g.branch_node();
+            set |= bit(v);
+            g.alive &= !bit(v);
+        }
+    }
+}
+
+/// What one depth-bounded search of [`feedback_vertex_bounds`] found.
+enum Decision {
+    /// A feedback vertex set within the size asked.
+    Found(Mask),
+    /// None within the size asked.
+    None,
+    /// The node budget ran out.
+    GaveUp,
+}
+
+/// Whether `g` has a feedback vertex set of at most `k` nodes: reduce, bound, and branch on one
+/// node (in the set, or kept out of it and bypassed).
+fn fvs_within(mut g: MaskGraph, k: usize, taken: Mask, budget: &mut u64) -> Decision {
+    if *budget == 0 {
+        return Decision::GaveUp;
+    }
+    *budget -= 1;
+    let forced = g.reduce();
+    let Some(k) = k.checked_sub(forced.count_ones() as usize) else {
+        return Decision::None;
+    };
+    let taken = taken | forced;
+    if g.alive == 0 {
+        return Decision::Found(taken);
+    }
+    // A reduced non-empty graph has a cycle (every node has an edge in and one out).
+    if k == 0 || g.lower_bound() > k {
+        return Decision::None;
+    }
+    let v = g.branch_node();
+    let mut with = g.clone();
+    with.alive &= !bit(v);
+    match fvs_within(with, k - 1, taken | bit(v), budget) {
+        Decision::None => {}
+        found => return found,
+    }
+    g.bypass(v);
+    fvs_within(g, k, taken, budget)
+}
+
+/// The minimum feedback vertex set of a directed graph (adjacency lists; edges to nodes outside
+/// the graph are ignored), or the best lower bound the search proves within `max_nodes` search
+/// nodes, beside the smallest set found. It asks whether a set of `k` nodes exists
+/// for `k` = a packing bound, then one more, and so on (branch and bound on one node at a time,
+/// with loop, source, sink and single-edge reductions and a packing of disjoint cycles and
+/// two-way cliques as the bound): every `k` refuted is proven, so when the budget runs out the
+/// lower bound is the `k` being searched. Deterministic (the budget counts nodes, not time).
+/// Graphs of more than 128 nodes get a plainer search (branching on the nodes of a shortest
+/// cycle, bounded by a packing of disjoint cycles; when it gives up, the bound is that packing).
+pub fn feedback_vertex_bounds(graph: &[Vec<usize>], max_nodes: u64) -> FeedbackVertexBounds {
+    if graph.len() > MASK_NODES {
+        return cycle_branch_bounds(graph, max_nodes.min(LARGE_GRAPH_SEARCH_NODES));
+    }
+    let g = MaskGraph::new(graph);
+    let greedy = g.greedy();
+    let mut root = g.clone();
+    let forced = root.reduce();
+    let mut k = forced.count_ones() as usize
+        + if root.alive == 0 {
+            0
+        } else {
+            root.lower_bound().max(1)
+        };
+    let mut budget = max_nodes;
+    let (lower, set, exact) = loop {
+        if k >= greedy.count_ones() as usize {
+            break (k, greedy, true);
+        }
+        match fvs_within(g.clone(), k, 0, &mut budget) {
+            Decision::Found(set) => break (k, set, true),
+            Decision::None => k += 1,
+            Decision::GaveUp => break (k, greedy, false),
+        }
+    };
+    FeedbackVertexBounds {
+        lower,
+        set: nodes(set).collect(),
+        exact,
+    }
 }
 
 #[cfg(test)]
@@ -276,18 +582,42 @@ mod tests {
 
     #[test]
     fn tight_bound_search_is_bounded_and_says_so() {
-        // The complete digraph on 12 nodes: the minimum feedback vertex set is 11 nodes, a
-        // packing of disjoint 2-cycles proves only 6, and the search must visit many sets.
+        // Scaled suite, 60 objects, density 6, instance 19: the search needs 20,557 nodes to
+        // prove the minimum (25 + 3 more than the root packing proves).
+        let scene = crate::generate::try_instance(
+            &crate::generate::SuiteParams::scaled_density(60, 6.0),
+            60,
+            0,
+            19,
+        )
+        .expect("the suite generates");
+        let g = precedence_graph(&scene);
+        let full = feedback_vertex_bounds(&g, TIGHT_BOUND_SEARCH_NODES);
+        assert!(full.exact);
+        assert_eq!((full.lower, full.set.len()), (28, 28));
+        let root = feedback_vertex_bounds(&g, 0);
+        let cut = feedback_vertex_bounds(&g, 2_000);
+        assert!(!root.exact && !cut.exact);
+        // The cut search proves more than the root bound, never more than the minimum.
+        assert!(root.lower < cut.lower && cut.lower < 28, "{root:?} {cut:?}");
+        assert!(cut.set.len() >= 28);
+        // The complete digraph: every two nodes are joined both ways, and a clique of `c` such
+        // nodes needs `c - 1` of them, proven without a search node.
         let k: Vec<Vec<usize>> = (0..12)
             .map(|v| (0..12).filter(|&w| w != v).collect())
             .collect();
-        let full = feedback_vertex_bounds(&k, u64::MAX);
-        assert!(full.exact);
-        assert_eq!((full.lower, full.set.len()), (11, 11));
-        let cut = feedback_vertex_bounds(&k, 1);
-        assert!(!cut.exact);
-        assert_eq!(cut.lower, 6);
-        assert!(cut.set.len() >= 11);
+        let clique = feedback_vertex_bounds(&k, 0);
+        assert!(clique.exact);
+        assert_eq!((clique.lower, clique.set.len()), (11, 11));
+    }
+
+    #[test]
+    fn graphs_beyond_the_masks_get_the_plainer_search() {
+        // 130 nodes in 65 two-cycles: 65 nodes, proven by the packing.
+        let g: Vec<Vec<usize>> = (0..130).map(|v| vec![v ^ 1]).collect();
+        let b = feedback_vertex_bounds(&g, TIGHT_BOUND_SEARCH_NODES);
+        assert!(b.exact);
+        assert_eq!((b.lower, b.set.len()), (65, 65));
     }
 
     #[test]

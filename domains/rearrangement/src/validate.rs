@@ -494,9 +494,17 @@ pub fn metrics(scene: &Scene, actions: &[Action]) -> Metrics {
         lower_bound_relocation: lb.relocation,
         lower_bound_steps_tight: Some(lb.steps_tight),
         lower_bound_steps_tight_exact: lb.steps_tight_exact,
+        optimality_gap: Some(optimality_gap(actions.len(), lb.steps_tight)),
         executed_gripper_distance: None,
         full_retrieval_gripper_distance: Some(2.0 * gripper_distance),
     }
+}
+
+/// `steps - tight` as a signed count (docs/MODEL.md, *The optimality gap*); saturating, so that
+/// no count overflows it.
+pub fn optimality_gap(steps: usize, tight: usize) -> i64 {
+    let signed = |c: usize| i64::try_from(c).unwrap_or(i64::MAX);
+    signed(steps).saturating_sub(signed(tight))
 }
 
 /// Judges a plan file: object ids are resolved first (an unknown id is

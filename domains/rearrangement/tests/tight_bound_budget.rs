@@ -43,15 +43,21 @@ fn most_needed(params: impl Fn(usize) -> SuiteParams, counts: &[usize], per_coun
 }
 
 /// The paper's suite (seed 0, 80 per count) and the scaled suite (seed 0, 20 per count, up to 32
-/// objects) get the exact bound, with room to spare.
+/// objects, and at 40 and 60 objects at density 6 and 8) get the exact bound.
 #[test]
-#[ignore = "a sweep over 620 scenes; run with --ignored to reproduce docs/MODEL.md"]
+#[ignore = "a sweep over 700 scenes; run with --ignored to reproduce docs/MODEL.md"]
 fn the_benchmarked_suites_get_the_exact_bound() {
     let paper = most_needed(|_| SuiteParams::paper(), &[4, 5, 6, 7, 8], 80);
     println!("paper suite, 400 instances: at most {paper} search nodes");
     for counts in [&[9, 10, 11, 12, 13, 14, 15, 16][..], &[20], &[24], &[32]] {
         let most = most_needed(SuiteParams::scaled, counts, 20);
         println!("scaled suite, objects {counts:?}: at most {most} search nodes");
+    }
+    for density in [6.0, 8.0] {
+        for n in [40, 60] {
+            let most = most_needed(|n| SuiteParams::scaled_density(n, density), &[n], 20);
+            println!("scaled suite, density {density}, {n} objects: at most {most} search nodes");
+        }
     }
     // Any directory of instance files too, e.g. the authors' converted instances
     // (`MSMCTS_INSTANCES=authors`).
