@@ -201,21 +201,9 @@ mod tests {
         .expect("scene");
         let p = Point::new;
         let actions = [
-            Action {
-                object: 0,
-                from: p(5.0, 5.0),
-                to: p(2.0, 8.0),
-            },
-            Action {
-                object: 1,
-                from: p(15.0, 5.0),
-                to: p(5.0, 15.0),
-            },
-            Action {
-                object: 0,
-                from: p(2.0, 8.0),
-                to: p(15.0, 15.0),
-            },
+            Action::new(0, p(5.0, 5.0), p(2.0, 8.0)),
+            Action::new(1, p(15.0, 5.0), p(5.0, 15.0)),
+            Action::new(0, p(2.0, 8.0), p(15.0, 15.0)),
         ];
         let mut m = validate(&scene, &actions).expect("the hand plan of the swap is valid");
         m.lower_bound_steps_tight = Some(lower_bounds(&scene).steps_tight);

@@ -218,6 +218,10 @@ pub fn convert(text: &str) -> Result<Converted, RawError> {
             start: [s.x + SHIFT, s.y + SHIFT],
             goal: [g.x + SHIFT, g.y + SHIFT],
             radius: (s.radius != OBJECT_RADIUS).then_some(s.radius),
+            shape: None,
+            half_extents: None,
+            start_angle: None,
+            goal_angle: None,
         });
     }
     let instance = Instance {

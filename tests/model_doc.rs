@@ -24,7 +24,13 @@ const SECTIONS: &[&str] = &[
 ];
 
 /// Sections that later work adds after those, in this order when present.
-const LATER_SECTIONS: &[&str] = &["Execution", "Static obstacles", "Python", "Simulation"];
+const LATER_SECTIONS: &[&str] = &[
+    "Execution",
+    "Static obstacles",
+    "Movable boxes",
+    "Python",
+    "Simulation",
+];
 
 /// Names of documents outside the repository that nothing in it may cite (in pieces, so that
 /// this file does not contain them either).

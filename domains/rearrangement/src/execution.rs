@@ -61,6 +61,7 @@
 //! the depth, by at most that much. [`Turn::box_blocks_judge`] and [`Turn::box_blocks_planner`]
 //! take the two sides of that bound as the wall checks do.
 
+use crate::body::{ANGLE_TOL, ObjectShape, box_supports, same_angle};
 use crate::geometry::{Point, TOL, Tunnel, Wall, rectangle_wall_crossed};
 use crate::obstacles::{Obstacle, ObstacleShape, obstacle_blocks_tunnel};
 use crate::plan::{Action, Motion, PlanFile};
@@ -354,20 +355,96 @@ pub enum Judge {
 pub struct TurnCase<'a> {
     /// The scene.
     pub scene: &'a Scene,
-    /// The arrangement before the action.
+    /// The arrangement before the action: positions.
     pub arrangement: &'a [Point],
+    /// The arrangement before the action: angles (one per object, 0 for discs).
+    pub angles: &'a [f64],
     /// The moved object.
     pub object: usize,
     /// Pick position.
     pub from: Point,
+    /// The box's angle where it is picked (0 for a disc).
+    pub from_angle: f64,
     /// Place position.
     pub to: Point,
+    /// The box's angle where it is placed (0 for a disc).
+    pub to_angle: f64,
 }
 
 impl TurnCase<'_> {
-    /// The swept volume of this action's turn.
+    /// The swept volume of this action's turn: for a box its rectangles have the width
+    /// `max(w, 2 e_perp)` of its picking tunnel (constant through a turn that keeps the grasp).
     pub fn turn(&self) -> Turn {
-        Turn::new(self.scene.home, self.from, self.to, self.scene.path_width)
+        let width = match self.scene.shapes.get(self.object) {
+            Some(ObjectShape::Box { half_extents }) => {
+                let theta_f = angle_from(self.scene.home, self.from);
+                let (e_perp, _) = box_supports(*half_extents, self.from_angle, theta_f);
+                self.scene.path_width.max(2.0 * e_perp)
+            }
+            _ => self.scene.path_width,
+        };
+        Turn::new(self.scene.home, self.from, self.to, width)
+    }
+
+    /// Whether a turn inside the shelf keeps the rigid grasp (docs/MODEL.md, *Movable boxes*):
+    /// always for a disc; for a box when `to_angle - theta_t` equals `from_angle - theta_f`
+    /// modulo its symmetry within [`ANGLE_TOL`].
+    pub fn grasp_kept(&self) -> bool {
+        match self.scene.shapes.get(self.object) {
+            Some(ObjectShape::Box { half_extents }) => {
+                let theta_f = angle_from(self.scene.home, self.from);
+                let theta_t = angle_from(self.scene.home, self.to);
+                same_angle(
+                    self.to_angle - theta_t,
+                    self.from_angle - theta_f,
+                    *half_extents,
+                    ANGLE_TOL,
+                )
+            }
+            _ => true,
+        }
+    }
+
+    /// The rectangle length of the turn at reach `rho`: `rho + r` for a disc, `rho + e_par`
+    /// for a box (its support along the arm at the pick).
+    pub fn length_at(&self, rho: f64) -> f64 {
+        match self.scene.shapes.get(self.object) {
+            Some(ObjectShape::Box { half_extents }) => {
+                let theta_f = angle_from(self.scene.home, self.from);
+                rho + box_supports(*half_extents, self.from_angle, theta_f).1
+            }
+            _ => rho + self.scene.radii[self.object],
+        }
+    }
+
+    /// Whether object `j` (not the moved one) of the arrangement blocks the turn at rectangle
+    /// length `length`: a disc exactly ([`Turn::blocked_by`]), a box as a box obstacle is.
+    fn object_blocks(&self, turn: &Turn, j: usize, length: f64, tol: f64, judge: Judge) -> bool {
+        let q = self.arrangement[j];
+        if self.scene.is_box(j) {
+            let a = self.angles.get(j).copied().unwrap_or(0.0);
+            let o = self.scene.body(j, q, a).as_obstacle();
+            turn.obstacle_blocks(&o, length, tol, judge)
+        } else {
+            turn.blocked_by(q, self.scene.radii[j], length, tol)
+        }
+    }
+
+    /// The objects of the arrangement other than the moved one that block the turn at reach
+    /// `rho > 0` under `judge` (what the judge names).
+    pub fn blocking_objects(&self, rho: f64, judge: Judge) -> Vec<usize> {
+        if rho <= 0.0 {
+            return Vec::new();
+        }
+        let (rho, tol) = match judge {
+            Judge::Validator => (rho, TOL),
+            Judge::Planner => (rho + REACH_MARGIN, TOL - 1e-9),
+        };
+        let length = self.length_at(rho);
+        let turn = self.turn();
+        (0..self.arrangement.len())
+            .filter(|&j| j != self.object && self.object_blocks(&turn, j, length, tol, judge))
+            .collect()
     }
 
     /// `min(d_f, d_t)`: the largest reach an action may turn at.
@@ -397,12 +474,21 @@ impl TurnCase<'_> {
             Judge::Validator => (rho, TOL),
             Judge::Planner => (rho + REACH_MARGIN, TOL - 1e-9),
         };
-        let length = rho + scene.radii[k];
+        if !self.grasp_kept() {
+            return false;
+        }
+        let length = self.length_at(rho);
         let turn = self.turn();
-        for (j, &q) in self.arrangement.iter().enumerate() {
-            if j != k && turn.blocked_by(q, scene.radii[j], length, tol) {
-                return false;
+        if !scene.has_boxes() {
+            for (j, &q) in self.arrangement.iter().enumerate() {
+                if j != k && turn.blocked_by(q, scene.radii[j], length, tol) {
+                    return false;
+                }
             }
+        } else if (0..self.arrangement.len())
+            .any(|j| j != k && self.object_blocks(&turn, j, length, tol, judge))
+        {
+            return false;
         }
         if !scene.obstacles.is_empty() && self.blocking_obstacle_at(&turn, length, tol, judge) {
             return false;
@@ -436,7 +522,7 @@ impl TurnCase<'_> {
             Judge::Validator => (rho, TOL),
             Judge::Planner => (rho + REACH_MARGIN, TOL - 1e-9),
         };
-        let length = rho + self.scene.radii[self.object];
+        let length = self.length_at(rho);
         let turn = self.turn();
         (0..self.scene.obstacles.len())
             .filter(|&i| turn.obstacle_blocks(&self.scene.obstacles[i], length, tol, judge))
@@ -545,23 +631,36 @@ impl PlanFile {
     }
 }
 
-/// The execution of one action at `arrangement` (the arrangement before it), with the
-/// planner's predicate.
-pub fn execute_action(scene: &Scene, arrangement: &[Point], action: &Action) -> Execution {
+/// The execution of one action at the arrangement `positions`, `angles` (the arrangement
+/// before it), with the planner's predicate. A box turns inside the shelf only when the action
+/// keeps the rigid grasp ([`TurnCase::grasp_kept`]); otherwise its reach is 0.
+pub fn execute_action(
+    scene: &Scene,
+    positions: &[Point],
+    angles: &[f64],
+    action: &Action,
+) -> Execution {
     let home = scene.home;
     let (from, to) = (action.from, action.to);
     let wide = turn_angle(home, from, to) >= WIDE_TURN;
     let reach = if wide || action.object >= scene.len() {
         0.0
     } else {
-        TurnCase {
+        let case = TurnCase {
             scene,
-            arrangement,
+            arrangement: positions,
+            angles,
             object: action.object,
             from,
+            from_angle: action.from_angle,
             to,
+            to_angle: action.to_angle,
+        };
+        if case.grasp_kept() {
+            case.free_reach(Judge::Planner)
+        } else {
+            0.0
         }
-        .free_reach(Judge::Planner)
     };
     let waypoints = waypoints(home, from, to, reach);
     Execution {
@@ -580,13 +679,17 @@ pub fn execute_action(scene: &Scene, arrangement: &[Point], action: &Action) -> 
 /// an object the scene does not have get reach 0 and do not move anything.
 pub fn execute(scene: &Scene, actions: &[Action]) -> Vec<Execution> {
     let mut arrangement = scene.starts.clone();
+    let mut angles = scene.start_angles.clone();
     actions
         .iter()
         .map(|a| {
-            let a = a.judged(scene, &arrangement);
-            let e = execute_action(scene, &arrangement, &a);
+            let a = a.judged(scene, &arrangement, &angles);
+            let e = execute_action(scene, &arrangement, &angles, &a);
             if let Some(p) = arrangement.get_mut(a.object) {
                 *p = a.to;
+            }
+            if let Some(p) = angles.get_mut(a.object) {
+                *p = a.to_angle;
             }
             e
         })
@@ -674,9 +777,12 @@ mod tests {
         TurnCase {
             scene: s,
             arrangement: &s.starts,
+            angles: &[],
             object: k,
             from: s.starts[k],
+            from_angle: 0.0,
             to: s.goals[k],
+            to_angle: 0.0,
         }
     }
 
@@ -693,14 +799,7 @@ mod tests {
         assert!(close(c.max_reach(), d, 1e-12));
         assert_eq!(c.free_reach(Judge::Validator), d);
         assert_eq!(c.free_reach(Judge::Planner), d);
-        let e = execute(
-            &s,
-            &[Action {
-                object: 0,
-                from: s.starts[0],
-                to: s.goals[0],
-            }],
-        );
+        let e = execute(&s, &[Action::new(0, s.starts[0], s.goals[0])]);
         assert_eq!(e[0].reach, d);
         // Out d, in d, the arc d * dtheta: 2 d + d dtheta, dtheta = 2 atan(4 / 12).
         let dtheta = 2.0 * (4.0f64 / 12.0).atan();
@@ -730,14 +829,7 @@ mod tests {
         assert!(c.turn_free(planner, Judge::Validator));
         assert!(!c.turn_free(by_hand + 1e-6, Judge::Validator));
         assert!(!c.turn_free(planner, Judge::Planner) || planner + REACH_MARGIN <= by_hand);
-        let e = execute(
-            &s,
-            &[Action {
-                object: 0,
-                from: s.starts[0],
-                to: s.goals[0],
-            }],
-        );
+        let e = execute(&s, &[Action::new(0, s.starts[0], s.goals[0])]);
         assert_eq!(e[0].reach, planner);
         assert!(e[0].turns_inside);
     }
@@ -754,11 +846,7 @@ mod tests {
     }
 
     fn one_move(s: &Scene) -> [Action; 1] {
-        [Action {
-            object: 0,
-            from: s.starts[0],
-            to: s.goals[0],
-        }]
+        [Action::new(0, s.starts[0], s.goals[0])]
     }
 
     #[test]
@@ -890,14 +978,7 @@ mod tests {
         assert_eq!(c.free_reach(Judge::Planner), 0.0);
         assert!(!c.turn_free(1e-6, Judge::Validator));
         assert!(c.turn_free(0.0, Judge::Validator));
-        let e = execute(
-            &s,
-            &[Action {
-                object: 0,
-                from: s.starts[0],
-                to: s.goals[0],
-            }],
-        );
+        let e = execute(&s, &[Action::new(0, s.starts[0], s.goals[0])]);
         assert_eq!(e[0].reach, 0.0);
         assert_eq!(e[0].length, e[0].full_length);
         assert!(!e[0].turns_inside);
@@ -912,14 +993,7 @@ mod tests {
         assert!(close(c.turn().span, 2.0 * 8f64.atan2(5.0), 1e-12));
         assert!(c.turn().span > WIDE_TURN);
         assert_eq!(c.free_reach(Judge::Validator), c.max_reach());
-        let e = execute(
-            &s,
-            &[Action {
-                object: 0,
-                from: s.starts[0],
-                to: s.goals[0],
-            }],
-        );
+        let e = execute(&s, &[Action::new(0, s.starts[0], s.goals[0])]);
         assert_eq!(e[0].reach, 0.0);
         assert_eq!(e[0].length, e[0].full_length);
         assert!(motion_length(s.home, s.starts[0], s.goals[0], c.max_reach()) > e[0].full_length);

@@ -11,6 +11,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
+use crate::body::ObjectShape;
 use crate::geometry::{Point, TOL};
 use crate::obstacles::{Obstacle, obstacle_overlaps_disc, obstacles_overlap};
 use crate::scene::Scene;
@@ -226,6 +227,9 @@ pub fn try_instance(
         path_width: params.path_width,
         ids: (0..objects).map(|i| format!("o{i}")).collect(),
         radii: vec![params.radius; objects],
+        shapes: vec![ObjectShape::Disc; objects],
+        start_angles: vec![0.0; objects],
+        goal_angles: vec![0.0; objects],
         starts: starts.clone(),
         goals: Vec::new(),
         check_walls: false,

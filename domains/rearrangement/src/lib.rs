@@ -12,6 +12,8 @@
 //!   against parry2d);
 //! - [`obstacles`]: static obstacles (discs, oriented boxes) and their collision tests
 //!   (fast paths tested against parry2d);
+//! - [`body`]: object shapes (discs and boxes) at a pose and their collision tests (disc fast
+//!   paths unchanged, boxes by the separating-axis test, tested against parry2d);
 //! - [`scene`]: instance files and the checked [`scene::Scene`];
 //! - [`plan`]: actions, metrics, certificates and plan files;
 //! - [`dependency`]: the goal dependency graph (which goals must be filled before which);
@@ -70,6 +72,7 @@
 
 #![warn(missing_docs)]
 
+pub mod body;
 pub mod bounds;
 pub mod dependency;
 pub mod execution;

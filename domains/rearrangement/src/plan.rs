@@ -15,27 +15,60 @@ pub struct Action {
     pub from: Point,
     /// Where it is placed.
     pub to: Point,
+    /// The box's angle where it is picked (0 for a disc; docs/MODEL.md, *Movable boxes*).
+    pub from_angle: f64,
+    /// The box's angle where it is placed (0 for a disc).
+    pub to_angle: f64,
 }
 
 impl Action {
+    /// The action of a disc (both angles 0).
+    #[inline]
+    pub fn new(object: usize, from: Point, to: Point) -> Action {
+        Action {
+            object,
+            from,
+            to,
+            from_angle: 0.0,
+            to_angle: 0.0,
+        }
+    }
+
+    /// The action of a box: from pose `(from, from_angle)` to pose `(to, to_angle)`.
+    #[inline]
+    pub fn posed(object: usize, from: Point, from_angle: f64, to: Point, to_angle: f64) -> Action {
+        Action {
+            object,
+            from,
+            to,
+            from_angle,
+            to_angle,
+        }
+    }
+
     /// `|to - from|`.
     pub fn distance(&self) -> f64 {
         (self.to - self.from).length()
     }
 
-    /// The action as the judge reads it at `arrangement` (docs/MODEL.md, *Actions and plans*:
-    /// the tolerance gives no shortcut): `from` is where the object stands in `arrangement`,
-    /// never the written one, and a `to` within `tol` of the object's own goal is that goal
-    /// exactly. An action naming an object the scene does not have is returned as written.
-    pub fn judged(&self, scene: &Scene, arrangement: &[Point]) -> Action {
+    /// The action as the judge reads it at the arrangement `positions`, `angles`
+    /// (docs/MODEL.md, *Actions and plans*: the tolerance gives no shortcut): `from` and
+    /// `from_angle` are the object's pose in the arrangement, never the written one, a `to`
+    /// within `tol` of the object's own goal is that goal exactly, and a `to_angle` within
+    /// [`crate::body::ANGLE_TOL`] of its goal angle is that angle ([`Scene::placed_angle`]; a
+    /// disc's angles are 0). An action naming an object the scene does not have is returned as
+    /// written.
+    pub fn judged(&self, scene: &Scene, positions: &[Point], angles: &[f64]) -> Action {
         let k = self.object;
-        if k >= scene.len() || k >= arrangement.len() {
+        if k >= scene.len() || k >= positions.len() {
             return *self;
         }
         Action {
             object: k,
-            from: arrangement[k],
+            from: positions[k],
             to: scene.placed(k, self.to),
+            from_angle: angles.get(k).copied().unwrap_or(0.0),
+            to_angle: scene.placed_angle(k, self.to_angle),
         }
     }
 }
@@ -45,12 +78,16 @@ impl Action {
 /// Actions naming an object the scene does not have are kept as written and move nothing.
 pub fn judged_actions(scene: &Scene, actions: &[Action]) -> Vec<Action> {
     let mut arrangement = scene.starts.clone();
+    let mut angles = scene.start_angles.clone();
     actions
         .iter()
         .map(|a| {
-            let j = a.judged(scene, &arrangement);
+            let j = a.judged(scene, &arrangement, &angles);
             if let Some(p) = arrangement.get_mut(j.object) {
                 *p = j.to;
+            }
+            if let Some(p) = angles.get_mut(j.object) {
+                *p = j.to_angle;
             }
             j
         })
@@ -66,6 +103,13 @@ pub struct ActionSpec {
     pub from: [f64; 2],
     /// Place position.
     pub to: [f64; 2],
+    /// A box's angle where it is picked (required for a box, an error on a disc's action;
+    /// docs/MODEL.md, *Movable boxes*).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from_angle: Option<f64>,
+    /// A box's angle where it is placed (required for a box, an error on a disc's action).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub to_angle: Option<f64>,
     /// The reach `rho*` at which the robot turns (docs/MODEL.md, *Execution*); optional when
     /// read, so that plans without it still validate.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -245,11 +289,13 @@ impl PlanFile {
                     step,
                     id: a.object.clone(),
                 })?;
-                Ok(Action {
+                Ok(Action::posed(
                     object,
-                    from: Point::new(a.from[0], a.from[1]),
-                    to: Point::new(a.to[0], a.to[1]),
-                })
+                    Point::new(a.from[0], a.from[1]),
+                    a.from_angle.unwrap_or(0.0),
+                    Point::new(a.to[0], a.to[1]),
+                    a.to_angle.unwrap_or(0.0),
+                ))
             })
             .collect()
     }
@@ -264,6 +310,8 @@ impl PlanFile {
                     object: scene.ids[a.object].clone(),
                     from: [a.from.x, a.from.y],
                     to: [a.to.x, a.to.y],
+                    from_angle: scene.is_box(a.object).then_some(a.from_angle),
+                    to_angle: scene.is_box(a.object).then_some(a.to_angle),
                     retrieval_reach: None,
                     waypoints: None,
                 })

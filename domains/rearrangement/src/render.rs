@@ -516,21 +516,9 @@ mod tests {
         let s = swap();
         let p = |x, y| Point::new(x, y);
         let plan = [
-            Action {
-                object: 0,
-                from: p(5.0, 5.0),
-                to: p(2.0, 8.0),
-            },
-            Action {
-                object: 1,
-                from: p(15.0, 5.0),
-                to: p(5.0, 15.0),
-            },
-            Action {
-                object: 0,
-                from: p(2.0, 8.0),
-                to: p(15.0, 15.0),
-            },
+            Action::new(0, p(5.0, 5.0), p(2.0, 8.0)),
+            Action::new(1, p(15.0, 5.0), p(5.0, 15.0)),
+            Action::new(0, p(2.0, 8.0), p(15.0, 15.0)),
         ];
         let svg = storyboard_svg(&s, &plan);
         assert!(svg.starts_with("<svg"));

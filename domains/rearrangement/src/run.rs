@@ -188,11 +188,7 @@ mod tests {
     fn an_invalid_plan_is_never_solved() {
         let scene = spec_scene();
         // Placing a at its goal first sweeps through b.
-        let bad = vec![Action {
-            object: 0,
-            from: Point::new(5.0, 5.0),
-            to: Point::new(15.0, 15.0),
-        }];
+        let bad = vec![Action::new(0, Point::new(5.0, 5.0), Point::new(15.0, 15.0))];
         match check(&scene, "buggy", bad, Duration::from_millis(5)) {
             Outcome::Failed { reason } => {
                 assert!(
@@ -210,21 +206,9 @@ mod tests {
         let scene = spec_scene();
         let p = Point::new;
         let plan = vec![
-            Action {
-                object: 0,
-                from: p(5.0, 5.0),
-                to: p(2.0, 8.0),
-            },
-            Action {
-                object: 1,
-                from: p(15.0, 5.0),
-                to: p(5.0, 15.0),
-            },
-            Action {
-                object: 0,
-                from: p(2.0, 8.0),
-                to: p(15.0, 15.0),
-            },
+            Action::new(0, p(5.0, 5.0), p(2.0, 8.0)),
+            Action::new(1, p(15.0, 5.0), p(5.0, 15.0)),
+            Action::new(0, p(2.0, 8.0), p(15.0, 15.0)),
         ];
         match check(&scene, "p", plan, Duration::from_millis(250)) {
             Outcome::Solved { metrics, .. } => {

@@ -7,6 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::body::{ANGLE_TOL, Body, ObjectShape, box_supports, same_angle};
 use crate::geometry::{Point, TOL, Tunnel, Wall, discs_overlap, inside_floor};
 use crate::obstacles::{Obstacle, ObstacleShape, obstacle_blocks_tunnel, obstacle_overlaps_disc};
 
@@ -43,9 +44,21 @@ pub struct ObjectSpec {
     pub start: [f64; 2],
     /// Centre in the goal arrangement.
     pub goal: [f64; 2],
-    /// Radius of this object; overrides [`Instance::object_radius`].
+    /// Radius of this object; overrides [`Instance::object_radius`] (discs only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radius: Option<f64>,
+    /// `"disc"` (the default) or `"box"` (docs/MODEL.md, *Movable boxes*).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shape: Option<String>,
+    /// Half extents of a box along its own axes (boxes only, required there).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_extents: Option<[f64; 2]>,
+    /// Angle of a box at its start, radians counter-clockwise (boxes only, default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_angle: Option<f64>,
+    /// Angle of a box at its goal, radians counter-clockwise (boxes only, default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goal_angle: Option<f64>,
 }
 
 /// One static obstacle of an instance file (docs/MODEL.md, *Static obstacles*): a disc
@@ -175,8 +188,15 @@ pub struct Scene {
     pub path_width: f64,
     /// Object labels.
     pub ids: Vec<String>,
-    /// Object radii.
+    /// Object radii; for a box its circumradius `hypot(a, b)`, a bound only (the circumscribed
+    /// disc), never its shape.
     pub radii: Vec<f64>,
+    /// Object shapes (docs/MODEL.md, *Movable boxes*).
+    pub shapes: Vec<ObjectShape>,
+    /// Start angles (0 for discs).
+    pub start_angles: Vec<f64>,
+    /// Goal angles (0 for discs).
+    pub goal_angles: Vec<f64>,
     /// Start centres.
     pub starts: Vec<Point>,
     /// Goal centres.
@@ -252,6 +272,9 @@ impl Scene {
             path_width: inst.robot.path_width,
             ids: Vec::with_capacity(n),
             radii: Vec::with_capacity(n),
+            shapes: Vec::with_capacity(n),
+            start_angles: Vec::with_capacity(n),
+            goal_angles: Vec::with_capacity(n),
             starts: Vec::with_capacity(n),
             goals: Vec::with_capacity(n),
             check_walls: inst.check_walls.unwrap_or(false),
@@ -270,21 +293,24 @@ impl Scene {
                     format!("duplicate id {:?} (also objects[{j}])", o.id),
                 ));
             }
-            let r = match o.radius {
-                Some(r) => {
-                    check_size(&format!("{f}.radius"), r)?;
-                    r
-                }
-                None => inst.object_radius,
-            };
+            let (shape, r, start_angle, goal_angle) =
+                check_object_shape(&f, o, inst.object_radius)?;
             let start = check_point(&format!("{f}.start"), o.start)?;
             let goal = check_point(&format!("{f}.goal"), o.goal)?;
             scene.ids.push(o.id.clone());
             scene.radii.push(r);
+            scene.shapes.push(shape);
+            scene.start_angles.push(start_angle);
+            scene.goal_angles.push(goal_angle);
             scene.starts.push(start);
             scene.goals.push(goal);
         }
-        let r_max = scene.radii.iter().copied().fold(0.0, f64::max);
+        // The path width rule concerns discs only: a box wider than the arm widens its own
+        // tunnel (docs/MODEL.md, *Movable boxes*).
+        let r_max = (0..n)
+            .filter(|&i| !scene.is_box(i))
+            .map(|i| scene.radii[i])
+            .fold(0.0, f64::max);
         if scene.path_width < 2.0 * r_max - TOL {
             return Err(SceneError::new(
                 "robot.path_width",
@@ -295,8 +321,15 @@ impl Scene {
                 ),
             ));
         }
-        for (name, pts) in [("start", &scene.starts), ("goal", &scene.goals)] {
+        for (name, pts, angles) in [
+            ("start", &scene.starts, &scene.start_angles),
+            ("goal", &scene.goals, &scene.goal_angles),
+        ] {
             for i in 0..n {
+                if scene.is_box(i) {
+                    check_box_pose(&scene, name, pts, angles, i)?;
+                    continue;
+                }
                 if !inside_floor(pts[i], scene.radii[i], scene.width, scene.depth, TOL) {
                     return Err(SceneError::new(
                         format!("objects[{i}].{name}"),
@@ -307,7 +340,7 @@ impl Scene {
                     ));
                 }
                 for j in 0..i {
-                    if discs_overlap(pts[i], scene.radii[i], pts[j], scene.radii[j], TOL) {
+                    if scene.overlap_at(i, pts[i], angles[i], j, pts[j], angles[j], TOL) {
                         return Err(SceneError::new(
                             format!("objects[{i}].{name}"),
                             format!("overlaps the {name} of objects[{j}] ({:?})", scene.ids[j]),
@@ -317,7 +350,8 @@ impl Scene {
             }
         }
         scene.obstacles = check_obstacles(inst, &scene, &seen)?;
-        scene.heights = check_heights(inst, r_max)?;
+        let r_all = scene.radii.iter().copied().fold(0.0, f64::max);
+        scene.heights = check_heights(inst, r_all)?;
         scene.snap_starts_to_goals();
         Ok(scene)
     }
@@ -330,7 +364,11 @@ impl Scene {
     /// The instance this scene was made from (radii written per object only where they differ
     /// from the most common radius).
     pub fn to_instance(&self) -> Instance {
-        let base = self.radii.first().copied().unwrap_or(1.0);
+        // The most common radius of a disc: the first disc's (a box's circumradius is no radius).
+        let base = (0..self.len())
+            .find(|&i| !self.is_box(i))
+            .or(if self.is_empty() { None } else { Some(0) })
+            .map_or(1.0, |i| self.radii[i]);
         Instance {
             workspace: Workspace {
                 width: self.width,
@@ -342,11 +380,27 @@ impl Scene {
             },
             object_radius: base,
             objects: (0..self.len())
-                .map(|i| ObjectSpec {
-                    id: self.ids[i].clone(),
-                    start: [self.starts[i].x, self.starts[i].y],
-                    goal: [self.goals[i].x, self.goals[i].y],
-                    radius: (self.radii[i] != base).then_some(self.radii[i]),
+                .map(|i| match self.shapes[i] {
+                    ObjectShape::Disc => ObjectSpec {
+                        id: self.ids[i].clone(),
+                        start: [self.starts[i].x, self.starts[i].y],
+                        goal: [self.goals[i].x, self.goals[i].y],
+                        radius: (self.radii[i] != base).then_some(self.radii[i]),
+                        shape: None,
+                        half_extents: None,
+                        start_angle: None,
+                        goal_angle: None,
+                    },
+                    ObjectShape::Box { half_extents } => ObjectSpec {
+                        id: self.ids[i].clone(),
+                        start: [self.starts[i].x, self.starts[i].y],
+                        goal: [self.goals[i].x, self.goals[i].y],
+                        radius: None,
+                        shape: Some("box".to_string()),
+                        half_extents: Some(half_extents),
+                        start_angle: Some(self.start_angles[i]),
+                        goal_angle: Some(self.goal_angles[i]),
+                    },
                 })
                 .collect(),
             obstacles: self.obstacles.iter().map(obstacle_spec).collect(),
@@ -418,6 +472,123 @@ impl Scene {
             .filter(move |&(j, &q)| Some(j) != except && t.blocked_by(q, self.radii[j], tol))
             .map(|(j, _)| j)
     }
+
+    /// Whether object `i` is a box.
+    #[inline]
+    pub fn is_box(&self, i: usize) -> bool {
+        matches!(self.shapes.get(i), Some(ObjectShape::Box { .. }))
+    }
+
+    /// Whether the scene has a box.
+    pub fn has_boxes(&self) -> bool {
+        self.shapes
+            .iter()
+            .any(|s| matches!(s, ObjectShape::Box { .. }))
+    }
+
+    /// Object `i`'s shape at centre `p` and angle `angle` (a disc ignores the angle).
+    #[inline]
+    pub fn body(&self, i: usize, p: Point, angle: f64) -> Body {
+        match self.shapes.get(i) {
+            Some(ObjectShape::Box { half_extents }) => Body::boxed(p, *half_extents, angle),
+            _ => Body::disc(p, self.radii[i]),
+        }
+    }
+
+    /// The tunnel for reaching `p` with object `i` at angle `angle` (docs/MODEL.md, *Movable
+    /// boxes*): for a disc exactly [`Scene::tunnel`]; for a box of supports `(e_perp, e_par)`
+    /// ([`box_supports`]) along the tunnel's direction, length `|p - p_m| + e_par` and half width
+    /// `max(w/2, e_perp)`.
+    #[inline]
+    pub fn tunnel_at(&self, i: usize, p: Point, angle: f64) -> Tunnel {
+        match self.shapes.get(i) {
+            Some(ObjectShape::Box { half_extents }) => {
+                let mut t = Tunnel::new(self.home, p, 0.0, self.path_width);
+                let theta = t.dir.y.atan2(t.dir.x);
+                let (e_perp, e_par) = box_supports(*half_extents, angle, theta);
+                t.length += e_par;
+                t.half_width = t.half_width.max(e_perp);
+                t
+            }
+            _ => self.tunnel(p, i),
+        }
+    }
+
+    /// Whether object `j` at `q` with angle `angle_j` blocks the tunnel `t` (tolerance `tol`):
+    /// for a disc exactly [`Scene::blocks`].
+    #[inline]
+    pub fn blocks_at(&self, t: &Tunnel, j: usize, q: Point, angle_j: f64, tol: f64) -> bool {
+        if self.is_box(j) {
+            self.body(j, q, angle_j).blocks_tunnel(t, tol)
+        } else {
+            t.blocked_by(q, self.radii[j], tol)
+        }
+    }
+
+    /// Objects of the arrangement `positions`, `angles` (other than `except`) that block tunnel
+    /// `t`: [`Scene::blockers`] with poses.
+    pub fn blockers_at<'a>(
+        &'a self,
+        t: &'a Tunnel,
+        positions: &'a [Point],
+        angles: &'a [f64],
+        except: Option<usize>,
+        tol: f64,
+    ) -> impl Iterator<Item = usize> + 'a {
+        positions
+            .iter()
+            .enumerate()
+            .filter(move |&(j, &q)| {
+                Some(j) != except
+                    && self.blocks_at(t, j, q, angles.get(j).copied().unwrap_or(0.0), tol)
+            })
+            .map(|(j, _)| j)
+    }
+
+    /// Whether object `i` at pose `(p, a)` and object `j` at pose `(q, b)` overlap deeper than
+    /// `tol`: for two discs exactly [`discs_overlap`].
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn overlap_at(
+        &self,
+        i: usize,
+        p: Point,
+        a: f64,
+        j: usize,
+        q: Point,
+        b: f64,
+        tol: f64,
+    ) -> bool {
+        if !self.is_box(i) && !self.is_box(j) {
+            discs_overlap(p, self.radii[i], q, self.radii[j], tol)
+        } else {
+            self.body(i, p, a).overlaps(&self.body(j, q, b), tol)
+        }
+    }
+
+    /// Whether object `i` at pose `(p, a)` lies inside the floor (within `tol`): for a disc
+    /// exactly [`Scene::inside`].
+    #[inline]
+    pub fn inside_at(&self, i: usize, p: Point, a: f64, tol: f64) -> bool {
+        if self.is_box(i) {
+            self.body(i, p, a).inside_floor(self.width, self.depth, tol)
+        } else {
+            self.inside(i, p, tol)
+        }
+    }
+
+    /// The first obstacle (by index) that object `i` at pose `(p, a)` overlaps: for a disc
+    /// exactly [`Scene::obstacle_overlapping`].
+    pub fn obstacle_overlapping_at(&self, i: usize, p: Point, a: f64, tol: f64) -> Option<usize> {
+        if self.is_box(i) {
+            let b = self.body(i, p, a);
+            self.obstacles
+                .iter()
+                .position(|o| b.overlaps_obstacle(o, tol))
+        } else {
+            self.obstacle_overlapping(p, self.radii[i], tol)
+        }
+    }
 }
 
 impl Scene {
@@ -427,11 +598,45 @@ impl Scene {
     /// written start. [`Scene::from_instance`] does it on loading; code that builds a scene by
     /// hand calls it too (the generator does).
     pub fn snap_starts_to_goals(&mut self) {
-        for (s, &g) in self.starts.iter_mut().zip(&self.goals) {
-            if crate::geometry::same_position(*s, g, TOL) {
-                *s = g;
+        for i in 0..self.starts.len() {
+            if !self.is_box(i) {
+                if crate::geometry::same_position(self.starts[i], self.goals[i], TOL) {
+                    self.starts[i] = self.goals[i];
+                }
+            } else if self.at_goal_pose(i, self.starts[i], self.start_angles[i]) {
+                // A box's pose snaps as a whole: position and angle.
+                self.starts[i] = self.goals[i];
+                self.start_angles[i] = self.goal_angles[i];
             }
         }
+    }
+
+    /// The angle object `i` has when an action places it at angle `angle`: its goal angle exactly
+    /// when `angle` is the same within [`ANGLE_TOL`] ([`same_angle`], modulo the box's symmetry),
+    /// else `angle`. A disc has no angle: always its goal angle, 0.
+    pub fn placed_angle(&self, i: usize, angle: f64) -> f64 {
+        match self.shapes.get(i) {
+            Some(ObjectShape::Box { half_extents }) => {
+                if same_angle(angle, self.goal_angles[i], *half_extents, ANGLE_TOL) {
+                    self.goal_angles[i]
+                } else {
+                    angle
+                }
+            }
+            _ => self.goal_angles.get(i).copied().unwrap_or(0.0),
+        }
+    }
+
+    /// Whether object `i` at `p` with angle `a` stands at its goal pose: the position within
+    /// [`TOL`] and, for a box, the angle within [`ANGLE_TOL`] modulo its symmetry.
+    pub fn at_goal_pose(&self, i: usize, p: Point, a: f64) -> bool {
+        crate::geometry::same_position(p, self.goals[i], TOL)
+            && match self.shapes.get(i) {
+                Some(ObjectShape::Box { half_extents }) => {
+                    same_angle(a, self.goal_angles[i], *half_extents, ANGLE_TOL)
+                }
+                _ => true,
+            }
     }
 
     /// Where object `i` stands when an action places it at `p`: its goal exactly when `p` lies
@@ -443,6 +648,91 @@ impl Scene {
             p
         }
     }
+}
+
+/// The shape of object `f` (a JSON path such as `objects[2]`), its radius (a box's circumradius)
+/// and its start and goal angles, with every field checked against its shape (docs/MODEL.md,
+/// *Movable boxes*): `radius` is a disc's, `half_extents`, `start_angle` and `goal_angle` a box's.
+fn check_object_shape(
+    f: &str,
+    o: &ObjectSpec,
+    default_radius: f64,
+) -> Result<(ObjectShape, f64, f64, f64), SceneError> {
+    let not_of = |field: &str, shape: &str| {
+        SceneError::new(
+            format!("{f}.{field}"),
+            format!("not a field of a {shape} (see the object's shape)"),
+        )
+    };
+    match o.shape.as_deref().unwrap_or("disc") {
+        "disc" => {
+            if o.half_extents.is_some() {
+                return Err(not_of("half_extents", "disc"));
+            }
+            if o.start_angle.is_some() {
+                return Err(not_of("start_angle", "disc"));
+            }
+            if o.goal_angle.is_some() {
+                return Err(not_of("goal_angle", "disc"));
+            }
+            let r = match o.radius {
+                Some(r) => {
+                    check_size(&format!("{f}.radius"), r)?;
+                    r
+                }
+                None => default_radius,
+            };
+            Ok((ObjectShape::Disc, r, 0.0, 0.0))
+        }
+        "box" => {
+            if o.radius.is_some() {
+                return Err(not_of("radius", "box"));
+            }
+            let Some(half) = o.half_extents else {
+                return Err(SceneError::new(
+                    format!("{f}.half_extents"),
+                    "missing field (a box needs half_extents)",
+                ));
+            };
+            check_size(&format!("{f}.half_extents[0]"), half[0])?;
+            check_size(&format!("{f}.half_extents[1]"), half[1])?;
+            let start_angle = o.start_angle.unwrap_or(0.0);
+            check_number(&format!("{f}.start_angle"), start_angle)?;
+            let goal_angle = o.goal_angle.unwrap_or(0.0);
+            check_number(&format!("{f}.goal_angle"), goal_angle)?;
+            Ok((
+                ObjectShape::Box { half_extents: half },
+                half[0].hypot(half[1]),
+                start_angle,
+                goal_angle,
+            ))
+        }
+        other => Err(SceneError::new(
+            format!("{f}.shape"),
+            format!("unknown shape {other:?} (expected \"disc\" or \"box\")"),
+        )),
+    }
+}
+
+/// Checks that box `i` at its `name` pose (`"start"` or `"goal"`) lies inside the floor (its four
+/// corners within `tol`).
+fn check_box_pose(
+    scene: &Scene,
+    name: &str,
+    pts: &[Point],
+    angles: &[f64],
+    i: usize,
+) -> Result<(), SceneError> {
+    if !scene.inside_at(i, pts[i], angles[i], TOL) {
+        return Err(SceneError::new(
+            format!("objects[{i}].{name}"),
+            format!(
+                "box at ({}, {}) with angle {} is not inside the floor [0, {}] x [0, {}]",
+                pts[i].x, pts[i].y, angles[i], scene.width, scene.depth
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Checks the optional heights of the simulation (docs/MODEL.md, *Simulation*): positive, and
@@ -590,8 +880,13 @@ fn check_obstacles(
             ));
         }
         for (name, pts) in [("start", &scene.starts), ("goal", &scene.goals)] {
-            if let Some(j) =
-                (0..scene.len()).find(|&j| obstacle_overlaps_disc(&ob, pts[j], scene.radii[j], TOL))
+            let angles = if name == "start" {
+                &scene.start_angles
+            } else {
+                &scene.goal_angles
+            };
+            if let Some(j) = (0..scene.len())
+                .find(|&j| scene.body(j, pts[j], angles[j]).overlaps_obstacle(&ob, TOL))
             {
                 return Err(SceneError::new(
                     format!("{f}.center"),

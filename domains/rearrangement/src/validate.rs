@@ -8,8 +8,9 @@
 
 use std::fmt::Write as _;
 
+use crate::body::{ANGLE_TOL, same_angle};
 use crate::execution::{Judge, TurnCase};
-use crate::geometry::{Point, TOL, discs_overlap, same_position};
+use crate::geometry::{Point, TOL, same_position};
 use crate::plan::{Action, Metrics, Motion, PlanFile, judged_actions};
 use crate::scene::Scene;
 
@@ -42,6 +43,9 @@ pub enum Rule {
     RotationBlocked,
     /// The waypoints are not the six points of the given reach.
     WaypointsMismatch,
+    /// A box turns inside the shelf (reach above 0) without keeping its angle relative to the
+    /// arm (docs/MODEL.md, *Movable boxes*).
+    GraspAngle,
 }
 
 impl Rule {
@@ -57,6 +61,7 @@ impl Rule {
             Rule::ReachOutOfRange => "reach-out-of-range",
             Rule::RotationBlocked => "rotation-blocked",
             Rule::WaypointsMismatch => "waypoints-mismatch",
+            Rule::GraspAngle => "grasp-angle",
         }
     }
 }
@@ -132,6 +137,7 @@ fn list_at(scene: &Scene, objs: &[usize], arrangement: &[Point]) -> String {
 pub fn check_action(
     scene: &Scene,
     arrangement: &[Point],
+    angles: &[f64],
     step: usize,
     action: &Action,
 ) -> Result<(), Violation> {
@@ -161,11 +167,44 @@ pub fn check_action(
             ),
         });
     }
-    // Rules 2 to 4 at the positions the judge reads: where the object stands, and its goal
-    // exactly for a `to` within `tol` of it.
-    let action = &action.judged(scene, arrangement);
+    // Rule 1 for a box: `from_angle` is its angle (modulo its symmetry).
+    if let Some(half) = scene.shapes[k].half_extents() {
+        let a = angles.get(k).copied().unwrap_or(0.0);
+        if !same_angle(a, action.from_angle, half, ANGLE_TOL) {
+            return Err(Violation {
+                step,
+                rule: Rule::From,
+                objects: vec![k],
+                message: format!(
+                    "step {step}: box {id:?} stands at angle {}, not at from_angle {}",
+                    num(a),
+                    num(action.from_angle)
+                ),
+            });
+        }
+    }
+    // Rules 2 to 4 at the poses the judge reads: where the object stands, and its goal
+    // exactly for a `to` within `tol` of it (a `to_angle` within the angle tolerance of the
+    // goal angle at the goal angle).
+    let action = &action.judged(scene, arrangement, angles);
+    let angle_of = |j: usize| angles.get(j).copied().unwrap_or(0.0);
+    if scene.is_box(k) && !scene.inside_at(k, action.to, action.to_angle, TOL) {
+        return Err(Violation {
+            step,
+            rule: Rule::To,
+            objects: vec![k],
+            message: format!(
+                "step {step}: placing box {id:?} at {} with angle {} puts a corner outside the \
+                 floor [0, {}] x [0, {}]",
+                pt(action.to),
+                num(action.to_angle),
+                num(scene.width),
+                num(scene.depth)
+            ),
+        });
+    }
     // Rule 2: `to` is inside the floor and overlaps no other object.
-    if !scene.inside(k, action.to, TOL) {
+    if !scene.is_box(k) && !scene.inside(k, action.to, TOL) {
         return Err(Violation {
             step,
             rule: Rule::To,
@@ -183,11 +222,13 @@ pub fn check_action(
     let overlapping: Vec<usize> = (0..scene.len())
         .filter(|&j| {
             j != k
-                && discs_overlap(
+                && scene.overlap_at(
+                    k,
                     action.to,
-                    scene.radii[k],
+                    action.to_angle,
+                    j,
                     arrangement[j],
-                    scene.radii[j],
+                    angle_of(j),
                     TOL,
                 )
         })
@@ -206,7 +247,7 @@ pub fn check_action(
             ),
         });
     }
-    if let Some(o) = scene.obstacle_overlapping(action.to, scene.radii[k], TOL) {
+    if let Some(o) = scene.obstacle_overlapping_at(k, action.to, action.to_angle, TOL) {
         return Err(Violation {
             step,
             rule: Rule::To,
@@ -219,16 +260,26 @@ pub fn check_action(
         });
     }
     // Rules 3 and 4: neither tunnel is blocked by an object other than o_k, or by an obstacle.
-    for (rule, verb, p) in [
-        (Rule::PickTunnel, "picking tunnel of", action.from),
-        (Rule::PlaceTunnel, "placing tunnel of", action.to),
+    for (rule, verb, p, a) in [
+        (
+            Rule::PickTunnel,
+            "picking tunnel of",
+            action.from,
+            action.from_angle,
+        ),
+        (
+            Rule::PlaceTunnel,
+            "placing tunnel of",
+            action.to,
+            action.to_angle,
+        ),
     ] {
         let dir = if rule == Rule::PickTunnel {
             "from"
         } else {
             "to"
         };
-        let t = scene.tunnel(p, k);
+        let t = scene.tunnel_at(k, p, a);
         if let Some(wall) = scene.wall_crossed(&t, TOL) {
             return Err(Violation {
                 step,
@@ -240,7 +291,9 @@ pub fn check_action(
                 ),
             });
         }
-        let blockers: Vec<usize> = scene.blockers(&t, arrangement, Some(k), TOL).collect();
+        let blockers: Vec<usize> = scene
+            .blockers_at(&t, arrangement, angles, Some(k), TOL)
+            .collect();
         if !blockers.is_empty() {
             let mut objects = vec![k];
             objects.extend(&blockers);
@@ -288,6 +341,7 @@ pub fn validate(scene: &Scene, actions: &[Action]) -> Result<Metrics, Violation>
 pub fn check_motion(
     scene: &Scene,
     arrangement: &[Point],
+    angles: &[f64],
     step: usize,
     action: &Action,
     motion: &Motion,
@@ -295,7 +349,7 @@ pub fn check_motion(
     let k = action.object;
     let id = &scene.ids[k];
     // `d_f`, `d_t`, the turn and the waypoints at the positions the judge reads.
-    let action = &action.judged(scene, arrangement);
+    let action = &action.judged(scene, arrangement, angles);
     let home = scene.home;
     let d_f = (action.from - home).length();
     let d_t = (action.to - home).length();
@@ -318,16 +372,32 @@ pub fn check_motion(
         let case = TurnCase {
             scene,
             arrangement,
+            angles,
             object: k,
             from: action.from,
+            from_angle: action.from_angle,
             to: action.to,
+            to_angle: action.to_angle,
         };
+        if rho > 0.0 && !case.grasp_kept() {
+            return Err(Violation {
+                step,
+                rule: Rule::GraspAngle,
+                objects: vec![k],
+                message: format!(
+                    "step {step}: box {id:?} turns at reach {} (inside the rigid grasp) from angle \
+                     {} to angle {}, which does not keep its angle relative to the arm (turn at \
+                     reach 0 to change it)",
+                    num(rho),
+                    num(action.from_angle),
+                    num(action.to_angle)
+                ),
+            });
+        }
         if !case.turn_free(rho.min(max), Judge::Validator) {
             let turn = case.turn();
-            let length = rho.min(max) + scene.radii[k];
-            let blockers: Vec<usize> = (0..scene.len())
-                .filter(|&j| j != k && turn.blocked_by(arrangement[j], scene.radii[j], length, TOL))
-                .collect();
+            let blockers = case.blocking_objects(rho.min(max), Judge::Validator);
+            let length = case.length_at(rho.min(max));
             let obstacles = case.blocking_obstacles(rho.min(max), Judge::Validator);
             let named: Vec<String> = obstacles
                 .iter()
@@ -440,27 +510,41 @@ pub fn check_plan_with_motions(
     motions: &[Motion],
 ) -> Result<(), Violation> {
     let mut arrangement = scene.starts.clone();
+    let mut angles = scene.start_angles.clone();
     for (step, a) in actions.iter().enumerate() {
-        check_action(scene, &arrangement, step, a)?;
+        check_action(scene, &arrangement, &angles, step, a)?;
         if let Some(m) = motions.get(step) {
-            check_motion(scene, &arrangement, step, a, m)?;
+            check_motion(scene, &arrangement, &angles, step, a, m)?;
         }
         arrangement[a.object] = scene.placed(a.object, a.to);
+        angles[a.object] = scene.placed_angle(a.object, a.to_angle);
     }
     let off: Vec<usize> = (0..scene.len())
-        .filter(|&i| !same_position(arrangement[i], scene.goals[i], TOL))
+        .filter(|&i| !scene.at_goal_pose(i, arrangement[i], angles[i]))
         .collect();
     if !off.is_empty() {
         let mut message = format!("after the last step (step {}):", actions.len());
         for (n, &i) in off.iter().enumerate() {
             let sep = if n == 0 { " " } else { "; " };
-            let _ = write!(
-                message,
-                "{sep}{:?} is at {}, not at its goal {}",
-                scene.ids[i],
-                pt(arrangement[i]),
-                pt(scene.goals[i])
-            );
+            if scene.is_box(i) {
+                let _ = write!(
+                    message,
+                    "{sep}box {:?} is at {} with angle {}, not at its goal {} with angle {}",
+                    scene.ids[i],
+                    pt(arrangement[i]),
+                    num(angles[i]),
+                    pt(scene.goals[i]),
+                    num(scene.goal_angles[i])
+                );
+            } else {
+                let _ = write!(
+                    message,
+                    "{sep}{:?} is at {}, not at its goal {}",
+                    scene.ids[i],
+                    pt(arrangement[i]),
+                    pt(scene.goals[i])
+                );
+            }
         }
         return Err(Violation {
             step: actions.len(),

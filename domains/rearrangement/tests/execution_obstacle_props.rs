@@ -53,6 +53,9 @@ fn setup() -> impl Strategy<Value = Setup> {
                 path_width: 2.0 * r + extra,
                 ids: vec!["o0".into()],
                 radii: vec![r],
+                shapes: vec![Default::default()],
+                start_angles: vec![0.0],
+                goal_angles: vec![0.0],
                 starts: vec![Point::new(fx, fy)],
                 goals: vec![Point::new(tx, ty)],
                 check_walls: false,
@@ -69,9 +72,12 @@ impl Setup {
         TurnCase {
             scene: &self.scene,
             arrangement: &self.scene.starts,
+            angles: &[],
             object: 0,
             from: self.from,
+            from_angle: 0.0,
             to: self.to,
+            to_angle: 0.0,
         }
     }
 

@@ -42,6 +42,9 @@ fn setup() -> impl Strategy<Value = Setup> {
                     path_width: 2.0 * r_max + extra,
                     ids: (0..n).map(|i| format!("o{i}")).collect(),
                     radii,
+                    shapes: vec![Default::default(); n],
+                    start_angles: vec![0.0; n],
+                    goal_angles: vec![0.0; n],
                     goals: starts.clone(),
                     starts,
                     check_walls: walls,
@@ -59,9 +62,12 @@ impl Setup {
         TurnCase {
             scene: &self.scene,
             arrangement: &self.scene.starts,
+            angles: &[],
             object: 0,
             from: self.from,
+            from_angle: 0.0,
             to: self.to,
+            to_angle: 0.0,
         }
     }
 
@@ -179,8 +185,11 @@ proptest! {
         scene.ids.truncate(1);
         scene.radii.truncate(1);
         scene.starts.truncate(1);
+        scene.shapes.truncate(1);
+        scene.start_angles.truncate(1);
+        scene.goal_angles.truncate(1);
         scene.goals = vec![st.to];
-        let actions = [Action { object: 0, from: st.from, to: st.to }];
+        let actions = [Action::new(0, st.from, st.to)];
         let e = execute(&scene, &actions);
         let motions: Vec<_> = e.iter().map(|x| x.motion()).collect();
         if scene.inside(0, st.to, TOL) && rearrangement::validate::validate(&scene, &actions).is_ok() {

@@ -27,7 +27,7 @@ fn p(x: f64, y: f64) -> Point {
 }
 
 fn act(object: usize, from: Point, to: Point) -> Action {
-    Action { object, from, to }
+    Action::new(object, from, to)
 }
 
 /// The paper's floor (20 x 20, home (10, -2), path width 4, radius 1) with two objects `a` and
@@ -184,7 +184,14 @@ fn a_goal_written_off_is_the_goal() {
     let scene = two_objects(sa, ga, sb, gb).expect("a valid instance");
     let written = gb + across(ga, 1.0) * SHIFT;
     assert!(!Tunnel::new(scene.home, ga, 1.0, 4.0).blocked_by(written, 1.0, TOL));
-    check_action(&scene, &scene.starts, 0, &act(1, sb, gb)).expect("b's move is valid");
+    check_action(
+        &scene,
+        &scene.starts,
+        &scene.start_angles,
+        0,
+        &act(1, sb, gb),
+    )
+    .expect("b's move is valid");
     let plan = vec![act(1, sb, written), act(0, sa, ga)];
     let v = validate(&scene, &plan).expect_err("b at its goal blocks a's placing tunnel");
     assert_eq!((v.step, v.rule), (1, Rule::PlaceTunnel), "{v}");
@@ -278,7 +285,7 @@ proptest! {
         let scene = scene.unwrap();
         prop_assume!(scene.inside(1, gb, -1e-3) && (sb - gb).length() > 2.0);
         // b's own move must be valid, with a at its start.
-        prop_assume!(check_action(&scene, &scene.starts, 0, &act(1, sb, gb)).is_ok());
+        prop_assume!(check_action(&scene, &scene.starts, &scene.start_angles, 0, &act(1, sb, gb)).is_ok());
         let written = gb + if away { across(target, side) * SHIFT } else { shift(angle) };
         let plan = vec![act(1, sb, written), act(0, sa, ga)];
         let v = validate(&scene, &plan);

@@ -19,7 +19,7 @@ fn p(x: f64, y: f64) -> Point {
 }
 
 fn act(object: usize, from: Point, to: Point) -> Action {
-    Action { object, from, to }
+    Action::new(object, from, to)
 }
 
 fn swap_scene() -> Scene {
@@ -190,7 +190,7 @@ fn picking_tunnel_blocked() {
         ..two_in_a_row()
     };
     let plan = [act(0, p(10.0, 5.0), p(10.0, 9.0))];
-    assert!(check_action(&s2, &s2.starts, 0, &plan[0]).is_ok());
+    assert!(check_action(&s2, &s2.starts, &s2.start_angles, 0, &plan[0]).is_ok());
 }
 
 #[test]
@@ -292,7 +292,7 @@ fn random_walk(seed: u64, objects: usize, steps: usize) -> (Scene, Vec<Action>) 
             let r = scene.radii[k];
             let to = p(rng.random_range(r..20.0 - r), rng.random_range(r..20.0 - r));
             let a = act(k, arr[k], to);
-            if check_action(&scene, &arr, step, &a).is_ok() {
+            if check_action(&scene, &arr, &scene.start_angles, step, &a).is_ok() {
                 arr[k] = to;
                 actions.push(a);
                 continue 'steps;

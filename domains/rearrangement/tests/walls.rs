@@ -124,11 +124,7 @@ fn the_judge_names_the_back_wall_of_a_turn() {
     use rearrangement::geometry::Point;
     use rearrangement::plan::{Action, Motion};
     let s = scene(CORNERS, r#", "check_walls": true"#);
-    let action = Action {
-        object: 0,
-        from: Point::new(3.0, 18.0),
-        to: Point::new(17.0, 18.0),
-    };
+    let action = Action::new(0, Point::new(3.0, 18.0), Point::new(17.0, 18.0));
     let rho = (action.from - s.home).length();
     let waypoints = rearrangement::execution::waypoints(s.home, action.from, action.to, rho);
     let motion = Motion {
@@ -181,6 +177,9 @@ fn walled(n: usize, i: usize) -> Scene {
     Scene {
         ids: keep.iter().map(|&k| s.ids[k].clone()).collect(),
         radii: keep.iter().map(|&k| s.radii[k]).collect(),
+        shapes: keep.iter().map(|&k| s.shapes[k]).collect(),
+        start_angles: keep.iter().map(|&k| s.start_angles[k]).collect(),
+        goal_angles: keep.iter().map(|&k| s.goal_angles[k]).collect(),
         starts: pick(&s.starts),
         goals: pick(&s.goals),
         check_walls: true,

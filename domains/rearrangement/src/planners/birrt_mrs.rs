@@ -312,11 +312,7 @@ fn path(scene: &Scene, tree: &Tree, last: &[u8], samples: u64, searches: u64) ->
     let mut moves = |from: &[Point], to: &[Point], order: &[u8], actions: &mut Vec<Action>| {
         for &o in order {
             let o = o as usize;
-            actions.push(Action {
-                object: o,
-                from: from[o],
-                to: to[o],
-            });
+            actions.push(Action::new(o, from[o], to[o]));
         }
         edges.push(order.len());
     };

@@ -48,7 +48,8 @@ pub fn action_ok(
     }
     // The positions the judge reads (docs/MODEL.md, *Tunnels and tolerances*): picked where
     // the object stands, placed at its goal exactly when `to` lies within `tol` of it.
-    let action = &action.judged(scene, pos);
+    // (A disc's angles are 0: this check is the disc model's; boxes are planned elsewhere.)
+    let action = &Action::new(k, pos[k], scene.placed(k, action.to));
     let rk = scene.radii[k];
     let to_tol = tol(to_chosen, false);
     if !scene.inside(k, action.to, to_tol) {
@@ -115,26 +116,18 @@ mod tests {
         );
         let buffer = Point::new(13.0 + 4e-4, 5.0);
         let pos = vec![buffer, s.starts[1]];
-        let c_moves = Action {
-            object: 1,
-            from: s.starts[1],
-            to: s.goals[1],
-        };
+        let c_moves = Action::new(1, s.starts[1], s.goals[1]);
         assert!(
-            check_action(&s, &pos, 0, &c_moves).is_ok(),
+            check_action(&s, &pos, &s.start_angles, 0, &c_moves).is_ok(),
             "the judge accepts"
         );
         assert!(!action_ok(&s, &pos, &[true, false], &c_moves, false));
         // The same disc at a fixed position is judged with the judge's tolerance.
         assert!(action_ok(&s, &pos, &[false, false], &c_moves, false));
         // Placing into a buffer that near another object's tunnel is refused too.
-        let a_moves = Action {
-            object: 0,
-            from: s.starts[0],
-            to: buffer,
-        };
+        let a_moves = Action::new(0, s.starts[0], buffer);
         let start = s.starts.clone();
-        assert!(check_action(&s, &start, 0, &a_moves).is_ok());
+        assert!(check_action(&s, &start, &s.start_angles, 0, &a_moves).is_ok());
         assert!(action_ok(&s, &start, &[false, false], &a_moves, true));
         assert!(
             !action_ok(
@@ -161,24 +154,12 @@ mod tests {
         )
         .expect("valid scene");
         let start = s.starts.clone();
-        let to_goal = Action {
-            object: 0,
-            from: s.starts[0],
-            to: s.goals[0],
-        };
+        let to_goal = Action::new(0, s.starts[0], s.goals[0]);
         assert!(!action_ok(&s, &start, &[false], &to_goal, false));
-        let aside = Action {
-            object: 0,
-            from: s.starts[0],
-            to: Point::new(3.0, 12.0),
-        };
+        let aside = Action::new(0, s.starts[0], Point::new(3.0, 12.0));
         assert!(action_ok(&s, &start, &[false], &aside, true));
         // A buffer on the post itself overlaps it.
-        let onto = Action {
-            object: 0,
-            from: s.starts[0],
-            to: Point::new(10.0, 11.2),
-        };
+        let onto = Action::new(0, s.starts[0], Point::new(10.0, 11.2));
         assert!(!action_ok(&s, &start, &[false], &onto, true));
     }
 }

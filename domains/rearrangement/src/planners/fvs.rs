@@ -355,11 +355,7 @@ fn realise<R: Rng + ?Sized>(
             let Some((b, fit)) = pick_buffer(&now, wait, buffers, rng, grids, spread) else {
                 break 'events;
             };
-            let action = Action {
-                object: i,
-                from: pos[i],
-                to: b,
-            };
+            let action = Action::new(i, pos[i], b);
             // The planner's own check with its margins (a shift goes to a buffer).
             if !action_ok(scene, pos, &progress.buffered, &action, true) {
                 break 'events;
@@ -402,11 +398,7 @@ fn realise<R: Rng + ?Sized>(
                 }
             }
         };
-        let action = Action {
-            object: i,
-            from: pos[i],
-            to,
-        };
+        let action = Action::new(i, pos[i], to);
         if !action_ok(
             scene,
             pos,
@@ -986,7 +978,7 @@ mod tests {
                     // A partial schedule is a valid prefix: replaying it must succeed.
                     let mut pos = s.starts.clone();
                     for (t, a) in p.actions.iter().enumerate() {
-                        check_action(&s, &pos, t, a).unwrap();
+                        check_action(&s, &pos, &s.start_angles, t, a).unwrap();
                         pos[a.object] = a.to;
                     }
                     assert_eq!(pos, p.positions);

@@ -275,11 +275,7 @@ fn plan_to(scene: &Scene, tree: &Tree, goal: usize) -> Vec<Action> {
         let o = tree.object[k] as usize;
         let to = tree.pos[k];
         if at[o] != to {
-            actions.push(Action {
-                object: o,
-                from: at[o],
-                to,
-            });
+            actions.push(Action::new(o, at[o], to));
             at[o] = to;
         }
     }

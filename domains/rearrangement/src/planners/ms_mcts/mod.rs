@@ -452,11 +452,7 @@ impl MsMcts {
                 Err(f) => return Attempt::Failed(f),
             };
             for m in &moves {
-                actions.push(Action {
-                    object: m.object,
-                    from: state.pos[m.object],
-                    to: m.to,
-                });
+                actions.push(Action::new(m.object, state.pos[m.object], m.to));
                 state.apply(m);
             }
         }

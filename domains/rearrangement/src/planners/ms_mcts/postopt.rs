@@ -87,11 +87,7 @@ mod tests {
     use crate::validate::{check_plan, validate};
 
     fn act(object: usize, from: (f64, f64), to: (f64, f64)) -> Action {
-        Action {
-            object,
-            from: Point::new(from.0, from.1),
-            to: Point::new(to.0, to.1),
-        }
+        Action::new(object, Point::new(from.0, from.1), Point::new(to.0, to.1))
     }
 
     #[test]

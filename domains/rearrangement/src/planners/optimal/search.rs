@@ -129,12 +129,14 @@ impl Search<'_> {
         if best.is_some_and(|best| so_far.plus(&c).plus(&rest).cannot_beat(&best)) {
             return None;
         }
-        let action = Action {
-            object: i,
-            from: a,
-            to: b,
-        };
-        c.executed = execute_action(self.h.scene, &self.arrangement, &action).length;
+        let action = Action::new(i, a, b);
+        c.executed = execute_action(
+            self.h.scene,
+            &self.arrangement,
+            &self.h.scene.start_angles,
+            &action,
+        )
+        .length;
         // Executions cost up to a few tens of microseconds each: the clock is read every 64.
         self.executions += 1;
         if self.executions % 64 == 0 && !self.stopped && self.out_of_time() {
@@ -296,10 +298,12 @@ impl Search<'_> {
 pub(super) fn actions_of(cand: &Candidates, moves: &[Move]) -> Vec<Action> {
     moves
         .iter()
-        .map(|&(i, from, to)| Action {
-            object: i as usize,
-            from: cand.slots[i as usize][from as usize].point,
-            to: cand.slots[i as usize][to as usize].point,
+        .map(|&(i, from, to)| {
+            Action::new(
+                i as usize,
+                cand.slots[i as usize][from as usize].point,
+                cand.slots[i as usize][to as usize].point,
+            )
         })
         .collect()
 }

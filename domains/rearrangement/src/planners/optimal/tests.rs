@@ -483,7 +483,7 @@ proptest::proptest! {
                     rng.random_range(0.0..scene.depth),
                 ),
             };
-            actions.push(Action { object, from: at[object], to });
+            actions.push(Action::new(object, at[object], to));
             at[object] = to;
         }
         for (a, e) in actions.iter().zip(execute(&scene, &actions)) {
@@ -495,7 +495,7 @@ proptest::proptest! {
         let mut done = actions.clone();
         for (i, p) in at.iter_mut().enumerate() {
             if !crate::geometry::same_position(*p, scene.goals[i], 0.0) {
-                done.push(Action { object: i, from: *p, to: scene.goals[i] });
+                done.push(Action::new(i, *p, scene.goals[i]));
                 *p = scene.goals[i];
             }
         }
