@@ -85,6 +85,10 @@ pub struct BenchArgs {
     /// Add this many static obstacles to every generated instance (same objects as without).
     #[arg(long, conflicts_with = "instances")]
     pub obstacles: Option<usize>,
+    /// Make this many objects of every generated instance movable boxes (same centres as
+    /// without; docs/MODEL.md, Movable boxes).
+    #[arg(long, conflicts_with = "instances")]
+    pub boxes: Option<usize>,
     /// Objects per 20 x 20 floor of the scaled suite (any positive number; 8 is the paper's
     /// hard level) [default: 6]; only with --scaling.
     #[arg(long, value_name = "K", allow_negative_numbers = true)]
@@ -155,14 +159,16 @@ fn generate_suite(
     seed: u64,
     suite: Suite,
     obstacles: Option<usize>,
+    boxes: Option<usize>,
     held: &dyn Fn(usize) -> bool,
 ) -> Result<Vec<Case>, CliError> {
     let mut cases = Vec::new();
     for &n in counts {
         let params = suite.params(n);
         for i in (0..per_count).filter(|&i| held(i)) {
-            let name = suite.stem(n, seed, i, obstacles);
-            let scene = crate::generate::with_obstacles(&params, n, seed, i, obstacles, &name)?;
+            let name = suite.stem_with_boxes(n, seed, i, obstacles, boxes);
+            let scene =
+                crate::generate::with_extras(&params, n, seed, i, obstacles, boxes, &name)?;
             cases.push(Case {
                 name,
                 scene,
@@ -395,7 +401,7 @@ pub(crate) fn header(
             None => format!("{} instance files", files.len()),
         },
         (None, counts) => format!(
-            "{} suite ({} instances: {} per count, objects {:?}, seed {}{})",
+            "{} suite ({} instances: {} per count, objects {:?}, seed {}{}{})",
             match settings.density {
                 Some(k) if settings.scaling && k != SCALED_DENSITY =>
                     format!("scaled (density {k})"),
@@ -409,6 +415,9 @@ pub(crate) fn header(
             settings
                 .obstacles
                 .map_or(String::new(), |k| format!(", {k} obstacles each")),
+            settings
+                .boxes
+                .map_or(String::new(), |b| format!(", {b} boxes each")),
         ),
     };
     let shard = settings.shard.map_or(String::new(), |s| {
@@ -519,6 +528,9 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
             }
         }
     }
+    if args.instances.is_none() {
+        crate::generate::check_boxes(args.boxes, &counts)?;
+    }
     let max_count = counts.iter().copied().max().unwrap_or(1);
     let suite = Suite::from_flags(args.scaling, args.density, "--scaling", max_count)?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -534,7 +546,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
         per_count: files.is_none().then_some(args.per_count),
         objects: files.is_none().then(|| counts.clone()),
         obstacles: args.obstacles,
-        boxes: None,
+        boxes: args.boxes,
         scaling: args.scaling,
         density: suite.density(),
         check_walls: args.check_walls,
@@ -554,6 +566,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
             args.seed,
             suite,
             args.obstacles,
+            args.boxes,
             &held,
         )?,
     };

@@ -8,8 +8,8 @@ use std::process::ExitCode;
 
 use clap::Args;
 use rearrangement::generate::{
-    SCALED_DENSITY, SuiteParams, instance_name, obstacle_instance_name, try_instance,
-    try_instance_with_obstacles,
+    SCALED_DENSITY, SuiteParams, boxed_instance_name, instance_name, obstacle_instance_name,
+    try_instance, try_instance_with_boxes, try_instance_with_obstacles,
 };
 use rearrangement::scene::Scene;
 
@@ -38,6 +38,10 @@ pub struct GenerateArgs {
     /// `paper-n<N>-s<S>-k<K>-<i>.json`).
     #[arg(long)]
     pub obstacles: Option<usize>,
+    /// Make this many objects of each instance movable boxes (same centres; files
+    /// `paper-n<N>-s<S>[-k<K>]-b<B>-<i>.json`; docs/MODEL.md, Movable boxes).
+    #[arg(long)]
+    pub boxes: Option<usize>,
     /// The scaled suite instead of the paper's: a square floor of side max(20, sqrt(400 N /
     /// density)); files `scaled-n<N>-s<S>[-d<K>]-<i>.json`, the instances of `bench --scaling`.
     #[arg(long)]
@@ -112,8 +116,21 @@ impl Suite {
     /// `-d<D>` appears when the density is not the default 6 (`D` printed as the shortest
     /// decimal, `8`, `7.5`).
     pub fn stem(self, objects: usize, seed: u64, i: usize, k: Option<usize>) -> String {
+        self.stem_with_boxes(objects, seed, i, k, None)
+    }
+
+    /// [`Suite::stem`] with `b` boxes (when given): `-b<B>` after `-k<K>`.
+    pub fn stem_with_boxes(
+        self,
+        objects: usize,
+        seed: u64,
+        i: usize,
+        k: Option<usize>,
+        b: Option<usize>,
+    ) -> String {
         match self {
-            Suite::Paper => stem(objects, seed, i, k),
+            Suite::Paper if b.is_none() => stem(objects, seed, i, k),
+            Suite::Paper => boxed_instance_name(objects, seed, k, b, i),
             Suite::Scaled(d) => {
                 let mut name = format!("scaled-n{objects}-s{seed}");
                 if d != SCALED_DENSITY {
@@ -121,6 +138,9 @@ impl Suite {
                 }
                 if let Some(k) = k {
                     name.push_str(&format!("-k{k}"));
+                }
+                if let Some(b) = b {
+                    name.push_str(&format!("-b{b}"));
                 }
                 name.push_str(&format!("-{i}"));
                 name
@@ -140,6 +160,60 @@ pub fn check_obstacles(k: Option<usize>) -> Result<(), CliError> {
         ))),
         _ => Ok(()),
     }
+}
+
+/// Checks a box count against the object counts.
+pub fn check_boxes(b: Option<usize>, counts: &[usize]) -> Result<(), CliError> {
+    if let Some(b) = b
+        && let Some(&n) = counts.iter().find(|&&n| b > n)
+    {
+        return Err(CliError::usage(format!(
+            "--boxes: must be at most the number of objects, got {b} boxes for {n} objects"
+        )));
+    }
+    Ok(())
+}
+
+/// Instance `i` of a suite with `k` obstacles and `b` boxes (when given) and its file stem;
+/// says on stderr when the instance got fewer obstacles or boxes than asked for.
+pub fn with_extras(
+    params: &SuiteParams,
+    objects: usize,
+    seed: u64,
+    i: usize,
+    k: Option<usize>,
+    b: Option<usize>,
+    stem: &str,
+) -> Result<Scene, CliError> {
+    let Some(b) = b else {
+        return with_obstacles(params, objects, seed, i, k, stem);
+    };
+    let made = try_instance_with_boxes(params, objects, seed, i, b, k)
+        .map_err(|e| CliError::usage(format!("--objects: {e}")))?;
+    let scene = made.scene;
+    if !made.kept_discs.is_empty() {
+        let ids: Vec<&str> = made
+            .kept_discs
+            .iter()
+            .map(|&j| scene.ids[j].as_str())
+            .collect();
+        eprintln!(
+            "note: {stem}: {} of {b} boxes ({} stayed discs: no valid draw in {} tries)",
+            b - made.kept_discs.len(),
+            ids.join(", "),
+            rearrangement::generate::BOX_TRIES
+        );
+    }
+    if let Some(k) = k
+        && scene.obstacles().len() < k
+    {
+        eprintln!(
+            "note: {stem}: {} of {k} obstacles (no room for more in {} draws)",
+            scene.obstacles().len(),
+            rearrangement::generate::OBSTACLE_TRIES
+        );
+    }
+    Ok(scene)
 }
 
 /// Instance `i` of a suite with `k` obstacles (when given) and its file stem; says on stderr
@@ -190,9 +264,11 @@ pub fn check_objects(flag: &str, n: usize) -> Result<(), CliError> {
 pub fn run(args: &GenerateArgs) -> Result<ExitCode, CliError> {
     check_objects("--objects", args.objects)?;
     check_obstacles(args.obstacles)?;
+    check_boxes(args.boxes, &[args.objects])?;
     let suite = Suite::from_flags(args.scaled, args.density, "--scaled", args.objects)?;
     let params = suite.params(args.objects);
     let k = args.obstacles;
+    let b = args.boxes;
     match &args.out {
         None => {
             if args.count != 1 {
@@ -201,16 +277,16 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode, CliError> {
                     args.count
                 )));
             }
-            let name = suite.stem(args.objects, args.seed, 0, k);
-            let scene = with_obstacles(&params, args.objects, args.seed, 0, k, &name)?;
+            let name = suite.stem_with_boxes(args.objects, args.seed, 0, k, b);
+            let scene = with_extras(&params, args.objects, args.seed, 0, k, b, &name)?;
             error::print(&format!("{}\n", scene.to_instance().to_json()));
         }
         Some(dir) => {
             std::fs::create_dir_all(dir)
                 .map_err(|e| CliError::io(dir, "create the directory", &e))?;
             for i in 0..args.count {
-                let name = suite.stem(args.objects, args.seed, i, k);
-                let scene = with_obstacles(&params, args.objects, args.seed, i, k, &name)?;
+                let name = suite.stem_with_boxes(args.objects, args.seed, i, k, b);
+                let scene = with_extras(&params, args.objects, args.seed, i, k, b, &name)?;
                 let path = dir.join(format!("{name}.json"));
                 error::write_text(&path, &format!("{}\n", scene.to_instance().to_json()))?;
             }

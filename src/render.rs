@@ -29,6 +29,8 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode, CliError> {
         None => scene_svg(&scene),
         Some(path) => {
             let plan = error::load_plan(path)?;
+            plan.check_angles(&scene)
+                .map_err(|e| CliError::input(path, &e))?;
             let actions = match plan.actions(&scene) {
                 Ok(actions) => actions,
                 Err(unknown) => {

@@ -28,6 +28,8 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode, CliError> {
     let mut scene = error::load_scene(&args.instance)?;
     scene.check_walls |= args.check_walls;
     let plan = error::load_plan(&args.plan)?;
+    plan.check_angles(&scene)
+        .map_err(|e| CliError::input(&args.plan, &e))?;
     match validate_plan_file(&scene, &plan) {
         Ok(mut metrics) => {
             // The judge reports no planning time: it did not plan.

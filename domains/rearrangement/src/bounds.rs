@@ -25,9 +25,14 @@ pub struct LowerBounds {
 /// need more, and get a weaker but still valid bound instead of an unbounded wait.
 pub const TIGHT_BOUND_SEARCH_NODES: u64 = 3_000;
 
-/// Whether object `i` is away from its goal at the start.
+/// Whether object `i` is away from its goal at the start (its goal pose, for a box: a box at its
+/// goal position with another angle must move too).
 pub(crate) fn off_goal(scene: &Scene, i: usize) -> bool {
-    !same_position(scene.starts[i], scene.goals[i], TOL)
+    if scene.is_box(i) {
+        !scene.at_goal_pose(i, scene.starts[i], scene.start_angles[i])
+    } else {
+        !same_position(scene.starts[i], scene.goals[i], TOL)
+    }
 }
 
 /// The lower bounds of docs/MODEL.md, *Metrics and lower bounds*.
@@ -51,6 +56,44 @@ pub fn lower_bounds(scene: &Scene) -> LowerBounds {
 /// `g_j` blocks `T(s_i)` or `T(g_i)`. Only objects away from their goal take part; the others have
 /// no edges.
 pub fn precedence_graph(scene: &Scene) -> Vec<Vec<usize>> {
+    if scene.has_boxes() {
+        precedence_graph_posed(scene)
+    } else {
+        precedence_graph_discs(scene)
+    }
+}
+
+/// [`precedence_graph`] of a scene with boxes: the same edges with poses (the tunnels and bodies
+/// of the start and goal poses, docs/MODEL.md, *Movable boxes*).
+fn precedence_graph_posed(scene: &Scene) -> Vec<Vec<usize>> {
+    let n = scene.len();
+    let (s, g) = (&scene.starts, &scene.goals);
+    let (sa, ga) = (&scene.start_angles, &scene.goal_angles);
+    let tunnels_s: Vec<_> = (0..n).map(|i| scene.tunnel_at(i, s[i], sa[i])).collect();
+    let tunnels_g: Vec<_> = (0..n).map(|i| scene.tunnel_at(i, g[i], ga[i])).collect();
+    let moving: Vec<bool> = (0..n).map(|i| off_goal(scene, i)).collect();
+    let mut graph = vec![Vec::new(); n];
+    for i in 0..n {
+        for j in 0..n {
+            if i == j || !moving[i] || !moving[j] {
+                continue;
+            }
+            let start_i_in_way = scene.blocks_at(&tunnels_s[j], i, s[i], sa[i], TOL)
+                || scene.blocks_at(&tunnels_g[j], i, s[i], sa[i], TOL)
+                || scene.overlap_at(i, s[i], sa[i], j, g[j], ga[j], TOL);
+            let goal_j_in_way = scene.blocks_at(&tunnels_s[i], j, g[j], ga[j], TOL)
+                || scene.blocks_at(&tunnels_g[i], j, g[j], ga[j], TOL);
+            if start_i_in_way || goal_j_in_way {
+                graph[i].push(j);
+            }
+        }
+    }
+    graph
+}
+
+/// [`precedence_graph`] of a scene of discs (the predicates of docs/MODEL.md, *Tunnels and
+/// tolerances*, called directly).
+fn precedence_graph_discs(scene: &Scene) -> Vec<Vec<usize>> {
     let n = scene.len();
     let tunnels_s: Vec<_> = (0..n).map(|i| scene.tunnel(scene.starts[i], i)).collect();
     let tunnels_g: Vec<_> = (0..n).map(|i| scene.tunnel(scene.goals[i], i)).collect();

@@ -6,14 +6,17 @@ use crate::geometry::TOL;
 use crate::scene::Scene;
 
 /// The goal dependency graph: `graph[j]` lists every `i` such that `o_i` standing at its goal
-/// blocks the placing tunnel `T(goal_j)`, so `o_j` must be placed before `o_i`.
+/// (pose, for a box: docs/MODEL.md, *Movable boxes*) blocks the placing tunnel `T(goal_j)` at
+/// the goal pose of `o_j`, so `o_j` must be placed before `o_i`.
 pub fn goal_dependency_graph(scene: &Scene) -> Vec<Vec<usize>> {
     let n = scene.len();
     (0..n)
         .map(|j| {
-            let t = scene.tunnel(scene.goals[j], j);
+            let t = scene.tunnel_at(j, scene.goals[j], scene.goal_angles[j]);
             (0..n)
-                .filter(|&i| i != j && scene.blocks(&t, i, scene.goals[i], TOL))
+                .filter(|&i| {
+                    i != j && scene.blocks_at(&t, i, scene.goals[i], scene.goal_angles[i], TOL)
+                })
                 .collect()
         })
         .collect()

@@ -335,8 +335,17 @@ fn obstacle_fits(scene: &Scene, o: &Obstacle) -> bool {
     if !o.inside_floor(scene.width, scene.depth, TOL)
         || scene.obstacles.iter().any(|p| obstacles_overlap(o, p, TOL))
         || (0..scene.len()).any(|j| {
-            obstacle_overlaps_disc(o, scene.starts[j], scene.radii[j], TOL)
-                || obstacle_overlaps_disc(o, scene.goals[j], scene.radii[j], TOL)
+            if scene.is_box(j) {
+                scene
+                    .body(j, scene.starts[j], scene.start_angles[j])
+                    .overlaps_obstacle(o, TOL)
+                    || scene
+                        .body(j, scene.goals[j], scene.goal_angles[j])
+                        .overlaps_obstacle(o, TOL)
+            } else {
+                obstacle_overlaps_disc(o, scene.starts[j], scene.radii[j], TOL)
+                    || obstacle_overlaps_disc(o, scene.goals[j], scene.radii[j], TOL)
+            }
         })
     {
         return false;
@@ -359,18 +368,151 @@ pub fn try_instance_with_obstacles(
     k: usize,
 ) -> Result<Scene, GenerateError> {
     let mut scene = try_instance(params, objects, seed, index)?;
-    let mut rng = obstacle_rng(seed, objects, index, k);
+    add_obstacles(params, &mut scene, seed, index, k);
+    Ok(scene)
+}
+
+/// Draws up to `k` obstacles into `scene` from the stream of `(seed, objects, index, k)` (see
+/// [`try_instance_with_obstacles`]).
+fn add_obstacles(params: &SuiteParams, scene: &mut Scene, seed: u64, index: usize, k: usize) {
+    let mut rng = obstacle_rng(seed, scene.len(), index, k);
     'obstacles: for m in 0..k {
         for _ in 0..OBSTACLE_TRIES {
             let o = draw_obstacle(params, format!("obs{m}"), &mut rng);
-            if obstacle_fits(&scene, &o) {
+            if obstacle_fits(scene, &o) {
                 scene.obstacles.push(o);
                 continue 'obstacles;
             }
         }
         break;
     }
-    Ok(scene)
+}
+
+/// Draws per box before an object stays a disc (docs/MODEL.md, *Movable boxes*).
+pub const BOX_TRIES: usize = 1000;
+
+/// The box stream of instance `(seed, objects, index)` with `b` boxes: like [`obstacle_rng`],
+/// from a constant of its own.
+fn box_rng(seed: u64, objects: usize, index: usize, b: usize) -> ChaCha8Rng {
+    let mut h = splitmix64(seed ^ 0x6D6F_7661_626C_6562); // "movableb"
+    h = splitmix64(h ^ (objects as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));
+    h = splitmix64(h ^ (index as u64).wrapping_mul(0x8CB9_2BA7_2F3D_8DD7));
+    h = splitmix64(h ^ (b as u64).wrapping_mul(0xA24B_AED4_963E_E407));
+    let mut key = [0u8; 32];
+    for (j, chunk) in key.chunks_exact_mut(8).enumerate() {
+        h = splitmix64(h.wrapping_add(j as u64));
+        chunk.copy_from_slice(&h.to_le_bytes());
+    }
+    ChaCha8Rng::from_seed(key)
+}
+
+/// A uniform angle in `[0, pi)` (the top 53 bits of one word never give exactly 1).
+fn half_turn(rng: &mut ChaCha8Rng) -> f64 {
+    let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+    u * std::f64::consts::PI
+}
+
+/// Whether box `i` of `scene`, as drawn, keeps the instance valid: inside the floor and
+/// overlapping no other object at its start and at its goal, and the goal dependency graph
+/// acyclic.
+fn box_fits(scene: &Scene, i: usize) -> bool {
+    for (pts, angles) in [
+        (&scene.starts, &scene.start_angles),
+        (&scene.goals, &scene.goal_angles),
+    ] {
+        if !scene.inside_at(i, pts[i], angles[i], TOL)
+            || (0..scene.len())
+                .any(|j| j != i && scene.overlap_at(i, pts[i], angles[i], j, pts[j], angles[j], TOL))
+        {
+            return false;
+        }
+    }
+    find_cycle(&goal_dependency_graph(scene)).is_none()
+}
+
+/// A generated instance with boxes (see [`try_instance_with_boxes`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoxedInstance {
+    /// The instance.
+    pub scene: Scene,
+    /// The objects that were to become boxes but stayed discs (no valid draw in [`BOX_TRIES`]).
+    pub kept_discs: Vec<usize>,
+}
+
+/// Instance `index` of the suite with `boxes` of its objects made boxes, then `obstacles`
+/// obstacles (when given), docs/MODEL.md, *Movable boxes*: the centres of [`try_instance`];
+/// from a stream of its own of `(seed, objects, index, boxes)`, a permutation of the objects
+/// (Fisher-Yates, from the last), then for each of its first `boxes` objects in turn half extents
+/// uniform in `[0.7, 1.3] r` and `[0.4, 0.9] r` and start and goal angles uniform in `[0, pi)`,
+/// drawn again while the object at its start or goal leaves the floor or overlaps another
+/// object, or the goal dependency graph is cyclic; after [`BOX_TRIES`] draws the object stays
+/// a disc. The obstacles are drawn after the boxes, from their own stream as in
+/// [`try_instance_with_obstacles`]. With `boxes = 0` and no obstacles this is [`try_instance`].
+pub fn try_instance_with_boxes(
+    params: &SuiteParams,
+    objects: usize,
+    seed: u64,
+    index: usize,
+    boxes: usize,
+    obstacles: Option<usize>,
+) -> Result<BoxedInstance, GenerateError> {
+    let mut scene = try_instance(params, objects, seed, index)?;
+    let mut kept_discs = Vec::new();
+    if boxes > 0 {
+        let mut rng = box_rng(seed, objects, index, boxes);
+        let mut order: Vec<usize> = (0..objects).collect();
+        for j in (1..objects).rev() {
+            let k = (rng.next_u64() % (j as u64 + 1)) as usize;
+            order.swap(j, k);
+        }
+        let r = params.radius;
+        for &i in order.iter().take(boxes) {
+            let mut fitted = false;
+            for _ in 0..BOX_TRIES {
+                let half = [uniform(&mut rng, 0.7 * r, 1.3 * r), uniform(&mut rng, 0.4 * r, 0.9 * r)];
+                scene.shapes[i] = ObjectShape::Box { half_extents: half };
+                scene.radii[i] = half[0].hypot(half[1]);
+                scene.start_angles[i] = half_turn(&mut rng);
+                scene.goal_angles[i] = half_turn(&mut rng);
+                if box_fits(&scene, i) {
+                    fitted = true;
+                    break;
+                }
+            }
+            if !fitted {
+                scene.shapes[i] = ObjectShape::Disc;
+                scene.radii[i] = r;
+                scene.start_angles[i] = 0.0;
+                scene.goal_angles[i] = 0.0;
+                kept_discs.push(i);
+            }
+        }
+        scene.snap_starts_to_goals();
+    }
+    if let Some(k) = obstacles {
+        add_obstacles(params, &mut scene, seed, index, k);
+    }
+    Ok(BoxedInstance { scene, kept_discs })
+}
+
+/// The file stem of a generated instance with `k` obstacles (when given) and `b` boxes (when
+/// given): `paper-n{objects}-s{seed}[-k{k}][-b{b}]-{index}`.
+pub fn boxed_instance_name(
+    objects: usize,
+    seed: u64,
+    k: Option<usize>,
+    b: Option<usize>,
+    index: usize,
+) -> String {
+    let mut name = format!("paper-n{objects}-s{seed}");
+    if let Some(k) = k {
+        name.push_str(&format!("-k{k}"));
+    }
+    if let Some(b) = b {
+        name.push_str(&format!("-b{b}"));
+    }
+    name.push_str(&format!("-{index}"));
+    name
 }
 
 /// The file stem of a generated instance with `k` obstacles: `paper-n{objects}-s{seed}-k{k}-{index}`.

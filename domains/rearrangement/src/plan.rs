@@ -300,6 +300,40 @@ impl PlanFile {
             .collect()
     }
 
+    /// Checks the angles of the actions against the objects' shapes (docs/MODEL.md, *Movable
+    /// boxes*): an action of a box needs `from_angle` and `to_angle` (finite numbers), an action
+    /// of a disc may carry neither. Names the first offending field (`actions[2].to_angle`).
+    /// Actions naming an unknown object are left to the judge.
+    pub fn check_angles(&self, scene: &Scene) -> Result<(), SceneError> {
+        for (k, a) in self.actions.iter().enumerate() {
+            let Some(i) = scene.index_of(&a.object) else {
+                continue;
+            };
+            for (name, v) in [("from_angle", a.from_angle), ("to_angle", a.to_angle)] {
+                let field = format!("actions[{k}].{name}");
+                match (scene.is_box(i), v) {
+                    (true, None) => {
+                        return Err(SceneError::new(
+                            field,
+                            format!("missing field (an action of box {:?} needs it)", a.object),
+                        ));
+                    }
+                    (true, Some(v)) if !v.is_finite() => {
+                        return Err(SceneError::new(field, "must be a finite number"));
+                    }
+                    (false, Some(_)) => {
+                        return Err(SceneError::new(
+                            field,
+                            format!("not a field of an action of disc {:?}", a.object),
+                        ));
+                    }
+                    _ => {}
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The plan file of a solved plan.
     pub fn solved(scene: &Scene, actions: &[Action], metrics: Metrics, planner: &str) -> Self {
         PlanFile {

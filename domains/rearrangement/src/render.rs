@@ -171,8 +171,30 @@ fn draw_obstacles(out: &mut String, scene: &Scene, v: &View) {
     }
 }
 
-/// A filled disc with its label.
-fn draw_disc(out: &mut String, scene: &Scene, v: &View, i: usize, p: Point, highlight: bool) {
+/// The corners of box `i` at pose `(p, angle)` as SVG points (`None` for a disc).
+fn box_points(scene: &Scene, v: &View, i: usize, p: Point, angle: f64) -> Option<String> {
+    let r = scene.body(i, p, angle).rect()?;
+    let pts: Vec<String> = r
+        .corners()
+        .iter()
+        .map(|&q| {
+            let (x, y) = v.p(q);
+            format!("{x:.2},{y:.2}")
+        })
+        .collect();
+    Some(pts.join(" "))
+}
+
+/// A filled object (a disc, or a box at its angle) with its label.
+fn draw_disc(
+    out: &mut String,
+    scene: &Scene,
+    v: &View,
+    i: usize,
+    p: Point,
+    angle: f64,
+    highlight: bool,
+) {
     let (cx, cy) = v.p(p);
     let r = scene.radii[i] * v.s;
     let (stroke, sw) = if highlight {
@@ -180,11 +202,19 @@ fn draw_disc(out: &mut String, scene: &Scene, v: &View, i: usize, p: Point, high
     } else {
         ("#fff", 1.0)
     };
-    let _ = writeln!(
-        out,
-        r##"<circle cx="{cx:.2}" cy="{cy:.2}" r="{r:.2}" fill="{}" stroke="{stroke}" stroke-width="{sw}"/>"##,
-        colour(i)
-    );
+    if let Some(pts) = box_points(scene, v, i, p, angle) {
+        let _ = writeln!(
+            out,
+            r##"<polygon class="box" points="{pts}" fill="{}" stroke="{stroke}" stroke-width="{sw}"/>"##,
+            colour(i)
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            r##"<circle cx="{cx:.2}" cy="{cy:.2}" r="{r:.2}" fill="{}" stroke="{stroke}" stroke-width="{sw}"/>"##,
+            colour(i)
+        );
+    }
     let _ = writeln!(
         out,
         r##"<text x="{cx:.2}" y="{:.2}" font-size="{:.1}" text-anchor="middle" fill="#fff" font-weight="bold">{}</text>"##,
@@ -199,10 +229,17 @@ fn draw_goal(out: &mut String, scene: &Scene, v: &View, i: usize) {
     let (cx, cy) = v.p(scene.goals[i]);
     let r = scene.radii[i] * v.s;
     let c = colour(i);
-    let _ = writeln!(
-        out,
-        r##"<circle cx="{cx:.2}" cy="{cy:.2}" r="{r:.2}" fill="none" stroke="{c}" stroke-width="2" stroke-dasharray="4 3"/>"##
-    );
+    if let Some(pts) = box_points(scene, v, i, scene.goals[i], scene.goal_angles[i]) {
+        let _ = writeln!(
+            out,
+            r##"<polygon class="box-goal" points="{pts}" fill="none" stroke="{c}" stroke-width="2" stroke-dasharray="4 3"/>"##
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            r##"<circle cx="{cx:.2}" cy="{cy:.2}" r="{r:.2}" fill="none" stroke="{c}" stroke-width="2" stroke-dasharray="4 3"/>"##
+        );
+    }
     let _ = writeln!(
         out,
         r##"<text x="{cx:.2}" y="{:.2}" font-size="9" text-anchor="middle" fill="{c}">{}*</text>"##,
@@ -308,7 +345,15 @@ pub fn scene_svg(scene: &Scene) -> String {
         draw_goal(&mut out, scene, &v, i);
     }
     for i in 0..scene.len() {
-        draw_disc(&mut out, scene, &v, i, scene.starts[i], false);
+        draw_disc(
+            &mut out,
+            scene,
+            &v,
+            i,
+            scene.starts[i],
+            scene.start_angles[i],
+            false,
+        );
     }
     out.push_str("</g>\n");
     // Legend.
@@ -387,6 +432,7 @@ pub fn storyboard_svg_with_reaches(scene: &Scene, actions: &[Action], reaches: &
         c2(total)
     );
     let mut arrangement = scene.starts.clone();
+    let mut angles = scene.start_angles.clone();
     for panel in 0..panels {
         let ox = (panel % cols) as f64 * pw;
         let oy = title_h + (panel / cols) as f64 * ph;
@@ -407,7 +453,7 @@ pub fn storyboard_svg_with_reaches(scene: &Scene, actions: &[Action], reaches: &
                 draw_goal(&mut out, scene, &v, i);
             }
             for (i, &p) in arrangement.iter().enumerate() {
-                draw_disc(&mut out, scene, &v, i, p, false);
+                draw_disc(&mut out, scene, &v, i, p, angles[i], false);
             }
             caption = "start (dashed: goals)".to_string();
         } else {
@@ -415,23 +461,33 @@ pub fn storyboard_svg_with_reaches(scene: &Scene, actions: &[Action], reaches: &
             let (a, rho) = actions[step];
             let k = a.object;
             arrangement[k] = a.to;
+            angles[k] = a.to_angle;
             let c = colour(k);
-            draw_tunnel(&mut out, &v, &scene.tunnel(a.from, k), &c, false, "pick");
-            draw_tunnel(&mut out, &v, &scene.tunnel(a.to, k), &c, true, "place");
+            let pick = scene.tunnel_at(k, a.from, a.from_angle);
+            let place = scene.tunnel_at(k, a.to, a.to_angle);
+            draw_tunnel(&mut out, &v, &pick, &c, false, "pick");
+            draw_tunnel(&mut out, &v, &place, &c, true, "place");
             draw_goal(&mut out, scene, &v, k);
             // Where it was picked: a faint outline.
             let (fx, fy) = v.p(a.from);
-            let _ = writeln!(
-                out,
-                r#"<circle cx="{fx:.2}" cy="{fy:.2}" r="{:.2}" fill="{c}" fill-opacity="0.2" stroke="{c}" stroke-width="1"/>"#,
-                scene.radii[k] * v.s
-            );
+            if let Some(pts) = box_points(scene, &v, k, a.from, a.from_angle) {
+                let _ = writeln!(
+                    out,
+                    r#"<polygon points="{pts}" fill="{c}" fill-opacity="0.2" stroke="{c}" stroke-width="1"/>"#
+                );
+            } else {
+                let _ = writeln!(
+                    out,
+                    r#"<circle cx="{fx:.2}" cy="{fy:.2}" r="{:.2}" fill="{c}" fill-opacity="0.2" stroke="{c}" stroke-width="1"/>"#,
+                    scene.radii[k] * v.s
+                );
+            }
             for (i, &p) in arrangement.iter().enumerate() {
                 if i != k {
-                    draw_disc(&mut out, scene, &v, i, p, false);
+                    draw_disc(&mut out, scene, &v, i, p, angles[i], false);
                 }
             }
-            draw_disc(&mut out, scene, &v, k, a.to, true);
+            draw_disc(&mut out, scene, &v, k, a.to, a.to_angle, true);
             let (tx, ty) = v.p(a.to);
             let _ = writeln!(
                 out,

@@ -968,7 +968,7 @@ impl Scene {
             return stuck;
         }
         let at_goal: Vec<bool> = (0..n)
-            .map(|i| crate::geometry::same_position(self.starts[i], self.goals[i], TOL))
+            .map(|i| self.at_goal_pose(i, self.starts[i], self.start_angles[i]))
             .collect();
         let mut changed = true;
         while changed {
@@ -977,12 +977,14 @@ impl Scene {
                 if !at_goal[i] || stuck[i].is_some() {
                     continue;
                 }
-                let t = self.tunnel(self.starts[i], i);
+                let t = self.tunnel_at(i, self.starts[i], self.start_angles[i]);
                 let by = match self.static_blocker(&t) {
                     Some(b) => Some(Err(b)),
                     None => (0..n)
                         .find(|&j| {
-                            j != i && stuck[j].is_some() && self.blocks(&t, j, self.starts[j], TOL)
+                            j != i
+                                && stuck[j].is_some()
+                                && self.blocks_at(&t, j, self.starts[j], self.start_angles[j], TOL)
                         })
                         .map(Ok),
                 };
@@ -1034,22 +1036,22 @@ impl Scene {
             s
         };
         for i in 0..self.len() {
-            if stuck[i].is_some()
-                || crate::geometry::same_position(self.starts[i], self.goals[i], TOL)
-            {
+            if stuck[i].is_some() || self.at_goal_pose(i, self.starts[i], self.start_angles[i]) {
                 continue;
             }
-            for (what, p) in [
+            for (what, p, a) in [
                 (
                     "can never be picked: its picking tunnel at its start",
                     self.starts[i],
+                    self.start_angles[i],
                 ),
                 (
                     "can never reach its goal: its placing tunnel at its goal",
                     self.goals[i],
+                    self.goal_angles[i],
                 ),
             ] {
-                let t = self.tunnel(p, i);
+                let t = self.tunnel_at(i, p, a);
                 if let Some(b) = self.static_blocker(&t) {
                     let verb = match b {
                         StaticBlocker::Obstacle(_) => "is blocked by",
@@ -1064,7 +1066,9 @@ impl Scene {
                     ));
                 }
                 if let Some(j) = (0..self.len()).find(|&j| {
-                    j != i && stuck[j].is_some() && self.blocks(&t, j, self.starts[j], TOL)
+                    j != i
+                        && stuck[j].is_some()
+                        && self.blocks_at(&t, j, self.starts[j], self.start_angles[j], TOL)
                 }) {
                     return Some(format!(
                         "object {:?} {what} ({}, {}) is blocked by {}",
