@@ -844,9 +844,9 @@ def test_generate_scaled_gives_the_command_line_s_scaled_suite(tmp_path):
     # The scaled floor grows with the objects: side max(20, sqrt(400 n / density)).
     (default,) = msmcts.generate(24, 1, scaled=True)
     assert default == msmcts.generate(24, 1, scaled=True, density=6)[0]
-    assert default["width"] == pytest.approx(40.0)
+    assert default["workspace"]["width"] == pytest.approx(40.0)
     (hard,) = msmcts.generate(24, 1, scaled=True, density=8)
-    assert hard["width"] == pytest.approx((50 * 24) ** 0.5)
+    assert hard["workspace"]["width"] == pytest.approx((50 * 24) ** 0.5)
     assert len(hard["objects"]) == 24
     assert msmcts.generate(6, 3, scaled=True) == msmcts.generate(6, 3), "6 objects: the paper's floor"
     for bad in (0, -1.5, float("nan"), float("inf")):
