@@ -76,6 +76,16 @@ impl Tunnel {
         }
     }
 
+    /// The tunnel for reaching `p` from `home` with an object whose supports across and along
+    /// the direction of motion are `e_perp` and `e_par` (docs/MODEL.md, *Movable boxes*): length
+    /// `|p - home| + e_par`, half width `max(width / 2, e_perp)`. For a disc (`e_perp = e_par =
+    /// r`, `width >= 2 r`) this is [`Tunnel::new`] exactly.
+    pub fn posed(home: Point, p: Point, e_perp: f64, e_par: f64, width: f64) -> Tunnel {
+        let mut t = Tunnel::new(home, p, e_par, width);
+        t.half_width = t.half_width.max(e_perp);
+        t
+    }
+
     /// The tunnel's angle `theta = atan2(u.y, u.x)`.
     pub fn angle(&self) -> f64 {
         self.dir.y.atan2(self.dir.x)

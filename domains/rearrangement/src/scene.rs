@@ -328,9 +328,7 @@ impl Scene {
             for i in 0..n {
                 if scene.is_box(i) {
                     check_box_pose(&scene, name, pts, angles, i)?;
-                    continue;
-                }
-                if !inside_floor(pts[i], scene.radii[i], scene.width, scene.depth, TOL) {
+                } else if !inside_floor(pts[i], scene.radii[i], scene.width, scene.depth, TOL) {
                     return Err(SceneError::new(
                         format!("objects[{i}].{name}"),
                         format!(
@@ -503,12 +501,15 @@ impl Scene {
     pub fn tunnel_at(&self, i: usize, p: Point, angle: f64) -> Tunnel {
         match self.shapes.get(i) {
             Some(ObjectShape::Box { half_extents }) => {
-                let mut t = Tunnel::new(self.home, p, 0.0, self.path_width);
-                let theta = t.dir.y.atan2(t.dir.x);
+                let d = p - self.home;
+                // The direction angle as the tunnel has it (along +Y for a target at the home).
+                let theta = if d.length_squared() > 0.0 {
+                    d.y.atan2(d.x)
+                } else {
+                    std::f64::consts::FRAC_PI_2
+                };
                 let (e_perp, e_par) = box_supports(*half_extents, angle, theta);
-                t.length += e_par;
-                t.half_width = t.half_width.max(e_perp);
-                t
+                Tunnel::posed(self.home, p, e_perp, e_par, self.path_width)
             }
             _ => self.tunnel(p, i),
         }
