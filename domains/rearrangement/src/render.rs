@@ -603,4 +603,43 @@ mod tests {
             1
         );
     }
+
+    #[test]
+    fn boxes_are_drawn_at_their_poses() {
+        let s = paper_floor(
+            r#"{"id": "a", "start": [5.0, 5.0], "goal": [5.0, 15.0]},
+               {"id": "b", "shape": "box", "half_extents": [2.0, 0.5], "start": [15.0, 5.0],
+                "goal": [15.0, 15.0], "goal_angle": 1.5707963267948966}"#,
+        );
+        let svg = scene_svg(&s);
+        assert!(balanced(&svg));
+        // The start filled, the goal dashed, each the box's four corners; the disc a circle.
+        assert_eq!(svg.matches(r#"class="box""#).count(), 1);
+        assert_eq!(svg.matches(r#"class="box-goal""#).count(), 1);
+        let v = View::new(&s, SCALE);
+        let corner = |x: f64, y: f64| {
+            let (px, py) = v.p(Point::new(x, y));
+            format!("{px:.2},{py:.2}")
+        };
+        // Lying at the start: x in [13, 17], y in [4.5, 5.5].
+        assert!(svg.contains(&corner(13.0, 4.5)), "{svg}");
+        assert!(svg.contains(&corner(17.0, 5.5)));
+        let plan = [
+            Action::new(0, Point::new(5.0, 5.0), Point::new(5.0, 15.0)),
+            Action::posed(
+                1,
+                Point::new(15.0, 5.0),
+                0.0,
+                Point::new(15.0, 15.0),
+                std::f64::consts::FRAC_PI_2,
+            ),
+        ];
+        let board = storyboard_svg(&s, &plan);
+        assert!(balanced(&board));
+        // Upright at its goal in the last panel: x in [14.5, 15.5], y in [13, 17].
+        let pv = View::new(&s, PANEL_SCALE);
+        let (px, py) = pv.p(Point::new(14.5, 13.0));
+        assert!(board.contains(&format!("{px:.2},{py:.2}")), "{board}");
+        assert!(board.contains(r#"class="executed""#));
+    }
 }
