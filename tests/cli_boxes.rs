@@ -20,7 +20,7 @@ fn instance() -> Value {
         "objects": [
             {"id": "a", "start": [4.0, 5.0], "goal": [4.0, 15.0]},
             {"id": "b", "shape": "box", "half_extents": [1.2, 0.5],
-             "start": [15.0, 5.0], "start_angle": 0.0, "goal": [15.0, 15.0], "goal_angle": 1.5707963267948966}
+             "start": [15.0, 5.0], "start_angle": 0.0, "goal": [15.0, 15.0], "goal_angle": std::f64::consts::FRAC_PI_2}
         ]
     })
 }
@@ -191,7 +191,7 @@ fn validate_judges_box_poses() {
     );
     // A from_angle that is not the box's angle breaks rule 1.
     let from = plan(json!([
-        {"object": "b", "from": [15.0, 5.0], "from_angle": 0.5, "to": [15.0, 15.0], "to_angle": 1.5707963267948966}
+        {"object": "b", "from": [15.0, 5.0], "from_angle": 0.5, "to": [15.0, 15.0], "to_angle": std::f64::consts::FRAC_PI_2}
     ]));
     let out = validate("box_plan_from_angle", &from);
     assert_eq!(code(&out), 1);

@@ -156,7 +156,7 @@ proptest! {
     /// judge calls blocked is penetrated at least `tol` minus the sampling step's reach.
     #[test]
     fn box_turns_agree_with_parry(
-        (a, b, phi) in (0.5..1.5f64, 0.3..0.9f64, 0.0..3.14f64),
+        (a, b, phi) in (0.5..1.5f64, 0.3..0.9f64, 0.0..std::f64::consts::PI),
         (fx, fy, tx, ty) in (2.0..18.0f64, 2.0..18.0f64, 2.0..18.0f64, 2.0..18.0f64),
         ko in kind(),
         (ox, oy) in (1.0..19.0f64, 1.0..19.0f64),
