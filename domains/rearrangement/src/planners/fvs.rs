@@ -32,7 +32,7 @@ use crate::scene::Scene;
 
 /// What an event does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Kind {
+pub(crate) enum Kind {
     /// Start to goal, the object's only move.
     Move,
     /// Start to a buffer.
@@ -42,9 +42,9 @@ enum Kind {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Event {
-    object: usize,
-    kind: Kind,
+pub(crate) struct Event {
+    pub(crate) object: usize,
+    pub(crate) kind: Kind,
 }
 
 /// Whether a disc of object `i` at `p` is in the way of the tunnel to `to` for object `j`, or of
@@ -56,9 +56,9 @@ fn in_way(scene: &Scene, i: usize, p: Point, j: usize, to: Point, tol: f64) -> b
 
 /// Which fixed positions are in the way of which moves, for every pair of objects: what the
 /// event graph of any set is made of, computed once per scene (bit `i` of row `j`).
-struct Conflicts {
+pub(crate) struct Conflicts {
     /// Objects away from their goal.
-    off: Vec<bool>,
+    pub(crate) off: Vec<bool>,
     /// `s_i` blocks `T(s_j)`.
     start_in_pick: Vec<u64>,
     /// `s_i` blocks `T(g_j)` or overlaps `g_j`.
@@ -70,7 +70,7 @@ struct Conflicts {
 }
 
 impl Conflicts {
-    fn new(scene: &Scene) -> Conflicts {
+    pub(crate) fn new(scene: &Scene) -> Conflicts {
         let n = scene.len();
         let mut c = Conflicts {
             off: (0..n).map(|i| off_goal(scene, i)).collect(),
@@ -104,7 +104,7 @@ impl Conflicts {
 
 /// The event graph for the set `twice` (bit `i` set: object `i` moves twice), as adjacency lists
 /// over event indices, or `None` when an object that never moves is in the way of an event.
-fn event_graph(c: &Conflicts, twice: u64) -> Option<(Vec<Event>, Vec<Vec<usize>>)> {
+pub(crate) fn event_graph(c: &Conflicts, twice: u64) -> Option<(Vec<Event>, Vec<Vec<usize>>)> {
     events_or_static(c, twice).ok()
 }
 
@@ -179,7 +179,7 @@ fn events_or_static(c: &Conflicts, twice: u64) -> Result<(Vec<Event>, Vec<Vec<us
 
 /// A topological order of the event graph: goal-taking events before leaving ones, then the
 /// farthest goal first; `None` when the graph has a cycle.
-fn schedule(
+pub(crate) fn schedule(
     scene: &Scene,
     events: &[Event],
     graph: &[Vec<usize>],
@@ -236,7 +236,7 @@ fn schedule(
 
 /// How [`schedule`] orders the events that are free to go next.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Style {
+pub(crate) enum Style {
     /// Goals first, buffers as late as possible (short waits, easy to fit).
     LeaveLate,
     /// Buffers as early as possible (other buffers, other detours).
@@ -286,7 +286,7 @@ impl Progress {
 
 /// Per object, the position its buffer candidates were sorted for and the candidates, nearest
 /// detour first, each with its own tunnel.
-type GridCache = Vec<(Point, Vec<(Point, Tunnel)>)>;
+pub(crate) type GridCache = Vec<(Point, Vec<(Point, Tunnel)>)>;
 
 /// How long a buffer candidate can be kept.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -305,7 +305,7 @@ enum Fit {
 /// serves longest is taken and the object shifts to another buffer just before the first event
 /// it would be in the way of (one more step, where the search would need several). Stops at the
 /// first event that cannot be realised and reports how far it got.
-fn realise<R: Rng + ?Sized>(
+pub(crate) fn realise<R: Rng + ?Sized>(
     scene: &Scene,
     events: &[Event],
     order: &[usize],
@@ -697,7 +697,12 @@ const GREEDY_SETS: usize = 4;
 /// would be a cycle of the goal dependency graph). Among the objects of a cycle the one with the
 /// most event-graph edges is taken; `pick` (any draw) breaks ties, so that different draws give
 /// different sets. `None` when objects run out (a scene no two-move plan solves).
-fn greedy_set(c: &Conflicts, seed: &[usize], pick: &mut dyn FnMut() -> u64) -> Option<u64> {
+pub(crate) fn greedy_set(
+    c: &Conflicts,
+    seed: &[usize],
+    varied: bool,
+    pick: &mut dyn FnMut() -> u64,
+) -> Option<u64> {
     let n = c.off.len();
     let mut twice: u64 = seed.iter().fold(0, |m, &i| m | 1 << i);
     for _ in 0..=n {
@@ -720,19 +725,35 @@ fn greedy_set(c: &Conflicts, seed: &[usize], pick: &mut dyn FnMut() -> u64) -> O
             }
         }
         let noise = pick();
+        // Varied: one edge more or less is a tie.
+        let spread = if varied { noise >> 63 } else { 0 };
         let chosen = cycle
             .iter()
             .copied()
             .filter(|&x| events[x].kind == Kind::Move)
             .max_by_key(|&x| {
-                (
-                    degree[x],
-                    (x as u64 ^ noise).wrapping_mul(0x9E37_79B9_7F4A_7C15),
-                )
+                let h = (x as u64 ^ noise).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                (degree[x] as u64 + (h >> 32) % (spread + 1), h)
             })?;
         twice |= 1 << events[chosen].object;
     }
     None
+}
+
+/// `twice` without the members it does not need: each member, in index order, leaves the set
+/// when the event graph stays acyclic without it (and no object that then never moves is in the
+/// way of an event). Growing a set cycle by cycle can make earlier members redundant.
+pub(crate) fn prune(c: &Conflicts, mut twice: u64) -> u64 {
+    let mut members = twice;
+    while members != 0 {
+        let i = members.trailing_zeros() as usize;
+        members &= members - 1;
+        let without = twice & !(1u64 << i);
+        if events_or_static(c, without).is_ok_and(|(_, graph)| find_cycle(&graph).is_none()) {
+            twice = without;
+        }
+    }
+    twice
 }
 
 /// The smallest plan this model finds. Up to [`ENUMERATE_SETS_UP_TO`] objects it tries sets `F`
@@ -751,6 +772,23 @@ pub fn tight_plan<R: Rng + ?Sized>(
     cancel: Option<&AtomicBool>,
     rng: &mut R,
 ) -> Option<Progress> {
+    tight_plan_varied(scene, buffers, max_sets, deadline, cancel, false, rng)
+}
+
+/// [`tight_plan`], with `varied` sets beyond [`ENUMERATE_SETS_UP_TO`] objects: each greedy set
+/// starts from the feedback vertex set less one member drawn from `rng`, and the object taken
+/// from a cycle of the event graph is drawn among those of the most and the second most edges,
+/// so that restarts (`--anytime`) try other sets than the first plan's. With `varied` false it
+/// is [`tight_plan`].
+pub fn tight_plan_varied<R: Rng + ?Sized>(
+    scene: &Scene,
+    buffers: &BufferParams,
+    max_sets: usize,
+    deadline: Option<Instant>,
+    cancel: Option<&AtomicBool>,
+    varied: bool,
+    rng: &mut R,
+) -> Option<Progress> {
     let n = scene.len();
     let conflicts = Conflicts::new(scene);
     let mut best: Option<Progress> = None;
@@ -763,12 +801,24 @@ pub fn tight_plan<R: Rng + ?Sized>(
     if n > ENUMERATE_SETS_UP_TO {
         let fvs = feedback_vertex_bounds(&precedence_graph(scene), TIGHT_BOUND_SEARCH_NODES).set;
         let mut seen = Vec::new();
-        for _ in 0..GREEDY_SETS {
+        for draw in 0..GREEDY_SETS {
             if past_deadline() {
                 break;
             }
-            let Some(twice) = greedy_set(&conflicts, &fvs, &mut || rng.next_u64()) else {
+            let mut seed_set = fvs.clone();
+            if varied && !seed_set.is_empty() {
+                seed_set.remove((rng.next_u64() % seed_set.len() as u64) as usize);
+            }
+            let Some(grown) = greedy_set(&conflicts, &seed_set, varied, &mut || rng.next_u64())
+            else {
                 break;
+            };
+            // Pruned (fewer twice-moving objects), but every second draw of the first plan as
+            // grown: a larger set is easier to realise.
+            let twice = if varied || draw % 2 == 0 {
+                prune(&conflicts, grown)
+            } else {
+                grown
             };
             if seen.contains(&twice) {
                 continue;

@@ -9,3 +9,4 @@ pub mod fvs;
 pub mod ms_mcts;
 pub mod optimal;
 pub mod perts_cirs;
+pub mod repair;

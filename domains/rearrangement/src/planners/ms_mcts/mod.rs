@@ -32,6 +32,7 @@ use crate::planners::ms_mcts::stage::{
     Arrangement, Move, StageDomain, StageParams, goal_blocked_by_static, shuffle,
 };
 use crate::planners::ms_mcts::topology::{random_stage_order, stage_order};
+use crate::planners::repair;
 use crate::scene::Scene;
 
 /// The most objects a scene may have: arrangements keep per-object flags in 64-bit masks.
@@ -585,12 +586,32 @@ impl Planner for MsMcts {
             }
             if let Some((progress, finished)) = first {
                 if let Some(actions) = finished {
-                    if !options.anytime {
-                        stats.elapsed = started.elapsed();
-                        return Ok(Planned { actions, stats });
-                    }
-                    // Anytime: the search may still find a shorter plan within the budget.
-                    best = Some(actions);
+                    // A bounded repair pass, then with `--anytime` restarts of the
+                    // constructive plan until the budget ends (planners/repair.rs).
+                    let better = |a: &[Action], b: &[Action]| self.better(scene, a, b);
+                    let actions = repair::repair_if_better(
+                        scene,
+                        actions,
+                        seed,
+                        options.cancel.as_deref(),
+                        &better,
+                    );
+                    let actions = if options.anytime {
+                        let allowance = repair::Allowance {
+                            deadline: allowance.deadline,
+                            cancel: options.cancel.as_deref(),
+                            restarts: options.iterations.map(|i| i / repair::RESTART_ITERATIONS),
+                        };
+                        let (tight_sets, spacing) = (self.config.tight_sets, params);
+                        repair::improve(
+                            scene, actions, &spacing, tight_sets, seed, &allowance, &better,
+                        )
+                        .0
+                    } else {
+                        actions
+                    };
+                    stats.elapsed = started.elapsed();
+                    return Ok(Planned { actions, stats });
                 } else {
                     let mut state = Arrangement::start(scene);
                     state.pos = progress.positions.iter().copied().collect();

@@ -1,0 +1,60 @@
+//! `ms-mcts-fvs` with `--anytime` (docs/MODEL.md, *The planners*): with an iteration budget the
+//! restarts are counted, so the same seed gives the same plan; the plan is never worse than the
+//! first plan of the same seed, and the validator accepts it.
+
+use proptest::prelude::*;
+use rearrangement::generate::{SuiteParams, instance, paper_instance};
+use rearrangement::planner::PlanOptions;
+use rearrangement::planners::repair::RESTART_ITERATIONS;
+use rearrangement::registry::planner_by_name;
+use rearrangement::validate::validate;
+
+fn anytime(iterations: u64) -> PlanOptions {
+    PlanOptions {
+        anytime: true,
+        ..PlanOptions::iterations(iterations)
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+
+    /// Three restarts on a scene of the paper's suite: valid, reproducible, never longer than
+    /// the first plan.
+    #[test]
+    fn anytime_is_valid_reproducible_and_never_worse(
+        objects in 4usize..=8,
+        suite_seed in 0u64..1000,
+        index in 0usize..80,
+        seed in any::<u64>(),
+    ) {
+        let scene = paper_instance(objects, suite_seed, index);
+        let planner = planner_by_name("ms-mcts-fvs").unwrap();
+        let first = planner.plan(&scene, &PlanOptions::iterations(100_000), seed).unwrap();
+        let a = planner.plan(&scene, &anytime(3 * RESTART_ITERATIONS), seed).unwrap();
+        let m = validate(&scene, &a.actions).map_err(|v| TestCaseError::fail(v.to_string()))?;
+        prop_assert!(m.steps <= first.actions.len(), "{} > {}", m.steps, first.actions.len());
+        let b = planner.plan(&scene, &anytime(3 * RESTART_ITERATIONS), seed).unwrap();
+        prop_assert_eq!(a.actions, b.actions);
+    }
+}
+
+#[test]
+fn anytime_beyond_sixteen_objects_searches_orders_reproducibly() {
+    // 18 objects: the first restart is a search over event orders (planners/repair.rs).
+    let scene = instance(&SuiteParams::scaled(18), 18, 0, 2);
+    let planner = planner_by_name("ms-mcts-fvs").unwrap();
+    let first = planner
+        .plan(&scene, &PlanOptions::iterations(100_000), 1)
+        .unwrap();
+    validate(&scene, &first.actions).unwrap();
+    let a = planner
+        .plan(&scene, &anytime(RESTART_ITERATIONS), 1)
+        .unwrap();
+    let m = validate(&scene, &a.actions).unwrap();
+    assert!(m.steps <= first.actions.len());
+    let b = planner
+        .plan(&scene, &anytime(RESTART_ITERATIONS), 1)
+        .unwrap();
+    assert_eq!(a.actions, b.actions);
+}
