@@ -167,8 +167,7 @@ fn generate_suite(
         let params = suite.params(n);
         for i in (0..per_count).filter(|&i| held(i)) {
             let name = suite.stem_with_boxes(n, seed, i, obstacles, boxes);
-            let scene =
-                crate::generate::with_extras(&params, n, seed, i, obstacles, boxes, &name)?;
+            let scene = crate::generate::with_extras(&params, n, seed, i, obstacles, boxes, &name)?;
             cases.push(Case {
                 name,
                 scene,

@@ -421,8 +421,9 @@ fn box_fits(scene: &Scene, i: usize) -> bool {
         (&scene.goals, &scene.goal_angles),
     ] {
         if !scene.inside_at(i, pts[i], angles[i], TOL)
-            || (0..scene.len())
-                .any(|j| j != i && scene.overlap_at(i, pts[i], angles[i], j, pts[j], angles[j], TOL))
+            || (0..scene.len()).any(|j| {
+                j != i && scene.overlap_at(i, pts[i], angles[i], j, pts[j], angles[j], TOL)
+            })
         {
             return false;
         }
@@ -469,7 +470,10 @@ pub fn try_instance_with_boxes(
         for &i in order.iter().take(boxes) {
             let mut fitted = false;
             for _ in 0..BOX_TRIES {
-                let half = [uniform(&mut rng, 0.7 * r, 1.3 * r), uniform(&mut rng, 0.4 * r, 0.9 * r)];
+                let half = [
+                    uniform(&mut rng, 0.7 * r, 1.3 * r),
+                    uniform(&mut rng, 0.4 * r, 0.9 * r),
+                ];
                 scene.shapes[i] = ObjectShape::Box { half_extents: half };
                 scene.radii[i] = half[0].hypot(half[1]);
                 scene.start_angles[i] = half_turn(&mut rng);

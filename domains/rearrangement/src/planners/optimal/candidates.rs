@@ -4,7 +4,8 @@
 
 use std::collections::HashMap;
 
-use crate::geometry::{BUFFER_MARGIN, BUFFER_TOL, Point, TOL, Tunnel, discs_overlap};
+use crate::body::{ANGLE_TOL, normalize_angle, same_angle};
+use crate::geometry::{BUFFER_MARGIN, BUFFER_TOL, Point, TOL, Tunnel, same_position};
 use crate::scene::Scene;
 
 /// How the candidate set is laid out.
@@ -54,11 +55,13 @@ pub(super) const START: u16 = 0;
 /// Slot index of an object's goal.
 pub(super) const GOAL: u16 = 1;
 
-/// One position an object may stand at, with its tunnel and its relations to every other
-/// object's start and goal (bit `j` of each mask: object `j`).
+/// One pose an object may stand at (a position; for a box also an angle), with its tunnel and
+/// its relations to every other object's start and goal pose (bit `j` of each mask: object `j`).
 #[derive(Debug, Clone)]
 pub(super) struct Slot {
     pub(super) point: Point,
+    /// The box's angle at this slot (0 for a disc).
+    pub(super) angle: f64,
     pub(super) tunnel: Tunnel,
     /// A start or goal (fixed by the instance), as opposed to a candidate buffer.
     pub(super) fixed: bool,
@@ -96,9 +99,14 @@ impl Slot {
 /// first `per_class` points are kept: the one with the shortest detour `|s_i - b| + |b - g_i|`,
 /// then, one at a time, the point farthest from those already kept (so that two objects
 /// waiting at once can find buffers clear of each other).
+///
+/// A box's candidate buffers are poses ([`box_slots`]): the candidate positions, laid out and
+/// grouped in the same way, times the angles [`buffer_angles`] lists for each position.
 #[derive(Debug, Clone)]
 pub struct Candidates {
     pub(super) slots: Vec<Vec<Slot>>,
+    /// Each object's half extents when it is a box (`None`: a disc).
+    pub(super) halves: Vec<Option<[f64; 2]>>,
 }
 
 impl Candidates {
@@ -106,10 +114,17 @@ impl Candidates {
     pub fn new(scene: &Scene, params: &OptimalParams) -> Candidates {
         let n = scene.len();
         let mut slots = Vec::with_capacity(n);
+        let halves: Vec<Option<[f64; 2]>> = (0..n)
+            .map(|i| scene.shapes.get(i).and_then(|s| s.half_extents()))
+            .collect();
         for i in 0..n {
+            if let Some(half) = halves[i] {
+                slots.push(box_slots(scene, i, params, half));
+                continue;
+            }
             let mut own = vec![
-                slot(scene, i, scene.starts[i], true),
-                slot(scene, i, scene.goals[i], true),
+                slot(scene, i, scene.starts[i], 0.0, true),
+                slot(scene, i, scene.goals[i], 0.0, true),
             ];
             let r = scene.radii[i];
             // At most MAX_AXIS points along each side, whatever the floor and radius.
@@ -147,7 +162,7 @@ impl Candidates {
                 {
                     continue;
                 }
-                grid.push(slot(scene, i, p, false));
+                grid.push(slot(scene, i, p, 0.0, false));
             }
             let mut classes: HashMap<[u64; 6], Vec<Slot>> = HashMap::new();
             for s in grid {
@@ -161,11 +176,9 @@ impl Candidates {
                         && scene.tunnel_clear_of_walls(&scene.tunnel(p, i), BUFFER_TOL)
                         && scene.disc_clear_of_obstacles(p, r, BUFFER_TOL)
                         && scene.tunnel_clear_of_obstacles(&scene.tunnel(p, i), BUFFER_TOL)
-                        && !own
-                            .iter()
-                            .any(|s| crate::geometry::same_position(s.point, p, TOL))
+                        && !own.iter().any(|s| same_position(s.point, p, TOL))
                     {
-                        own.push(slot(scene, i, p, false));
+                        own.push(slot(scene, i, p, 0.0, false));
                     }
                 }
             }
@@ -205,7 +218,7 @@ impl Candidates {
             own.truncate(MAX_SLOTS);
             slots.push(own);
         }
-        Candidates { slots }
+        Candidates { slots, halves }
     }
 
     /// The candidate buffers of object `i` (its slots past start and goal).
@@ -213,21 +226,23 @@ impl Candidates {
         self.slots[i][2..].iter().map(|s| s.point)
     }
 
+    /// The candidate buffer poses of object `i` (position and angle; 0 for a disc).
+    pub fn buffer_poses(&self, i: usize) -> impl Iterator<Item = (Point, f64)> + '_ {
+        self.slots[i][2..].iter().map(|s| (s.point, s.angle))
+    }
+
     /// Number of slots of object `i` (start, goal and buffers).
     pub(super) fn len(&self, i: usize) -> usize {
         self.slots[i].len()
     }
 
-    /// This set with the buffers of `more` added (those not already at one of its positions,
-    /// within the judge's tolerance): a superset, so a search exhausted over it is exhausted
+    /// This set with the buffers of `more` added (those not already at one of its poses,
+    /// within the judge's tolerances): a superset, so a search exhausted over it is exhausted
     /// over this set too.
     pub fn extended(mut self, more: Candidates) -> Candidates {
-        for (own, extra) in self.slots.iter_mut().zip(more.slots) {
+        for ((own, extra), half) in self.slots.iter_mut().zip(more.slots).zip(&self.halves) {
             for s in extra.into_iter().skip(2) {
-                if !own
-                    .iter()
-                    .any(|o| crate::geometry::same_position(o.point, s.point, TOL))
-                {
+                if !own.iter().any(|o| same_pose(*half, o, s.point, s.angle)) {
                     own.push(s);
                 }
             }
@@ -309,13 +324,15 @@ fn axis(r: f64, extent: f64, step: f64) -> Vec<f64> {
     (0..=k).map(|t| lo + t as f64 * d).collect()
 }
 
-/// The slot of object `i` at `p` with its relations to every other object's start and goal.
-fn slot(scene: &Scene, i: usize, p: Point, fixed: bool) -> Slot {
+/// The slot of object `i` at pose `(p, angle)` with its relations to every other object's start
+/// and goal pose. For discs the predicates are exactly the disc ones ([`Scene::tunnel_at`],
+/// [`Scene::blocks_at`] and [`Scene::overlap_at`] call them).
+fn slot(scene: &Scene, i: usize, p: Point, angle: f64, fixed: bool) -> Slot {
     let tol = if fixed { TOL } else { BUFFER_TOL };
-    let r = scene.radii[i];
-    let tunnel = scene.tunnel(p, i);
+    let tunnel = scene.tunnel_at(i, p, angle);
     let mut s = Slot {
         point: p,
+        angle,
         tunnel,
         fixed,
         blk_s: 0,
@@ -327,25 +344,222 @@ fn slot(scene: &Scene, i: usize, p: Point, fixed: bool) -> Slot {
     };
     for j in (0..scene.len()).filter(|&j| j != i) {
         let bit = 1u64 << j;
-        let (sj, gj, rj) = (scene.starts[j], scene.goals[j], scene.radii[j]);
-        if scene.tunnel(sj, j).blocked_by(p, r, tol) {
+        let (sj, gj) = (scene.starts[j], scene.goals[j]);
+        let (sa, ga) = (start_angle(scene, j), goal_angle(scene, j));
+        if scene.blocks_at(&scene.tunnel_at(j, sj, sa), i, p, angle, tol) {
             s.blk_s |= bit;
         }
-        if scene.tunnel(gj, j).blocked_by(p, r, tol) {
+        if scene.blocks_at(&scene.tunnel_at(j, gj, ga), i, p, angle, tol) {
             s.blk_g |= bit;
         }
-        if discs_overlap(p, r, sj, rj, tol) {
+        if scene.overlap_at(i, p, angle, j, sj, sa, tol) {
             s.ov_s |= bit;
         }
-        if discs_overlap(p, r, gj, rj, tol) {
+        if scene.overlap_at(i, p, angle, j, gj, ga, tol) {
             s.ov_g |= bit;
         }
-        if tunnel.blocked_by(sj, rj, tol) {
+        if scene.blocks_at(&tunnel, j, sj, sa, tol) {
             s.by_s |= bit;
         }
-        if tunnel.blocked_by(gj, rj, tol) {
+        if scene.blocks_at(&tunnel, j, gj, ga, tol) {
             s.by_g |= bit;
         }
     }
     s
+}
+
+/// Object `j`'s start angle (0 for a disc or a scene without angles).
+pub(super) fn start_angle(scene: &Scene, j: usize) -> f64 {
+    scene.start_angles.get(j).copied().unwrap_or(0.0)
+}
+
+/// Object `j`'s goal angle (0 for a disc or a scene without angles).
+pub(super) fn goal_angle(scene: &Scene, j: usize) -> f64 {
+    scene.goal_angles.get(j).copied().unwrap_or(0.0)
+}
+
+/// Whether slot `o` is the pose `(p, a)` within the judge's tolerances: the same position
+/// within [`TOL`] and, for a box (half extents `half`), the same angle within [`ANGLE_TOL`]
+/// modulo its symmetry.
+fn same_pose(half: Option<[f64; 2]>, o: &Slot, p: Point, a: f64) -> bool {
+    same_position(o.point, p, TOL) && half.is_none_or(|h| same_angle(o.angle, a, h, ANGLE_TOL))
+}
+
+/// Angle kinds of a box's buffer poses (see [`buffer_angles`]).
+const ANGLE_KINDS: usize = 4;
+
+/// The angles of the buffer poses of box `i` (half extents `half`) at position `p`: its goal
+/// angle, its start angle, and the two angles that make its supports smallest for the approach
+/// from the home along direction angle `theta`: `phi = theta` and `phi = theta + pi/2` (one
+/// makes `e_perp` smallest and the other `e_par`; which depends on the longer side). `None`
+/// marks an angle equal, modulo the box's symmetry within [`ANGLE_TOL`], to one listed before it
+/// (the goal angle first, so that a buffer angle the judge would read as the goal angle is
+/// the goal angle exactly).
+fn buffer_angles(scene: &Scene, i: usize, half: [f64; 2], p: Point) -> [Option<f64>; ANGLE_KINDS] {
+    let d = p - scene.home;
+    let theta = d.y.atan2(d.x);
+    let all = [
+        goal_angle(scene, i),
+        start_angle(scene, i),
+        normalize_angle(theta, half),
+        normalize_angle(theta + std::f64::consts::FRAC_PI_2, half),
+    ];
+    let mut out = [None; ANGLE_KINDS];
+    for k in 0..ANGLE_KINDS {
+        if !all[..k]
+            .iter()
+            .any(|&b| same_angle(all[k], b, half, ANGLE_TOL))
+        {
+            out[k] = Some(all[k]);
+        }
+    }
+    out
+}
+
+/// Whether box `i` may wait at pose `(p, a)`: inside the floor, clear of every obstacle, its
+/// tunnel clear of every obstacle and (when checked) of the walls, all with the buffer margin.
+fn buffer_pose_allowed(scene: &Scene, i: usize, p: Point, a: f64) -> bool {
+    if !scene.inside_at(i, p, a, BUFFER_TOL) {
+        return false;
+    }
+    let t = scene.tunnel_at(i, p, a);
+    scene.tunnel_clear_of_walls(&t, BUFFER_TOL)
+        && scene.obstacle_overlapping_at(i, p, a, BUFFER_TOL).is_none()
+        && scene.tunnel_clear_of_obstacles(&t, BUFFER_TOL)
+}
+
+/// The slots of box `i` (half extents `half`): its start and goal poses, then its candidate
+/// buffer poses, the candidate positions of the disc layout times the angles of
+/// [`buffer_angles`]:
+///
+/// - the grid (and, in the fine layout, the shifted grid and the contact points) of spacing
+///   `spacing * r_i` (`r_i` its circumradius), from `min(a, b)` plus twice the buffer margin
+///   to the far side less as much (a box may stand closer to a wall than its circumradius);
+///   positions are grouped into classes by the relations of all their poses together (the six
+///   masks of each of the four angles, and which of them is allowed), and of each class the
+///   first `per_class` positions are kept as for a disc, each with all its allowed poses;
+/// - the other objects' starts and goals, each with its allowed poses.
+///
+/// A pose is allowed when [`buffer_pose_allowed`]; poses that are the box's own start or goal
+/// pose (within the judge's tolerances) are not buffers.
+fn box_slots(scene: &Scene, i: usize, params: &OptimalParams, half: [f64; 2]) -> Vec<Slot> {
+    let n = scene.len();
+    let (sa, ga) = (start_angle(scene, i), goal_angle(scene, i));
+    let mut own = vec![
+        slot(scene, i, scene.starts[i], sa, true),
+        slot(scene, i, scene.goals[i], ga, true),
+    ];
+    let r = scene.radii[i];
+    let inner = half[0].min(half[1]);
+    let step = |extent: f64| (params.spacing * r).max(extent / MAX_AXIS as f64);
+    let xs = axis(inner, scene.width, step(scene.width));
+    let ys = axis(inner, scene.depth, step(scene.depth));
+    let mut points: Vec<Point> = Vec::new();
+    for &y in &ys {
+        for &x in &xs {
+            points.push(Point::new(x, y));
+        }
+    }
+    if params.offset_grid {
+        let half_steps =
+            |v: &[f64]| -> Vec<f64> { v.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect() };
+        let (hx, hy) = (half_steps(&xs), half_steps(&ys));
+        for &y in &hy {
+            for &x in &hx {
+                points.push(Point::new(x, y));
+            }
+        }
+    }
+    if params.contacts {
+        contact_points(scene, i, params.spacing, &mut points);
+    }
+    let fixed = [(scene.starts[i], sa), (scene.goals[i], ga)];
+    let is_own = |p: Point, a: f64| {
+        fixed
+            .iter()
+            .any(|&(q, b)| same_position(p, q, TOL) && same_angle(a, b, half, ANGLE_TOL))
+    };
+    // The allowed buffer poses at `p` (one slot per distinct angle) and the class key of `p`.
+    let poses_at = |p: Point| -> (Vec<Slot>, Vec<u64>) {
+        let mut key = Vec::with_capacity(ANGLE_KINDS * 7);
+        let mut kept = Vec::new();
+        for a in buffer_angles(scene, i, half, p).into_iter().flatten() {
+            if buffer_pose_allowed(scene, i, p, a) {
+                let s = slot(scene, i, p, a, false);
+                key.push(1);
+                key.extend(s.masks());
+                if !is_own(p, a) {
+                    kept.push(s);
+                }
+            } else {
+                key.extend([0; 7]);
+            }
+        }
+        (kept, key)
+    };
+    let mut classes: HashMap<Vec<u64>, Vec<(Point, Vec<Slot>)>> = HashMap::new();
+    for p in points {
+        let (poses, key) = poses_at(p);
+        if !poses.is_empty() {
+            classes.entry(key).or_default().push((p, poses));
+        }
+    }
+    for j in (0..n).filter(|&j| j != i) {
+        for p in [scene.starts[j], scene.goals[j]] {
+            for a in buffer_angles(scene, i, half, p).into_iter().flatten() {
+                if buffer_pose_allowed(scene, i, p, a)
+                    && !own.iter().any(|s| same_pose(Some(half), s, p, a))
+                {
+                    own.push(slot(scene, i, p, a, false));
+                }
+            }
+        }
+    }
+    // Class members are distinct grid or contact positions; only the poses placed so far (own
+    // start and goal, the other objects' starts and goals) may repeat one.
+    let prefix = own.len();
+    let mut keys: Vec<Vec<u64>> = classes.keys().cloned().collect();
+    keys.sort_unstable();
+    let detour = |p: Point| (p - scene.starts[i]).length() + (p - scene.goals[i]).length();
+    for key in keys {
+        let mut members = classes.remove(&key).unwrap_or_default();
+        members.sort_by(|a, b| {
+            detour(a.0)
+                .total_cmp(&detour(b.0))
+                .then(a.0.y.total_cmp(&b.0.y))
+                .then(a.0.x.total_cmp(&b.0.x))
+        });
+        let mut kept: Vec<(Point, Vec<Slot>)> = Vec::new();
+        while kept.len() < params.per_class.max(1) && !members.is_empty() {
+            let k = if kept.is_empty() {
+                0
+            } else {
+                let spread = |p: Point| {
+                    kept.iter()
+                        .map(|q| (q.0 - p).length_squared())
+                        .fold(f64::INFINITY, f64::min)
+                };
+                let mut best = 0;
+                for (k, m) in members.iter().enumerate() {
+                    if spread(m.0) > spread(members[best].0) {
+                        best = k;
+                    }
+                }
+                best
+            };
+            kept.push(members.remove(k));
+        }
+        for (_, poses) in kept {
+            for s in poses {
+                if !own[..prefix]
+                    .iter()
+                    .any(|o| same_pose(Some(half), o, s.point, s.angle))
+                {
+                    own.push(s);
+                }
+            }
+        }
+    }
+    own.truncate(MAX_SLOTS);
+    own
 }

@@ -111,8 +111,14 @@ impl Planner for Optimal {
             ..options.clone()
         };
         let upper = match fvs.plan(scene, &first, seed) {
+            // On a scene with boxes the upper bound is the `ms-mcts-fvs` plan only when the
+            // judge accepts it; otherwise the search runs without one.
+            Ok(p) if scene.has_boxes() && crate::validate::validate(scene, &p.actions).is_err() => {
+                None
+            }
             Ok(p) => Some(p),
             Err(PlanFailure::Budget(_)) => None,
+            Err(PlanFailure::Unsupported(_)) if scene.has_boxes() => None,
             Err(e) => return Err(e),
         };
         let tight = lower_bounds(scene).steps_tight;

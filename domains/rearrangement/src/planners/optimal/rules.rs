@@ -3,7 +3,7 @@
 //! slots computed once per slot.
 
 use crate::bounds::off_goal;
-use crate::geometry::{BUFFER_TOL, TOL, discs_overlap};
+use crate::geometry::{BUFFER_TOL, TOL};
 use crate::scene::Scene;
 
 use super::candidates::{Candidates, GOAL, START, Slot};
@@ -139,24 +139,21 @@ impl<'a> Heuristic<'a> {
         &self.cand.slots[i][k as usize]
     }
 
-    /// Whether object `i` at slot `p` blocks object `j`'s tunnel at slot `q`.
+    /// Whether object `i` at slot `p` blocks object `j`'s tunnel at slot `q` (with poses; for
+    /// a disc exactly the disc predicate).
     pub(super) fn blocks(&self, i: usize, p: u16, j: usize, q: u16) -> bool {
         let (a, b) = (self.slot(i, p), self.slot(j, q));
         let tol = if a.fixed && b.fixed { TOL } else { BUFFER_TOL };
-        b.tunnel.blocked_by(a.point, self.scene.radii[i], tol)
+        self.scene.blocks_at(&b.tunnel, i, a.point, a.angle, tol)
     }
 
-    /// Whether object `i` at slot `p` overlaps object `j` at slot `q`.
+    /// Whether object `i` at slot `p` overlaps object `j` at slot `q` (with poses; for two
+    /// discs exactly the disc predicate).
     pub(super) fn overlaps(&self, i: usize, p: u16, j: usize, q: u16) -> bool {
         let (a, b) = (self.slot(i, p), self.slot(j, q));
         let tol = if a.fixed && b.fixed { TOL } else { BUFFER_TOL };
-        discs_overlap(
-            a.point,
-            self.scene.radii[i],
-            b.point,
-            self.scene.radii[j],
-            tol,
-        )
+        self.scene
+            .overlap_at(i, a.point, a.angle, j, b.point, b.angle, tol)
     }
 
     /// Whether object `i` can be picked where it stands in `st`.

@@ -64,6 +64,8 @@ struct Search<'a> {
     /// Where every object stands (the points of its slots; the starts at first, as
     /// [`execute`] replays a plan).
     arrangement: Vec<Point>,
+    /// The angle of every object (its slot's; 0 for a disc).
+    angles: Vec<f64>,
     stopped: bool,
     /// Distance phase: prune by distance against `found`.
     by_distance: bool,
@@ -118,7 +120,8 @@ impl Search<'_> {
         to: u16,
         so_far: &Cost,
     ) -> Option<Cost> {
-        let (a, b) = (self.h.slot(i, from).point, self.h.slot(i, to).point);
+        let (sa, sb) = (self.h.slot(i, from), self.h.slot(i, to));
+        let (a, b) = (sa.point, sb.point);
         let relocation = (b - a).length();
         let rest = distance_lower_bound(&self.h, st);
         let best = self.found.as_ref().map(|(_, c)| *c);
@@ -129,14 +132,12 @@ impl Search<'_> {
         if best.is_some_and(|best| so_far.plus(&c).plus(&rest).cannot_beat(&best)) {
             return None;
         }
-        let action = Action::new(i, a, b);
-        c.executed = execute_action(
-            self.h.scene,
-            &self.arrangement,
-            &self.h.scene.start_angles,
-            &action,
-        )
-        .length;
+        let action = if self.h.cand.halves[i].is_some() {
+            Action::posed(i, a, sa.angle, b, sb.angle)
+        } else {
+            Action::new(i, a, b)
+        };
+        c.executed = execute_action(self.h.scene, &self.arrangement, &self.angles, &action).length;
         // Executions cost up to a few tens of microseconds each: the clock is read every 64.
         self.executions += 1;
         if self.executions % 64 == 0 && !self.stopped && self.out_of_time() {
@@ -277,8 +278,10 @@ impl Search<'_> {
                     };
                     self.path.push((i as u8, from, to));
                     self.arrangement[i] = self.h.slot(i, to).point;
+                    self.angles[i] = self.h.slot(i, to).angle;
                     let done = self.dfs(st, g + 1, cost.plus(&step), i as u8, bound, hint);
                     self.arrangement[i] = self.h.slot(i, from).point;
+                    self.angles[i] = self.h.slot(i, from).angle;
                     self.path.pop();
                     st.set(i, from);
                     if done {
@@ -294,16 +297,18 @@ impl Search<'_> {
     }
 }
 
-/// The actions of a move list.
+/// The actions of a move list (a box's with the angles of its slots).
 pub(super) fn actions_of(cand: &Candidates, moves: &[Move]) -> Vec<Action> {
     moves
         .iter()
         .map(|&(i, from, to)| {
-            Action::new(
-                i as usize,
-                cand.slots[i as usize][from as usize].point,
-                cand.slots[i as usize][to as usize].point,
-            )
+            let i = i as usize;
+            let (a, b) = (&cand.slots[i][from as usize], &cand.slots[i][to as usize]);
+            if cand.halves[i].is_some() {
+                Action::posed(i, a.point, a.angle, b.point, b.angle)
+            } else {
+                Action::new(i, a.point, b.point)
+            }
         })
         .collect()
 }
@@ -360,6 +365,9 @@ pub fn search(
         path: Vec::new(),
         found: None,
         arrangement: scene.starts.clone(),
+        angles: (0..scene.len())
+            .map(|i| super::candidates::start_angle(scene, i))
+            .collect(),
         stopped: false,
         by_distance: false,
     };
