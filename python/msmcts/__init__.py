@@ -1,7 +1,9 @@
-"""Multi-Stage MCTS rearrangement planning for discs in a shelf open at the front.
+"""Multi-Stage MCTS rearrangement planning for discs and boxes in a shelf open at the front.
 
 Instances and plans are dicts in the JSON formats of the command line (docs/MODEL.md,
 *File formats*), or paths (``str`` or ``os.PathLike``) to such files; a ``str`` is always a path.
+A box object carries ``shape: "box"``, ``half_extents``, ``start_angle`` and ``goal_angle``, and
+its actions ``from_angle`` and ``to_angle`` (docs/MODEL.md, *Movable boxes*).
 Bad input raises ``ValueError`` naming the field (or the file and the field) and the problem.
 See docs/MODEL.md, *Python*.
 

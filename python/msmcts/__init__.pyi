@@ -1,7 +1,9 @@
-"""Multi-Stage MCTS rearrangement planning for discs in a shelf open at the front.
+"""Multi-Stage MCTS rearrangement planning for discs and boxes in a shelf open at the front.
 
 Instances and plans are dicts in the JSON formats of the command line (docs/MODEL.md,
 *File formats*), or paths (``str`` or ``os.PathLike``) to such files; a ``str`` is always a path.
+A box object carries ``shape: "box"``, ``half_extents``, ``start_angle`` and ``goal_angle``, and
+its actions ``from_angle`` and ``to_angle`` (docs/MODEL.md, *Movable boxes*).
 Bad input raises ``ValueError`` naming the field (or the file and the field) and the problem.
 See docs/MODEL.md, *Python*. The 3D simulation is ``msmcts.sim`` (the ``sim`` extra).
 """
@@ -25,7 +27,9 @@ class InvalidPlan(ValueError):
     step: int
     #: ``"from"``, ``"to"``, ``"pick-tunnel"``, ``"place-tunnel"``, ``"goal"``,
     #: ``"unknown-object"``, or an execution rule (docs/MODEL.md, *Execution*):
-    #: ``"reach-out-of-range"``, ``"rotation-blocked"``, ``"waypoints-mismatch"``.
+    #: ``"reach-out-of-range"``, ``"rotation-blocked"``, ``"waypoints-mismatch"``, and for a box
+    #: turned inside the shelf without keeping its angle to the arm ``"grasp-angle"``
+    #: (docs/MODEL.md, *Movable boxes*).
     rule: str
     #: The validator's sentence (also ``str(error)``).
     message: str
@@ -89,16 +93,23 @@ def lower_bounds(instance: _Source, check_walls: Optional[bool] = None) -> Dict[
     """Lower bounds on any valid plan: ``steps``, ``relocation``, ``steps_tight`` and
     ``steps_tight_exact`` (docs/MODEL.md, *Metrics and lower bounds*)."""
 
-def generate(objects: int, seed: int, count: int = 1, obstacles: int = 0) -> List[Dict[str, Any]]:
+def generate(
+    objects: int, seed: int, count: int = 1, obstacles: int = 0, boxes: int = 0
+) -> List[Dict[str, Any]]:
     """Instances ``0 .. count-1`` of the paper's suite for ``objects`` objects and ``seed``, as
     instance dicts (those ``msmcts generate`` writes). With ``obstacles=K`` (0 to 100) each also
     gets ``K`` static obstacles ``obs0``, ``obs1``, ... around the same objects, as
     ``msmcts generate --obstacles K`` writes (docs/MODEL.md, *Static obstacles*); an instance
-    with no room for all ``K`` keeps fewer and a ``UserWarning`` says so."""
+    with no room for all ``K`` keeps fewer and a ``UserWarning`` says so. With ``boxes=B`` (0 to
+    ``objects``) ``B`` objects of each instance become movable boxes with the same centres
+    (half extents and start and goal angles drawn from a seeded stream of their own), as
+    ``msmcts generate --boxes B`` writes (docs/MODEL.md, *Movable boxes*); the obstacles are
+    drawn after the boxes; an object with no valid box draw in 1,000 tries stays a disc and a
+    ``UserWarning`` names it."""
 
 def render_svg(instance: _Source, plan: Optional[_Source] = None) -> str:
     """SVG text of the scene, or of ``plan`` step by step (validated first: an invalid plan
-    raises ``InvalidPlan``)."""
+    raises ``InvalidPlan``); boxes are drawn at their poses."""
 
 def planners() -> List[str]:
     """The planner names ``plan`` accepts, in the order the benchmark reports them."""

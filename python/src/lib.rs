@@ -14,7 +14,8 @@ use pyo3::exceptions::{PyTypeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use rearrangement::generate::{
-    OBSTACLE_TRIES, SuiteParams, obstacle_instance_name, try_instance, try_instance_with_obstacles,
+    BOX_TRIES, OBSTACLE_TRIES, SuiteParams, boxed_instance_name, obstacle_instance_name,
+    try_instance, try_instance_with_boxes, try_instance_with_obstacles,
 };
 use rearrangement::plan::PlanFile;
 use rearrangement::planner::PlanOptions;
@@ -36,7 +37,8 @@ create_exception!(
      rule), ``rule`` (``\"from\"``, ``\"to\"``, ``\"pick-tunnel\"``, ``\"place-tunnel\"``, \
      ``\"goal\"``, ``\"unknown-object\"``, or one of the execution rules of docs/MODEL.md, \
      *Execution*: ``\"reach-out-of-range\"``, ``\"rotation-blocked\"``, \
-     ``\"waypoints-mismatch\"``) and ``message`` (the validator's sentence, also \
+     ``\"waypoints-mismatch\"``; for a box turned inside the shelf without keeping its angle to \
+     the arm, ``\"grasp-angle\"``) and ``message`` (the validator's sentence, also \
      ``str(error)``). A subclass of ``ValueError``."
 );
 
@@ -233,15 +235,26 @@ fn load_scene(obj: &Bound<'_, PyAny>) -> PyResult<Scene> {
     }
 }
 
-/// The plan file of a plan argument (object ids are resolved later, by the validator).
-fn load_plan(obj: &Bound<'_, PyAny>) -> PyResult<PlanFile> {
-    match source("plan", obj)? {
-        Source::Value(v) => PlanFile::from_value(v).map_err(|e| value_error("plan", &e)),
+/// The plan file of a plan argument, its actions' angles checked against the objects' shapes
+/// of `scene` (a box's action needs `from_angle` and `to_angle`, a disc's carries neither);
+/// object ids are resolved later, by the validator.
+fn load_plan(obj: &Bound<'_, PyAny>, scene: &Scene) -> PyResult<PlanFile> {
+    let (plan, path) = match source("plan", obj)? {
+        Source::Value(v) => (
+            PlanFile::from_value(v).map_err(|e| value_error("plan", &e))?,
+            None,
+        ),
         Source::File(path) => {
             let text = read_text(&path)?;
-            PlanFile::from_json(&text).map_err(|e| file_error(&path, &e))
+            let plan = PlanFile::from_json(&text).map_err(|e| file_error(&path, &e))?;
+            (plan, Some(path))
         }
-    }
+    };
+    plan.check_angles(scene).map_err(|e| match &path {
+        Some(path) => file_error(path, &e),
+        None => value_error("plan", &e),
+    })?;
+    Ok(plan)
 }
 
 /// A non-negative integer argument (bools are refused: `seed=True` is a mistake).
@@ -465,7 +478,7 @@ fn validate<'py>(
     check_walls: Option<bool>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let scene = load_scene_walls(instance, check_walls)?;
-    let plan = load_plan(plan)?;
+    let plan = load_plan(plan, &scene)?;
     match py.detach(|| validate_plan_file(&scene, &plan)) {
         Ok(mut metrics) => {
             // The judge reports no planning time: it did not plan.
@@ -508,10 +521,16 @@ fn lower_bounds<'py>(
 /// without obstacles, and the instances are the ones ``msmcts generate ... --obstacles K``
 /// writes. When an instance has no room for all ``K`` (1,000 rejected draws for one), it keeps
 /// the obstacles it has and a ``UserWarning`` says so (the command line's note on stderr).
+///
+/// With ``boxes=B`` (0 to ``objects``), ``B`` objects of each instance become movable boxes
+/// (docs/MODEL.md, *Movable boxes*): the same centres as without, half extents and start and
+/// goal angles drawn from a stream of their own; the instances ``msmcts generate ... --boxes B``
+/// writes (obstacles, when asked for, are drawn after the boxes). An object with no valid box
+/// draw in 1,000 tries stays a disc, and a ``UserWarning`` names it.
 #[pyfunction]
 #[pyo3(
-    signature = (objects, seed, count = None, obstacles = None),
-    text_signature = "(objects, seed, count=1, obstacles=0)"
+    signature = (objects, seed, count = None, obstacles = None, boxes = None),
+    text_signature = "(objects, seed, count=1, obstacles=0, boxes=0)"
 )]
 fn generate<'py>(
     py: Python<'py>,
@@ -519,6 +538,7 @@ fn generate<'py>(
     seed: &Bound<'py, PyAny>,
     count: Option<&Bound<'py, PyAny>>,
     obstacles: Option<&Bound<'py, PyAny>>,
+    boxes: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
     let n = uint("objects", objects)?;
     let seed = uint("seed", seed)?;
@@ -539,6 +559,13 @@ fn generate<'py>(
         )));
     }
     let n = n as usize;
+    let b = boxes.map(|o| uint("boxes", o)).transpose()?.unwrap_or(0);
+    if b > n as u64 {
+        return Err(PyValueError::new_err(format!(
+            "boxes: must be at most the number of objects, got {b} boxes for {n} objects"
+        )));
+    }
+    let b = b as usize;
     let params = SuiteParams::paper();
     let out = PyList::empty(py);
     for i in 0..count {
@@ -546,19 +573,37 @@ fn generate<'py>(
         py.check_signals()?;
         let index = usize::try_from(i)
             .map_err(|_| PyValueError::new_err(format!("count: {count} is too large")))?;
-        let scene = py
+        let (scene, kept_discs) = py
             .detach(|| {
-                if k == 0 {
-                    try_instance(&params, n, seed, index)
+                if b > 0 {
+                    let obstacles = (k > 0).then_some(k);
+                    try_instance_with_boxes(&params, n, seed, index, b, obstacles)
+                        .map(|made| (made.scene, made.kept_discs))
+                } else if k == 0 {
+                    try_instance(&params, n, seed, index).map(|s| (s, Vec::new()))
                 } else {
-                    try_instance_with_obstacles(&params, n, seed, index, k)
+                    try_instance_with_obstacles(&params, n, seed, index, k).map(|s| (s, Vec::new()))
                 }
             })
             .map_err(|e| PyValueError::new_err(format!("objects: {e}")))?;
+        let stem = if b > 0 {
+            boxed_instance_name(n, seed, (k > 0).then_some(k), Some(b), index)
+        } else {
+            obstacle_instance_name(n, seed, k, index)
+        };
+        if !kept_discs.is_empty() {
+            let ids: Vec<&str> = kept_discs.iter().map(|&j| scene.ids[j].as_str()).collect();
+            let note = format!(
+                "{stem}: {} of {b} boxes ({} stayed discs: no valid draw in {BOX_TRIES} tries)",
+                b - kept_discs.len(),
+                ids.join(", "),
+            );
+            let warning = py.get_type::<PyUserWarning>();
+            PyErr::warn(py, &warning, &std::ffi::CString::new(note)?, 1)?;
+        }
         if scene.obstacles().len() < k {
             let note = format!(
-                "{}: {} of {k} obstacles (no room for more in {OBSTACLE_TRIES} draws)",
-                obstacle_instance_name(n, seed, k, index),
+                "{stem}: {} of {k} obstacles (no room for more in {OBSTACLE_TRIES} draws)",
                 scene.obstacles().len(),
             );
             let warning = py.get_type::<PyUserWarning>();
@@ -583,7 +628,7 @@ fn render_svg(
     let Some(plan) = plan.filter(|p| !p.is_none()) else {
         return Ok(py.detach(|| scene_svg(&scene)));
     };
-    let plan = load_plan(plan)?;
+    let plan = load_plan(plan, &scene)?;
     let actions = py.detach(|| {
         validate_plan_file(&scene, &plan)?;
         // Validated: every id is known.
@@ -607,7 +652,7 @@ fn planners() -> Vec<&'static str> {
     PLANNER_NAMES.to_vec()
 }
 
-/// Multi-Stage MCTS rearrangement planning for discs in a shelf open at the front.
+/// Multi-Stage MCTS rearrangement planning for discs and boxes in a shelf open at the front.
 ///
 /// ``plan``, ``validate``, ``lower_bounds``, ``generate``, ``render_svg`` and ``planners``, with
 /// instances and plans as dicts in the JSON formats of the command line (or paths to such

@@ -299,3 +299,65 @@ def test_an_mp4_of_one_action_and_a_png_snapshot(tmp_path):
     sim.snapshot(ONE, plan, png, action=0, phase="turn", size=(64, 48))
     img = iio.imread(png)
     assert img.shape[:2] == (48, 64)
+
+
+# --- boxes (docs/MODEL.md, *Movable boxes*) -----------------------------------------------------
+
+# A box and a can swapping sides, the box turning on the way (the instance of tests/test_boxes.py).
+BOXED = {
+    "workspace": {"width": 20.0, "depth": 20.0},
+    "robot": {"home": [10.0, -2.0], "path_width": 4.0},
+    "object_radius": 1.0,
+    "objects": [
+        {"id": "cereal", "shape": "box", "half_extents": [1.2, 0.5], "start": [5.0, 5.0],
+         "start_angle": 0.3, "goal": [15.0, 15.0], "goal_angle": 1.2},
+        {"id": "can", "start": [15.0, 5.0], "goal": [5.0, 15.0]},
+    ],
+}
+
+# By hand, every turn at the home (no reaches): the wrist sets the box's angle there.
+BOXED_PLAN = {
+    "solved": True,
+    "actions": [
+        {"object": "cereal", "from": [5.0, 5.0], "from_angle": 0.3, "to": [2.0, 8.0], "to_angle": 1.5},
+        {"object": "can", "from": [15.0, 5.0], "to": [5.0, 15.0]},
+        {"object": "cereal", "from": [2.0, 8.0], "from_angle": 1.5, "to": [15.0, 15.0], "to_angle": 1.2},
+    ],
+}
+
+
+def test_a_box_is_a_box_geom_at_its_start_pose():
+    m = mujoco.MjModel.from_xml_string(sim.scene_xml(BOXED))
+    g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "object:cereal")
+    assert m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX
+    # Half extents 1.2 x 0.5 scene units of 5 cm; the object height 3 r_max, r_max the box's
+    # half-diagonal hypot(1.2, 0.5) = 1.3 (larger than the can's 1): 19.5 cm, half 9.75 cm.
+    assert list(m.geom_size[g]) == pytest.approx([0.06, 0.025, 0.0975])
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "object:cereal")
+    xm = d.xmat[b]
+    assert __import__("math").atan2(xm[3], xm[0]) == pytest.approx(0.3)
+    assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "arm:wrist") >= 0
+
+
+def test_a_box_plan_simulates_collision_free_and_the_box_ends_at_its_goal_angle():
+    assert msmcts.validate(BOXED, BOXED_PLAN)["steps"] == 3
+    report = sim.run(BOXED, BOXED_PLAN, progress=False)
+    assert report["collision_free"], quick(report)
+    assert all(not a["disturbed"] and not a["grasp_missed"] for a in report["actions"]), quick(report)
+    assert report["max_final_error"] <= 0.01, quick(report)
+    assert set(report["final_angle_errors"]) == {"cereal"}
+    assert report["max_final_angle_error"] < 0.01, quick(report)
+    assert report["ok"] and report["plan_violation"] is None
+
+
+def test_a_box_left_at_the_wrong_angle_is_reported():
+    # The last placement keeps the buffer's angle 1.5: the judge says goal, the simulation
+    # shows the box 0.3 rad off its goal angle.
+    plan = copy.deepcopy(BOXED_PLAN)
+    plan["actions"][2]["to_angle"] = 1.5
+    report = sim.run(BOXED, plan, progress=False)
+    assert report["plan_violation"]["rule"] == "goal"
+    assert report["max_final_angle_error"] == pytest.approx(0.3, abs=0.01), quick(report)
+    assert report["max_final_error"] <= 0.01 and not report["ok"]

@@ -21,8 +21,8 @@ def scene_xml(instance, unit: float = DEFAULT_UNIT) -> str:
     """The MJCF (MuJoCo's XML) of ``instance`` with one scene unit = ``unit`` metres.
 
     Bodies and geoms are named after their part: ``floor``, ``wall:left``, ``wall:right``,
-    ``wall:back``, ``ceiling``, ``table``, ``object:<id>`` (a free body, its geom and its free
-    joint), ``obstacle:<id>``, ``arm:...`` (the base post, the yaw hinge, the lift, the
+    ``wall:back``, ``ceiling``, ``table``, ``object:<id>`` (a free body, its geom, a cylinder or
+    a box, and its free joint), ``obstacle:<id>``, ``arm:...`` (the base post, the yaw hinge, the lift, the
     telescoping sections, the hand, its wrist and fingers), welds ``grasp:<id>``, cameras
     ``front`` and ``top``. Raises ``ValueError`` for a bad instance or ``unit``.
     """

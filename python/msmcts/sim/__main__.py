@@ -32,7 +32,13 @@ def _summary(report) -> str:
     return (
         f"{len(acts)} actions: {col} collisions, {report['wall_contacts']} wall contacts"
         f"{' (walls checked)' if report['walls_checked'] else ''}, {dist} disturbed, "
-        f"{miss} missed grasps; largest final error {report['max_final_error']:.4f}; "
+        f"{miss} missed grasps; largest final error {report['max_final_error']:.4f}"
+        + (
+            f" (angle {report['max_final_angle_error']:.4f} rad)"
+            if report.get("final_angle_errors")
+            else ""
+        )
+        + "; "
         f"{report['sim_time_s']:.1f} s simulated in {report['wall_time_s']:.1f} s"
     )
 

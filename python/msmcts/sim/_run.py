@@ -8,7 +8,15 @@ import time
 from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from ._world import ARM_BITS, OBJECT_BITS, World, load_json, scene_xml_of
+from ._world import (
+    ARM_BITS,
+    OBJECT_BITS,
+    World,
+    load_json,
+    nearest_turn,
+    same_angle_error,
+    scene_xml_of,
+)
 
 INSTALL_HINT = 'the simulation needs the sim extra: pip install "msmcts[sim]"'
 
@@ -19,6 +27,7 @@ CONTACT_FORCE = 0.5  # newtons: a push, however shallow
 DISTURB_DISTANCE = 0.01  # scene units
 DISTURB_ANGLE = 0.01  # radians
 FINAL_TOLERANCE = 0.01  # scene units
+FINAL_ANGLE_TOLERANCE = 0.01  # radians (boxes)
 LINEAR_SPEED = 0.5  # m/s
 ANGULAR_SPEED = 1.0  # rad/s
 SETTLE_S = 0.5
@@ -38,10 +47,11 @@ def _import_mujoco():
 @dataclass
 class Segment:
     """One motion of the arm: joint targets from ``q0`` to ``q1`` (yaw rad, reach and lift in
-    scene units) over ``duration`` seconds along a smooth (cubic) profile, then an ``event``."""
+    scene units, wrist rad) over ``duration`` seconds along a smooth (cubic) profile, then an
+    ``event``."""
 
-    q0: Tuple[float, float, float]
-    q1: Tuple[float, float, float]
+    q0: Tuple[float, float, float, float]
+    q1: Tuple[float, float, float, float]
     duration: float
     phase: str
     event: Optional[str] = None
@@ -53,11 +63,25 @@ def _profile(tau: float) -> Tuple[float, float]:
     return 3 * tau * tau - 2 * tau**3, 6 * tau * (1 - tau)
 
 
+def wrist_turn(w: World, k: int, frm, to, from_angle: float, to_angle: float, rho: float) -> float:
+    """The wrist's turn (radians) in the action's turn: for a box at reach 0 (outside the shelf)
+    the smallest turn that brings it from the angle the rigid grasp gives it (``from_angle``
+    plus the arm's turn) to ``to_angle``, modulo its symmetry; 0 at a reach above 0 (the grasp
+    is rigid there) and for a disc."""
+    if not w.is_box(k) or rho > 0.0:
+        return 0.0
+    hx, hy = w.home
+    th_f = math.atan2(frm[1] - hy, frm[0] - hx)
+    th_t = math.atan2(to[1] - hy, to[0] - hx)
+    return nearest_turn(to_angle - (from_angle + th_t - th_f), w.half_extents[k])  # type: ignore[arg-type]
+
+
 def _segments(
-    w: World, k: int, frm, to, rho: float, yaw0: float, unit: float
+    w: World, k: int, frm, to, rho: float, yaw0: float, unit: float, wrist: float = 0.0
 ) -> List[Segment]:
     """The motion of one action (docs/MODEL.md, *Simulation*): turn at home towards ``frm``, in along
-    ``u_f``, grasp, lift, retract to ``rho``, turn, extend to ``to``, lower, release, return."""
+    ``u_f``, grasp, lift, retract to ``rho``, turn (the wrist by ``wrist`` with it), extend to
+    ``to``, lower, release, return (the wrist back to 0)."""
     hx, hy = w.home
     r = w.radii[k]
     th_f = math.atan2(frm[1] - hy, frm[0] - hx)
@@ -74,20 +98,47 @@ def _segments(
         omega = min(ANGULAR_SPEED, LINEAR_SPEED / max((reach + r) * unit, 1e-9))
         return 1.5 * abs(b - a) / omega + 0.05
 
+    turn = rot(th_f, th_t, rho)
+    if wrist:
+        turn = max(turn, 1.5 * abs(wrist) / ANGULAR_SPEED + 0.05)
+    x = wrist
     segs = [
-        Segment((yaw0, 0, 0), (th_f, 0, 0), rot(yaw0, th_f, 0), "turn-home"),
-        Segment((th_f, 0, 0), (th_f, d_f, 0), lin(0, d_f), "in"),
-        Segment((th_f, d_f, 0), (th_f, d_f, 0), DWELL_S, "grasp", "grasp"),
-        Segment((th_f, d_f, 0), (th_f, d_f, lift), lin(0, lift), "lift"),
-        Segment((th_f, d_f, lift), (th_f, rho, lift), lin(d_f, rho), "retract"),
-        Segment((th_f, rho, lift), (th_t, rho, lift), rot(th_f, th_t, rho), "turn"),
-        Segment((th_t, rho, lift), (th_t, d_t, lift), lin(rho, d_t), "extend"),
-        Segment((th_t, d_t, lift), (th_t, d_t, lift), DWELL_S, "settle"),
-        Segment((th_t, d_t, lift), (th_t, d_t, 0), lin(0, lift), "lower"),
-        Segment((th_t, d_t, 0), (th_t, d_t, 0), DWELL_S, "release", "release"),
-        Segment((th_t, d_t, 0), (th_t, 0, 0), lin(d_t, 0), "return"),
+        Segment((yaw0, 0, 0, 0), (th_f, 0, 0, 0), rot(yaw0, th_f, 0), "turn-home"),
+        Segment((th_f, 0, 0, 0), (th_f, d_f, 0, 0), lin(0, d_f), "in"),
+        Segment((th_f, d_f, 0, 0), (th_f, d_f, 0, 0), DWELL_S, "grasp", "grasp"),
+        Segment((th_f, d_f, 0, 0), (th_f, d_f, lift, 0), lin(0, lift), "lift"),
+        Segment((th_f, d_f, lift, 0), (th_f, rho, lift, 0), lin(d_f, rho), "retract"),
+        Segment((th_f, rho, lift, 0), (th_t, rho, lift, x), turn, "turn"),
+        Segment((th_t, rho, lift, x), (th_t, d_t, lift, x), lin(rho, d_t), "extend"),
+        Segment((th_t, d_t, lift, x), (th_t, d_t, lift, x), DWELL_S, "settle"),
+        Segment((th_t, d_t, lift, x), (th_t, d_t, 0, x), lin(0, lift), "lower"),
+        Segment((th_t, d_t, 0, x), (th_t, d_t, 0, x), DWELL_S, "release", "release"),
+        Segment((th_t, d_t, 0, x), (th_t, 0, 0, 0), lin(d_t, 0), "return"),
     ]
     return segs
+
+
+def _wall_depths(pts, width: float, depth: float):
+    """How far a convex polygon (scene units) reaches into the left, right and back walls, its
+    part in front of the opening (y < 0) left out: ``(wall, depth)`` pairs (empty when it is
+    all in front)."""
+    xs, ys = [], []
+    n = len(pts)
+    for k in range(n):
+        (ax, ay), (bx, by) = pts[k], pts[(k + 1) % n]
+        if ay >= 0:
+            xs.append(ax)
+            ys.append(ay)
+        if (ay < 0) != (by < 0):
+            t = ay / (ay - by)
+            xs.append(ax + (bx - ax) * t)
+    if not xs:
+        return []
+    return [
+        ("wall:left", -min(xs)),
+        ("wall:right", max(xs) - width),
+        ("wall:back", max(ys, default=0.0) - depth),
+    ]
 
 
 class _Sim:
@@ -115,7 +166,8 @@ class _Sim:
         self.obj_body = [name(B, f"object:{i}") for i in w.ids]
         self.obj_qadr = [m.jnt_qposadr[name(J, f"object:{i}")] for i in w.ids]
         self.weld = [name(E, f"grasp:{i}") for i in w.ids]
-        self.hand = name(B, "arm:hand")
+        # The body the held object is welded to: the wrist, at the grip point.
+        self.hand = name(B, "arm:wrist")
         self.grip = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "arm:grip")
         self.marker = m.body_mocapid[name(B, "marker")]
         # Geom kinds: 0 other (floor, table), 1 arm, 2 object, 3 obstacle, 4 wall or ceiling.
@@ -168,42 +220,35 @@ class _Sim:
             pts = []
             for along, side in ((back, -half), (front, -half), (front, half), (back, half)):
                 pts.append((hx + along * c - side * sn, hy + along * sn + side * c))
-            xs, ys = [], []
-            for k in range(4):
-                (ax, ay), (bx, by) = pts[k], pts[(k + 1) % 4]
-                if ay >= 0:
-                    xs.append(ax)
-                    ys.append(ay)
-                if (ay < 0) != (by < 0):
-                    t = ay / (ay - by)
-                    xs.append(ax + (bx - ax) * t)
-            if xs:
-                for wall, depth in (
-                    ("wall:left", -min(xs)),
-                    ("wall:right", max(xs) - w.width),
-                    ("wall:back", max(ys, default=0.0) - w.depth),
-                ):
-                    if depth > threshold:
-                        out.append(("arm", wall, depth))
+            for wall, depth in _wall_depths(pts, w.width, w.depth):
+                if depth > threshold:
+                    out.append(("arm", wall, depth))
         if handled >= 0:
-            r = w.radii[handled]
-            x, y = self.centre(handled)
-            if y + r > 0:
-                chord = r if y >= 0 else math.sqrt(max(0.0, r * r - y * y))
-                for wall, depth in (
-                    ("wall:left", chord - x),
-                    ("wall:right", x + chord - w.width),
-                    ("wall:back", y + r - w.depth),
-                ):
+            name = self.label[self.obj_geom[handled]]
+            if w.is_box(handled):
+                pts = w.corners(handled, self.centre(handled), self.yaw(handled))
+                for wall, depth in _wall_depths(pts, w.width, w.depth):
                     if depth > threshold:
-                        out.append((self.label[self.obj_geom[handled]], wall, depth))
+                        out.append((name, wall, depth))
+            else:
+                r = w.radii[handled]
+                x, y = self.centre(handled)
+                if y + r > 0:
+                    chord = r if y >= 0 else math.sqrt(max(0.0, r * r - y * y))
+                    for wall, depth in (
+                        ("wall:left", chord - x),
+                        ("wall:right", x + chord - w.width),
+                        ("wall:back", y + r - w.depth),
+                    ):
+                        if depth > threshold:
+                            out.append((name, wall, depth))
             # A lifted object under a low ceiling (the arm stays at 0.7 of the object height).
             top = self.data.xpos[self.obj_body[handled]][2] / self.unit + 0.5 * w.object_height
             if top - w.shelf_height > threshold:
-                out.append((self.label[self.obj_geom[handled]], "ceiling", top - w.shelf_height))
+                out.append((name, "ceiling", top - w.shelf_height))
         return out
 
-    def set_targets(self, yaw, reach, lift, dyaw, dreach, dlift):
+    def set_targets(self, yaw, reach, lift, dyaw, dreach, dlift, wrist=0.0, dwrist=0.0):
         ctrl = self.data.ctrl
         K = self.w.sections
         u = self.unit
@@ -211,7 +256,7 @@ class _Sim:
         nj = self.nj
         ctrl[0], ctrl[nj + 0] = yaw, dyaw
         ctrl[1], ctrl[nj + 1] = lift * u, dlift * u
-        ctrl[2], ctrl[nj + 2] = 0.0, 0.0
+        ctrl[2], ctrl[nj + 2] = wrist, dwrist
         ctrl[3:nj] = s
         ctrl[nj + 3 : 2 * nj] = ds
 
@@ -229,6 +274,11 @@ class _Sim:
         a = self.obj_qadr[i]
         q = self.data.qpos
         return (q[a] / self.unit, q[a + 1] / self.unit)
+
+    def yaw(self, i):
+        """Object ``i``'s angle about the vertical (radians)."""
+        xm = self.data.xmat[self.obj_body[i]]
+        return math.atan2(xm[3], xm[0])
 
     def tilt(self, i):
         xm = self.data.xmat[self.obj_body[i]]
@@ -387,7 +437,10 @@ def run(
         else:
             c = 0.05 * w.radii[k] if clearance is None else clearance
             rho = max(0.0, float(reach) - c)
-        segs = _segments(w, k, frm, to, rho, yaw, unit)
+        wrist = wrist_turn(
+            w, k, frm, to, float(a.get("from_angle", 0.0)), float(a.get("to_angle", 0.0)), rho
+        )
+        segs = _segments(w, k, frm, to, rho, yaw, unit, wrist)
         yaw = segs[-1].q1[0]
         motions.append((k, frm, to, rho, segs))
     dt = m.opt.timestep
@@ -503,6 +556,7 @@ def run(
         sim.set_group(k, ARM_BITS)
         before = [sim.centre(i) for i in range(len(w.ids))]
         tilt_before = [sim.tilt(i) for i in range(len(w.ids))]
+        yaw_before = [sim.yaw(i) for i in range(len(w.ids))]
         missed = False
         grasped = False
         track = 0.0
@@ -515,7 +569,7 @@ def run(
                 rate = vel / seg.duration
                 q = [a + (b - a) * pos for a, b in zip(q0, q1)]
                 dq = [(b - a) * rate for a, b in zip(q0, q1)]
-                sim.set_targets(q[0], q[1], q[2], dq[0], dq[1], dq[2])
+                sim.set_targets(q[0], q[1], q[2], dq[0], dq[1], dq[2], q[3], dq[3])
                 step()
                 # Tracking: the grip point against the target pose, in the plane.
                 gx, gy = sim.grip_xy()
@@ -555,9 +609,14 @@ def run(
             if i == k:
                 continue
             (x0, y0), (x1, y1) = before[i], sim.centre(i)
-            if math.hypot(x1 - x0, y1 - y0) > DISTURB_DISTANCE or abs(
-                sim.tilt(i) - tilt_before[i]
-            ) > DISTURB_ANGLE:
+            turned = w.is_box(i) and abs(
+                math.remainder(sim.yaw(i) - yaw_before[i], 2 * math.pi)
+            ) > DISTURB_ANGLE
+            if (
+                math.hypot(x1 - x0, y1 - y0) > DISTURB_DISTANCE
+                or abs(sim.tilt(i) - tilt_before[i]) > DISTURB_ANGLE
+                or turned
+            ):
                 disturbed.append(w.ids[i])
         reports.append(
             {
@@ -585,6 +644,12 @@ def run(
     finals = [sim.centre(i) for i in range(len(w.ids))]
     errors = [math.hypot(f[0] - g[0], f[1] - g[1]) for f, g in zip(finals, w.goals)]
     err_max = max(errors, default=0.0)
+    angle_errors = {
+        w.ids[i]: same_angle_error(sim.yaw(i), w.goal_angles[i], w.half_extents[i])  # type: ignore[arg-type]
+        for i in range(len(w.ids))
+        if w.is_box(i)
+    }
+    angle_max = max(angle_errors.values(), default=0.0)
     walls_checked = w.check_walls
     collision_free = all(not r["collisions"] for r in reports)
     ok = (
@@ -592,6 +657,7 @@ def run(
         and not any(r["disturbed"] or r["grasp_missed"] for r in reports)
         and (not walls_checked or all(not r["wall_contacts"] for r in reports))
         and err_max <= FINAL_TOLERANCE
+        and angle_max <= FINAL_ANGLE_TOLERANCE
         and len(reports) == len(actions)
     )
     if writer is not None:
@@ -617,7 +683,8 @@ def run(
         "walls_checked": walls_checked,
         "max_final_error": err_max,
         "final_errors": {oid: e for oid, e in zip(w.ids, errors)},
-        "max_final_angle_error": 0.0,
+        "max_final_angle_error": angle_max,
+        "final_angle_errors": angle_errors,
         "plan_violation": violation,
         "sim_time_s": d.time,
         "wall_time_s": wall_time,

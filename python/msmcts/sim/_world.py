@@ -3,8 +3,9 @@ motion planner. Pure Python (no MuJoCo needed to build the XML).
 
 Every length of the instance is in scene units; the XML is in metres, one scene unit being
 ``unit`` metres. Names: ``floor``, ``wall:left``, ``wall:right``, ``wall:back``, ``ceiling``,
-``table``; each object a body and a geom ``object:<id>`` (a free joint ``object:<id>``, a weld
-``grasp:<id>`` to the hand); each obstacle a geom ``obstacle:<id>``; the arm's parts ``arm:...``.
+``table``; each object a body and a geom ``object:<id>`` (a cylinder for a disc, a box for a
+box object; a free joint ``object:<id>``, a weld ``grasp:<id>`` to the wrist); each obstacle a
+geom ``obstacle:<id>``; the arm's parts ``arm:...``.
 """
 
 from __future__ import annotations
@@ -88,6 +89,28 @@ class Obstacle:
     angle: float = 0.0
 
 
+def same_angle_error(a: float, b: float, half: Tuple[float, float]) -> float:
+    """How far apart two angles of a box are (radians), modulo its symmetry: ``pi``, or ``pi/2``
+    for a square box (docs/MODEL.md, *Movable boxes*)."""
+    period = math.pi / 2 if abs(half[0] - half[1]) <= 1e-9 else math.pi
+    d = math.fmod(a - b, period)
+    if d < 0:
+        d += period
+    return min(d, period - d)
+
+
+def nearest_turn(delta: float, half: Tuple[float, float]) -> float:
+    """The smallest turn equal to ``delta`` modulo the box's symmetry (in ``(-period/2,
+    period/2]``)."""
+    period = math.pi / 2 if abs(half[0] - half[1]) <= 1e-9 else math.pi
+    d = math.fmod(delta, period)
+    if d > period / 2:
+        d -= period
+    elif d <= -period / 2:
+        d += period
+    return d
+
+
 @dataclass
 class World:
     """The geometry of an instance in scene units, with the sizes the simulation derives."""
@@ -105,6 +128,10 @@ class World:
     shelf_height: float
     check_walls: bool
     r_max: float
+    # Box objects: half extents (``None`` for a disc) and start and goal angles (0 for discs).
+    half_extents: List[Optional[Tuple[float, float]]] = field(default_factory=list)
+    start_angles: List[float] = field(default_factory=list)
+    goal_angles: List[float] = field(default_factory=list)
     # Derived sizes of the arm.
     sections: int = 0
     section_length: float = 0.0
@@ -117,7 +144,17 @@ class World:
         ws, robot = inst["workspace"], inst["robot"]
         base_r = float(inst["object_radius"])
         objs = inst.get("objects", [])
-        radii = [float(o.get("radius", base_r)) for o in objs]
+        half_extents: List[Optional[Tuple[float, float]]] = []
+        radii = []
+        for o in objs:
+            if o.get("shape", "disc") == "box":
+                a, b = (float(x) for x in o["half_extents"])
+                half_extents.append((a, b))
+                # A box's radius is its circumradius (a bound, as in the core).
+                radii.append(math.hypot(a, b))
+            else:
+                half_extents.append(None)
+                radii.append(float(o.get("radius", base_r)))
         r_max = max(radii) if radii else base_r
         obstacles = []
         for o in inst.get("obstacles", []):
@@ -145,6 +182,9 @@ class World:
             shelf_height=float(inst.get("shelf_height", 5.0 * r_max)),
             check_walls=bool(inst.get("check_walls", False)),
             r_max=r_max,
+            half_extents=half_extents,
+            start_angles=[float(o.get("start_angle", 0.0) or 0.0) for o in objs],
+            goal_angles=[float(o.get("goal_angle", 0.0) or 0.0) for o in objs],
         )
         w.index = {k: i for i, k in enumerate(w.ids)}
         hx, hy = w.home
@@ -170,11 +210,23 @@ class World:
     def base_radius(self) -> float:
         return 0.8 * min(abs(self.home[1]), 0.5 * self.path_width)
 
+    def is_box(self, i: int) -> bool:
+        return self.half_extents[i] is not None
+
+    def corners(self, i: int, centre: Tuple[float, float], angle: float) -> List[Tuple[float, float]]:
+        """The four corners of box ``i`` at a pose (scene units)."""
+        a, b = self.half_extents[i]  # type: ignore[misc]
+        c, s = math.cos(angle), math.sin(angle)
+        x, y = centre
+        return [(x + c * sa * a - s * sb * b, y + s * sa * a + c * sb * b) for sa, sb in ((1, 1), (-1, 1), (-1, -1), (1, -1))]
+
     @property
     def finger_range(self) -> Tuple[float, float]:
         """The fingers' extent along the arm, relative to the grip point (the held object's
-        centre): from behind the largest object to half the smallest radius in front."""
-        r_min = min(self.radii) if self.radii else self.r_max
+        centre): from behind the largest object to half the smallest radius (or smallest half
+        extent of a box) in front."""
+        inner = [min(h) if h is not None else r for r, h in zip(self.radii, self.half_extents)]
+        r_min = min(inner) if inner else self.r_max
         return (-self.r_max, 0.5 * r_min)
 
     @property
@@ -290,12 +342,25 @@ def scene_xml_of(w: World, unit: float) -> str:
         r = w.radii[i] * u
         name = quoteattr(f"object:{oid}")
         rgb = colour(i)
-        add('    <body name=%s pos="%s">' % (name, _v(x, y, oh / 2)))
+        half = w.half_extents[i]
+        if half is None:
+            add('    <body name=%s pos="%s">' % (name, _v(x, y, oh / 2)))
+        else:
+            add(
+                '    <body name=%s pos="%s" euler="0 0 %s">'
+                % (name, _v(x, y, oh / 2), _f(w.start_angles[i]))
+            )
         add("      <freejoint name=%s/>" % name)
-        add(
-            '      <geom name=%s type="cylinder" size="%s" density="1000" rgba="%s 1" %s/>'
-            % (name, _v(r, oh / 2), _v(*rgb), object_c)
-        )
+        if half is None:
+            add(
+                '      <geom name=%s type="cylinder" size="%s" density="1000" rgba="%s 1" %s/>'
+                % (name, _v(r, oh / 2), _v(*rgb), object_c)
+            )
+        else:
+            add(
+                '      <geom name=%s type="box" size="%s" density="1000" rgba="%s 1" %s/>'
+                % (name, _v(half[0] * u, half[1] * u, oh / 2), _v(*rgb), object_c)
+            )
         add("    </body>")
     # The marker of the current action's object (a mocap body, no contacts).
     add('    <body name="marker" mocap="true" pos="%s">' % _v(hx, hy, -1.0))
@@ -349,7 +414,6 @@ def scene_xml_of(w: World, unit: float) -> str:
     f0, f1 = w.finger_range
     ft = w.finger_thickness * u
     add(indent + '<body name="arm:hand" gravcomp="1">')
-    add(indent + '  <joint name="arm:wrist" type="hinge" axis="0 0 1" armature="0.1"/>')
     for side, sign in (("left", 1.0), ("right", -1.0)):
         add(
             indent
@@ -363,6 +427,13 @@ def scene_xml_of(w: World, unit: float) -> str:
             )
         )
     add(indent + '  <site name="arm:grip" pos="%s" size="%s" rgba="1 1 1 0"/>' % (_v(0, 0, oh / 2), _f(0.1 * w.r_max * u)))
+    # The wrist: a yaw hinge at the grip point that carries the held object (the weld's body),
+    # not the fingers, so that a turn of the wrist at reach 0 sets a box to its angle while
+    # the arm keeps its width (the plane model's arm of width w). No collision geometry.
+    add(indent + '  <body name="arm:wrist" gravcomp="1">')
+    add(indent + '    <inertial pos="0 0 0" mass="0.05" diaginertia="1e-4 1e-4 1e-4"/>')
+    add(indent + '    <joint name="arm:wrist" type="hinge" axis="0 0 1" armature="0.1"/>')
+    add(indent + "  </body>")
     add(indent + "</body>")
     for k in range(w.sections, 0, -1):
         indent = indent[:-2]
@@ -373,7 +444,7 @@ def scene_xml_of(w: World, unit: float) -> str:
     add("  <equality>")
     for oid in w.ids:
         add(
-            '    <weld name=%s body1="arm:hand" body2=%s active="false" solref="0.004 1"/>'
+            '    <weld name=%s body1="arm:wrist" body2=%s active="false" solref="0.004 1"/>'
             % (quoteattr(f"grasp:{oid}"), quoteattr(f"object:{oid}"))
         )
     add("  </equality>")
