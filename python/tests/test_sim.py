@@ -361,3 +361,28 @@ def test_a_box_left_at_the_wrong_angle_is_reported():
     assert report["plan_violation"]["rule"] == "goal"
     assert report["max_final_angle_error"] == pytest.approx(0.3, abs=0.01), quick(report)
     assert report["max_final_error"] <= 0.01 and not report["ok"]
+
+
+def test_inside_the_shelf_the_grasp_is_rigid_and_only_at_the_home_the_wrist_turns():
+    import math
+
+    # The box alone to its buffer (the plan stops there: the judge says goal, the simulation
+    # still runs it). The arm turns from th_f to th_t.
+    th_f = math.atan2(5.0 + 2.0, 5.0 - 10.0)
+    th_t = math.atan2(8.0 + 2.0, 2.0 - 10.0)
+    kept = 0.3 + th_t - th_f  # the angle a rigid grasp gives the box
+    cases = [
+        (4.0, kept, kept, "goal"),  # turned at reach 4, keeping its angle to the arm: valid
+        (4.0, 1.5, kept, "grasp-angle"),  # the plan asks for 1.5 at reach 4: the grasp stays rigid
+        (None, 1.5, 1.5, "goal"),  # at the home the wrist sets 1.5
+    ]
+    for reach, to_angle, final, rule in cases:
+        action = dict(BOXED_PLAN["actions"][0], to_angle=to_angle)
+        if reach is not None:
+            action["retrieval_reach"] = reach
+        report = sim.run(BOXED, {"solved": True, "actions": [action]}, progress=False)
+        assert report["plan_violation"]["rule"] == rule, report["plan_violation"]
+        assert report["actions"][0]["reach"] == pytest.approx(0.0 if reach is None else reach - 0.05 * math.hypot(1.2, 0.5))
+        assert report["collision_free"], quick(report)
+        # The error against the goal angle 1.2 tells the final angle (both below 1.2 + pi/2).
+        assert report["max_final_angle_error"] == pytest.approx(abs(1.2 - final), abs=0.01), (reach, to_angle, quick(report))
