@@ -51,6 +51,14 @@ BOXED_PLAN = {
 }
 
 
+def skip_until_the_planners_plan_boxes(plan):
+    """Skips (saying why) while the planner answers a box scene with the invalid plan of a
+    planner that does not know boxes yet; any other failure fails."""
+    reason = plan.get("reason", "")
+    if not plan["solved"] and "returned an invalid plan" in reason and "box " in reason:
+        pytest.skip(f"the planner does not plan boxes yet: {reason}")
+
+
 def boxed_with(change):
     inst = copy.deepcopy(BOXED)
     change(inst)
@@ -70,8 +78,7 @@ def test_a_hand_made_box_plan_validates_and_renders():
     assert metrics["relocation_distance"] == pytest.approx(expected)
     assert metrics["lower_bound_steps"] == 2
     svg = msmcts.render_svg(BOXED, BOXED_PLAN)
-    assert svg.startswith("<svg") or "<svg" in svg[:200]
-    assert "cereal" in svg
+    assert "<svg" in svg[:200] and 'class="box"' in svg
 
 
 def test_the_box_fields_round_trip_through_generate_and_render():
@@ -93,7 +100,8 @@ def test_the_box_fields_round_trip_through_generate_and_render():
         (o["start"], o["goal"]) for o in plain["objects"]
     ]
     assert msmcts.lower_bounds(inst)["steps"] >= 0
-    assert msmcts.render_svg(inst).count("<polygon") >= 3 or "cereal" not in msmcts.render_svg(inst)
+    svg = msmcts.render_svg(inst)
+    assert svg.count('class="box"') == 3 and svg.count('class="box-goal"') == 3
 
 
 def test_generate_with_boxes_is_seeded_and_checks_its_count():
@@ -264,8 +272,7 @@ def test_a_box_angle_within_the_tolerance_or_a_half_turn_away_is_the_same():
 
 def test_a_box_scene_is_planned_and_its_plan_validated():
     plan = msmcts.plan(BOXED, seed=0, iterations=5000, time_limit=None)
-    if not plan["solved"] and "box" in plan.get("reason", ""):
-        pytest.skip(f"the planner does not plan boxes yet: {plan['reason']}")
+    skip_until_the_planners_plan_boxes(plan)
     assert plan["solved"] is True, plan.get("reason")
     metrics = msmcts.validate(BOXED, plan)
     assert metrics["steps"] == len(plan["actions"]) >= 2
@@ -287,8 +294,7 @@ def test_the_example_shelf_with_boxes_plans_and_validates():
     assert "box" in shapes and "disc" in shapes
     msmcts.render_svg(instance)  # a valid instance
     plan = msmcts.plan(EXAMPLE, seed=0, iterations=20000, time_limit=None)
-    if not plan["solved"] and "box" in plan.get("reason", ""):
-        pytest.skip(f"the planner does not plan boxes yet: {plan['reason']}")
+    skip_until_the_planners_plan_boxes(plan)
     assert plan["solved"] is True, plan.get("reason")
     assert msmcts.validate(EXAMPLE, plan)["steps"] == len(plan["actions"])
     assert "<svg" in msmcts.render_svg(EXAMPLE, plan)[:200]

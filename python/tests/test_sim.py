@@ -386,3 +386,18 @@ def test_inside_the_shelf_the_grasp_is_rigid_and_only_at_the_home_the_wrist_turn
         assert report["collision_free"], quick(report)
         # The error against the goal angle 1.2 tells the final angle (both below 1.2 + pi/2).
         assert report["max_final_angle_error"] == pytest.approx(abs(1.2 - final), abs=0.01), (reach, to_angle, quick(report))
+
+
+def test_the_planned_shelf_with_boxes_simulates_clean():
+    example = pathlib.Path(__file__).resolve().parents[2] / "examples" / "shelf-with-boxes.json"
+    plan = msmcts.plan(example, seed=0, iterations=20_000, time_limit=None)
+    reason = plan.get("reason", "")
+    if not plan["solved"] and "returned an invalid plan" in reason and "box " in reason:
+        pytest.skip(f"the planner does not plan boxes yet: {reason}")
+    assert plan["solved"], reason
+    report = sim.run(example, plan, progress=False)
+    assert report["collision_free"], quick(report)
+    assert all(not a["disturbed"] and not a["grasp_missed"] for a in report["actions"]), quick(report)
+    assert report["max_final_error"] <= 0.01, quick(report)
+    assert report["max_final_angle_error"] < 0.01, quick(report)
+    assert report["ok"] and report["plan_violation"] is None
