@@ -8,6 +8,7 @@ Every plan here is judged by the package's own validator (the Rust judge behind 
 import copy
 import json
 import math
+import os
 import pathlib
 import subprocess
 import warnings
@@ -124,11 +125,12 @@ def test_generate_with_boxes_is_seeded_and_checks_its_count():
 
 
 def test_generated_box_instances_are_the_command_line_s(tmp_path):
-    binary = REPO / "target" / "release" / "msmcts"
-    if not binary.exists():
-        binary = REPO / "target" / "debug" / "msmcts"
-    if not binary.exists():
-        pytest.skip(f"no msmcts binary under {REPO / 'target'} (cargo build --release)")
+    named = os.environ.get("MSMCTS_BIN")
+    candidates = [pathlib.Path(named)] if named else []
+    candidates += [REPO / "target" / "release" / "msmcts", REPO / "target" / "debug" / "msmcts"]
+    binary = next((p for p in candidates if p.is_file() and os.access(p, os.X_OK)), None)
+    if binary is None:
+        pytest.skip("no msmcts binary (set MSMCTS_BIN or build target/release/msmcts)")
     subprocess.run(
         [str(binary), "generate", "--objects", "6", "--seed", "2", "--count", "2", "--boxes", "3",
          "--out", str(tmp_path)],
