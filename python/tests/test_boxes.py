@@ -313,3 +313,21 @@ def test_generate_warns_when_a_box_stays_a_disc():
         boxes = sum(o.get("shape") == "box" for o in inst["objects"])
         said = [m for m in kept if m.startswith(name + ":")]
         assert (boxes < 8) == bool(said), (name, boxes, said)
+
+
+def test_box_fields_read_the_same_from_dicts_and_files_and_file_errors_name_the_path(tmp_path):
+    inst_path = tmp_path / "boxed.json"
+    plan_path = tmp_path / "plan.json"
+    inst_path.write_text(json.dumps(BOXED))
+    plan_path.write_text(json.dumps(BOXED_PLAN))
+    assert msmcts.validate(inst_path, plan_path) == msmcts.validate(BOXED, BOXED_PLAN)
+    assert msmcts.render_svg(str(inst_path), str(plan_path)) == msmcts.render_svg(BOXED, BOXED_PLAN)
+    bad = plan_with(lambda a: a[0].pop("to_angle"))
+    plan_path.write_text(json.dumps(bad))
+    with pytest.raises(ValueError) as e:
+        msmcts.validate(inst_path, plan_path)
+    assert str(e.value).startswith(f"{plan_path}: actions[0].to_angle: missing field"), str(e.value)
+    inst_path.write_text(json.dumps(boxed_with(lambda i: i["objects"][0].update(shape="cone"))))
+    with pytest.raises(ValueError) as e:
+        msmcts.lower_bounds(inst_path)
+    assert str(e.value).startswith(f'{inst_path}: objects[0].shape: unknown shape "cone"'), str(e.value)
