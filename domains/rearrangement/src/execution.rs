@@ -50,6 +50,14 @@
 //! `sqrt(L^2 + h^2)` between the far-corner rays, with the two end rectangles and the bands
 //! their near edges sweep; the formula above never needs it spelled out.
 //!
+//! # Boxes
+//!
+//! A box carried at reach `rho > 0` keeps its angle relative to the arm (docs/MODEL.md, *Movable
+//! boxes*): [`TurnCase::grasp_kept`] says whether an action does, and only such an action turns
+//! inside the shelf. Its rectangles are `R(theta, rho + e_par)` of width `max(w, 2 e_perp)`, the
+//! supports of its picking pose ([`TurnCase::turn`], [`TurnCase::length_at`]); other boxes of the
+//! arrangement are judged against them as box obstacles are (below).
+//!
 //! # Static obstacles
 //!
 //! [`TurnCase::turn_free`] checks the scene's obstacles too (docs/MODEL.md, *Static obstacles*).
