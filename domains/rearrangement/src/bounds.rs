@@ -377,8 +377,9 @@ impl MaskGraph {
         }
     }
 
-    /// A shortest cycle among the nodes of `within` (a mask), or 0.
-    fn shortest_cycle(&self, within: Mask) -> Mask {
+    /// A shortest cycle among the nodes of `within` (a mask), or 0; none is shorter than
+    /// `shortest` (the search stops at the first cycle of that length).
+    fn shortest_cycle(&self, within: Mask, shortest: usize) -> Mask {
         let mut best = 0;
         let mut best_len = usize::MAX;
         let mut parent = [0u8; MASK_NODES];
@@ -410,46 +411,61 @@ impl MaskGraph {
                 }
                 frontier = next;
             }
-            if best_len <= 2 {
+            if best_len <= shortest {
                 break;
             }
         }
         best
     }
 
-    /// A packing of vertex-disjoint cycles among `within`, longer ones after shorter ones: the
-    /// number of cycles.
-    fn cycle_packing(&self, mut within: Mask) -> usize {
+    /// A packing of vertex-disjoint cycles among `within`: two-cycles first (a greedy matching
+    /// of the nodes joined both ways, `both`, fewest such neighbours first), then shortest
+    /// cycles. The number of cycles, counted up to `enough` (it stops there).
+    fn cycle_packing(&self, both: &[Mask], mut within: Mask, enough: usize) -> usize {
         let mut count = 0;
-        loop {
-            let c = self.shortest_cycle(within);
+        while count < enough {
+            let degree = |v: usize| (both[v] & within).count_ones();
+            let Some(v) = nodes(within)
+                .filter(|&v| both[v] & within != 0)
+                .min_by_key(|&v| degree(v))
+            else {
+                break;
+            };
+            let w = nodes(both[v] & within)
+                .min_by_key(|&w| degree(w))
+                .unwrap_or(v);
+            within &= !(bit(v) | bit(w));
+            count += 1;
+        }
+        while count < enough {
+            // No two-cycle is left.
+            let c = self.shortest_cycle(within, 3);
             if c == 0 {
-                return count;
+                break;
             }
             within &= !c;
             count += 1;
         }
+        count
     }
 
     /// A lower bound on the feedback vertex set of the graph: a packing of vertex-disjoint
     /// subgraphs, each with a known minimum feedback vertex set. Nodes joined both ways form
     /// two-cycles; a set of `c` nodes all joined both ways needs `c - 1` of them. The greater of
-    /// a packing of cycles and a packing of such cliques completed with cycles.
-    fn lower_bound(&self) -> usize {
+    /// a packing of cycles and a packing of such cliques completed with cycles; once the bound
+    /// exceeds `limit` it stops counting (the caller prunes).
+    fn lower_bound(&self, limit: usize) -> usize {
         let alive = self.alive;
         let both: Vec<Mask> = (0..self.out.len())
             .map(|v| self.out[v] & self.inn[v] & alive)
             .collect();
         let mut free = alive;
         let mut cliques = 0;
-        loop {
-            // The free node with the most free two-way neighbours starts a clique.
-            let Some(v) = nodes(free)
-                .filter(|&v| both[v] & free != 0)
-                .max_by_key(|&v| (both[v] & free).count_ones())
-            else {
-                break;
-            };
+        // The free node with the most free two-way neighbours starts a clique.
+        while let Some(v) = nodes(free)
+            .filter(|&v| both[v] & free != 0)
+            .max_by_key(|&v| (both[v] & free).count_ones())
+        {
             let mut clique = bit(v);
             let mut candidates = both[v] & free;
             while candidates != 0 {
@@ -462,7 +478,12 @@ impl MaskGraph {
             cliques += clique.count_ones() as usize - 1;
             free &= !clique;
         }
-        (cliques + self.cycle_packing(free)).max(self.cycle_packing(alive))
+        let enough = limit.saturating_add(1);
+        let mixed = cliques + self.cycle_packing(&both, free, enough.saturating_sub(cliques));
+        if mixed >= enough {
+            return mixed;
+        }
+        mixed.max(self.cycle_packing(&both, alive, enough))
     }
 
     /// The node to branch on: the most edges in times edges out, two-way neighbours first.
@@ -521,7 +542,7 @@ fn fvs_within(mut g: MaskGraph, k: usize, taken: Mask, budget: &mut u64) -> Deci
         return Decision::Found(taken);
     }
     // A reduced non-empty graph has a cycle (every node has an edge in and one out).
-    if k == 0 || g.lower_bound() > k {
+    if k == 0 || g.lower_bound(k) > k {
         return Decision::None;
     }
     let v = g.branch_node();
@@ -556,7 +577,7 @@ pub fn feedback_vertex_bounds(graph: &[Vec<usize>], max_nodes: u64) -> FeedbackV
         + if root.alive == 0 {
             0
         } else {
-            root.lower_bound().max(1)
+            root.lower_bound(usize::MAX).max(1)
         };
     let mut budget = max_nodes;
     let (lower, set, exact) = loop {
