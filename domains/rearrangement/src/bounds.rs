@@ -23,8 +23,8 @@ pub struct LowerBounds {
 
 /// Search nodes the exact tight bound may take (deterministic). Enough for every instance of the
 /// paper's suite and of the scaled suite up to 32 objects by far, and for every one of the first
-/// 20 instances (seed 0) at 40 and 60 objects, density 6 and 8 (the most, 20,557 nodes, took
-/// about 0.4 s on a loaded machine). A scene that needs more gets the bound proven so far: no
+/// 20 instances (seed 0) at 40 and 60 objects, density 6 and 8 (the most, 20,525 nodes, took
+/// 0.77 billion instructions, about 0.6 s on a heavily loaded machine). A scene that needs more gets the bound proven so far: no
 /// smaller feedback vertex set exists than the size being searched when the budget ran out.
 pub const TIGHT_BOUND_SEARCH_NODES: u64 = 30_000;
 
@@ -603,8 +603,8 @@ mod tests {
 
     #[test]
     fn tight_bound_search_is_bounded_and_says_so() {
-        // Scaled suite, 60 objects, density 6, instance 19: the search needs 20,557 nodes to
-        // prove the minimum (25 + 3 more than the root packing proves).
+        // Scaled suite, 60 objects, density 6, instance 19: the search needs 20,525 nodes to
+        // prove the minimum, 28 (the root packing proves 22).
         let scene = crate::generate::try_instance(
             &crate::generate::SuiteParams::scaled_density(60, 6.0),
             60,
