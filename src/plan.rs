@@ -72,6 +72,12 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode, CliError> {
     let mut scene = error::load_scene(&args.instance)?;
     scene.check_walls |= args.check_walls;
     let name = planner.name().to_string();
+    if let Some(reason) = planner.refuses(&scene) {
+        return Err(CliError::usage(format!(
+            "{}: --planner {name}: {reason}",
+            args.instance.display()
+        )));
+    }
     let outcome = plan_checked(planner, &scene, &options, args.seed);
     let file = outcome.plan_file(&scene, &name);
     let (svg, code) = match &outcome {

@@ -149,4 +149,12 @@ pub trait Planner: Send + Sync {
     /// Plans `scene` from its start to its goal arrangement.
     fn plan(&self, scene: &Scene, options: &PlanOptions, seed: u64)
     -> Result<Planned, PlanFailure>;
+    /// Why the planner refuses `scene` outright, whatever the budget (a baseline given a scene
+    /// with boxes, docs/MODEL.md, *Movable boxes*): `plan` then fails with
+    /// [`PlanFailure::Unsupported`] and this reason, and the command line exits with status 2
+    /// (bad input for this planner) instead of 1. `None` (the default): it plans the scene.
+    fn refuses(&self, scene: &Scene) -> Option<String> {
+        let _ = scene;
+        None
+    }
 }

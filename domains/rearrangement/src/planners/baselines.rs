@@ -27,9 +27,13 @@ use crate::scene::Scene;
 /// The most objects a baseline handles: objects are bits of a `u64`.
 pub const MAX_OBJECTS: usize = 64;
 
-/// What both baselines check before they plan: at most [`MAX_OBJECTS`] objects (bits of a
-/// mask), then the shared [`preflight`] (bounded options, no obstacle-made infeasibility).
+/// What both baselines check before they plan: no boxes ([`refuse_boxes`]), at most
+/// [`MAX_OBJECTS`] objects (bits of a mask), then the shared [`preflight`] (bounded options, no
+/// obstacle-made infeasibility).
 pub fn admit(scene: &Scene, options: &PlanOptions, planner: &str) -> Result<(), PlanFailure> {
+    if let Some(reason) = refuse_boxes(scene, planner) {
+        return Err(PlanFailure::Unsupported(reason));
+    }
     if scene.len() > MAX_OBJECTS {
         return Err(PlanFailure::Unsupported(format!(
             "{} objects; {planner} handles at most {MAX_OBJECTS}",
@@ -37,6 +41,20 @@ pub fn admit(scene: &Scene, options: &PlanOptions, planner: &str) -> Result<(), 
         )));
     }
     preflight(scene, options)
+}
+
+/// Why a planner that moves discs only (the baselines, as the paper's authors re-implemented
+/// them) refuses `scene`: it has a box (docs/MODEL.md, *Movable boxes*). `None` for a scene of
+/// discs. The message names the planner, the first box and what plans boxes instead.
+pub fn refuse_boxes(scene: &Scene, planner: &str) -> Option<String> {
+    let first = (0..scene.len()).find(|&i| scene.is_box(i))?;
+    let boxes = (0..scene.len()).filter(|&i| scene.is_box(i)).count();
+    Some(format!(
+        "{planner} plans discs only and the scene has {boxes} box{} (object {:?} is a box); plan \
+         it with a planner of the MS-MCTS family (ms-mcts, ms-mcts-fvs, ...) or optimal",
+        if boxes == 1 { "" } else { "es" },
+        scene.ids[first]
+    ))
 }
 
 /// Bitmask of objects.

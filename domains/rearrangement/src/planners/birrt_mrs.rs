@@ -339,6 +339,10 @@ impl Planner for BirrtMrs {
         "birrt-mrs"
     }
 
+    fn refuses(&self, scene: &Scene) -> Option<String> {
+        crate::planners::baselines::refuse_boxes(scene, self.name())
+    }
+
     fn plan(
         &self,
         scene: &Scene,

@@ -9,7 +9,8 @@
 //! accept here keeps the margin everywhere the planner chose a position, so the judge accepts
 //! it with room to spare.
 
-use crate::geometry::{BUFFER_TOL, Point, TOL, discs_overlap, same_position};
+use crate::body::{ANGLE_TOL, ObjectShape, same_angle};
+use crate::geometry::{BUFFER_TOL, Point, TOL, same_position};
 use crate::plan::Action;
 use crate::scene::Scene;
 
@@ -17,6 +18,20 @@ use crate::scene::Scene;
 /// goal.
 pub fn chosen_position(scene: &Scene, i: usize, p: Point) -> bool {
     !same_position(p, scene.starts[i], TOL) && !same_position(p, scene.goals[i], TOL)
+}
+
+/// Whether object `i` at pose `(p, a)` stands at a pose the planner chose: neither its start
+/// pose nor its goal pose (for a disc exactly [`chosen_position`]; a box at its start position
+/// turned to another angle stands at a chosen pose).
+pub fn chosen_pose(scene: &Scene, i: usize, p: Point, a: f64) -> bool {
+    match scene.shapes.get(i) {
+        Some(ObjectShape::Box { half_extents }) => {
+            let at_start = same_position(p, scene.starts[i], TOL)
+                && same_angle(a, scene.start_angles[i], *half_extents, ANGLE_TOL);
+            !at_start && !scene.at_goal_pose(i, p, a)
+        }
+        _ => chosen_position(scene, i, p),
+    }
 }
 
 /// The tolerance of a predicate between two positions: [`BUFFER_TOL`] when either was chosen by
@@ -29,15 +44,18 @@ fn tol(chosen_a: bool, chosen_b: bool) -> f64 {
     }
 }
 
-/// Whether `action` can be made in the arrangement `pos`, where `chosen[j]` says that object
-/// `j` stands at a position the planner chose and `to_chosen` that `action.to` is one: the
-/// object is where the action says (rule 1); its disc at `to` lies inside the floor and
-/// overlaps no other object and no obstacle (rule 2); its picking tunnel `T(from)` and its
-/// placing tunnel `T(to)` cross no wall, no obstacle and no other object (rules 3 and 4). Rules
-/// 2 to 4 are judged at the positions [`Action::judged`] reads, as the judge does.
+/// Whether `action` can be made in the arrangement `pos` (angles `ang`, 0 for discs), where
+/// `chosen[j]` says that object `j` stands at a pose the planner chose and `to_chosen` that
+/// the action's target pose is one: the object is where the action says (rule 1, its angle too
+/// for a box); its shape at the target lies inside the floor and overlaps no other object and no
+/// obstacle (rule 2); its picking tunnel and its placing tunnel (each at the box's angle there)
+/// cross no wall, no obstacle and no other object (rules 3 and 4). Rules 2 to 4 are judged at
+/// the poses [`Action::judged`] reads, as the judge does. On a scene of discs every predicate
+/// is the disc one, with the same floats as before boxes existed.
 pub fn action_ok(
     scene: &Scene,
     pos: &[Point],
+    ang: &[f64],
     chosen: &[bool],
     action: &Action,
     to_chosen: bool,
@@ -46,18 +64,21 @@ pub fn action_ok(
     if k >= scene.len() || k >= pos.len() || !same_position(pos[k], action.from, TOL) {
         return false;
     }
-    // The positions the judge reads (docs/MODEL.md, *Tunnels and tolerances*): picked where
-    // the object stands, placed at its goal exactly when `to` lies within `tol` of it.
-    // (A disc's angles are 0: this check is the disc model's; boxes are planned elsewhere.)
-    let action = &Action::new(k, pos[k], scene.placed(k, action.to));
-    let rk = scene.radii[k];
+    if let Some(ObjectShape::Box { half_extents }) = scene.shapes.get(k)
+        && !same_angle(ang[k], action.from_angle, *half_extents, ANGLE_TOL)
+    {
+        return false;
+    }
+    // The poses the judge reads (docs/MODEL.md, *Tunnels and tolerances*): picked where the
+    // object stands, placed at its goal exactly when `to` lies within `tol` of it.
+    let action = &action.judged(scene, pos, ang);
     let to_tol = tol(to_chosen, false);
-    if !scene.inside(k, action.to, to_tol) {
+    if !scene.inside_at(k, action.to, action.to_angle, to_tol) {
         return false;
     }
     let from_chosen = chosen[k];
-    let pick = scene.tunnel(action.from, k);
-    let place = scene.tunnel(action.to, k);
+    let pick = scene.tunnel_at(k, action.from, action.from_angle);
+    let place = scene.tunnel_at(k, action.to, action.to_angle);
     if !scene.tunnel_clear_of_walls(&pick, tol(from_chosen, false))
         || !scene.tunnel_clear_of_walls(&place, to_tol)
     {
@@ -65,17 +86,20 @@ pub fn action_ok(
     }
     // Static obstacles (docs/MODEL.md, *Static obstacles*): neither tunnel may be blocked by
     // one, and the disc at `to` may overlap none.
-    if !scene.disc_clear_of_obstacles(action.to, rk, to_tol)
+    if scene
+        .obstacle_overlapping_at(k, action.to, action.to_angle, to_tol)
+        .is_some()
         || !scene.tunnel_clear_of_obstacles(&pick, tol(from_chosen, false))
         || !scene.tunnel_clear_of_obstacles(&place, to_tol)
     {
         return false;
     }
     (0..scene.len()).filter(|&j| j != k).all(|j| {
-        let (q, rj) = (pos[j], scene.radii[j]);
-        !discs_overlap(action.to, rk, q, rj, tol(to_chosen, chosen[j]))
-            && !pick.blocked_by(q, rj, tol(from_chosen, chosen[j]))
-            && !place.blocked_by(q, rj, tol(to_chosen, chosen[j]))
+        let (q, aj) = (pos[j], ang[j]);
+        let (to, ta) = (action.to, action.to_angle);
+        !scene.overlap_at(k, to, ta, j, q, aj, tol(to_chosen, chosen[j]))
+            && !scene.blocks_at(&pick, j, q, aj, tol(from_chosen, chosen[j]))
+            && !scene.blocks_at(&place, j, q, aj, tol(to_chosen, chosen[j]))
     })
 }
 
@@ -85,19 +109,21 @@ pub fn action_ok(
 pub fn plan_ok(scene: &Scene, actions: &[Action]) -> bool {
     let n = scene.len();
     let mut pos = scene.starts.clone();
+    let mut ang = scene.start_angles.clone();
     let mut chosen = vec![false; n];
     for a in actions {
         if a.object >= n {
             return false;
         }
-        let to_chosen = chosen_position(scene, a.object, a.to);
-        if !action_ok(scene, &pos, &chosen, a, to_chosen) {
+        let to_chosen = chosen_pose(scene, a.object, a.to, a.to_angle);
+        if !action_ok(scene, &pos, &ang, &chosen, a, to_chosen) {
             return false;
         }
         pos[a.object] = scene.placed(a.object, a.to);
+        ang[a.object] = scene.placed_angle(a.object, a.to_angle);
         chosen[a.object] = to_chosen;
     }
-    (0..n).all(|i| same_position(pos[i], scene.goals[i], TOL))
+    (0..n).all(|i| scene.at_goal_pose(i, pos[i], ang[i]))
 }
 
 #[cfg(test)]
@@ -118,21 +144,43 @@ mod tests {
         let pos = vec![buffer, s.starts[1]];
         let c_moves = Action::new(1, s.starts[1], s.goals[1]);
         assert!(
-            check_action(&s, &pos, &s.start_angles, 0, &c_moves).is_ok(),
+            check_action(&s, &pos, &[0.0; 2], 0, &c_moves).is_ok(),
             "the judge accepts"
         );
-        assert!(!action_ok(&s, &pos, &[true, false], &c_moves, false));
+        assert!(!action_ok(
+            &s,
+            &pos,
+            &[0.0; 2],
+            &[true, false],
+            &c_moves,
+            false
+        ));
         // The same disc at a fixed position is judged with the judge's tolerance.
-        assert!(action_ok(&s, &pos, &[false, false], &c_moves, false));
+        assert!(action_ok(
+            &s,
+            &pos,
+            &[0.0; 2],
+            &[false, false],
+            &c_moves,
+            false
+        ));
         // Placing into a buffer that near another object's tunnel is refused too.
         let a_moves = Action::new(0, s.starts[0], buffer);
         let start = s.starts.clone();
-        assert!(check_action(&s, &start, &s.start_angles, 0, &a_moves).is_ok());
-        assert!(action_ok(&s, &start, &[false, false], &a_moves, true));
+        assert!(check_action(&s, &start, &[0.0; 2], 0, &a_moves).is_ok());
+        assert!(action_ok(
+            &s,
+            &start,
+            &[0.0; 2],
+            &[false, false],
+            &a_moves,
+            true
+        ));
         assert!(
             !action_ok(
                 &s,
                 &[s.starts[0], Point::new(buffer.x + 2.0 + 4e-4, 5.0)],
+                &[0.0; 2],
                 &[false, false],
                 &a_moves,
                 true
@@ -155,11 +203,11 @@ mod tests {
         .expect("valid scene");
         let start = s.starts.clone();
         let to_goal = Action::new(0, s.starts[0], s.goals[0]);
-        assert!(!action_ok(&s, &start, &[false], &to_goal, false));
+        assert!(!action_ok(&s, &start, &[0.0], &[false], &to_goal, false));
         let aside = Action::new(0, s.starts[0], Point::new(3.0, 12.0));
-        assert!(action_ok(&s, &start, &[false], &aside, true));
+        assert!(action_ok(&s, &start, &[0.0], &[false], &aside, true));
         // A buffer on the post itself overlaps it.
         let onto = Action::new(0, s.starts[0], Point::new(10.0, 11.2));
-        assert!(!action_ok(&s, &start, &[false], &onto, true));
+        assert!(!action_ok(&s, &start, &[0.0], &[false], &onto, true));
     }
 }

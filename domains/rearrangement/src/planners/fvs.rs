@@ -19,15 +19,16 @@ use rand::Rng;
 
 use smallvec::SmallVec;
 
+use crate::body::Body;
 use crate::bounds::{
-    TIGHT_BOUND_SEARCH_NODES, feedback_vertex_bounds, min_feedback_vertex_set, off_goal,
-    precedence_graph,
+    TIGHT_BOUND_SEARCH_NODES, feedback_vertex_bounds, min_feedback_vertex_set, precedence_graph,
 };
 use crate::dependency::find_cycle;
-use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap};
+use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel};
 use crate::plan::Action;
 use crate::planners::check::action_ok;
-use crate::planners::ms_mcts::buffers::{BufferParams, jittered_grid};
+use crate::planners::ms_mcts::buffers::{BufferParams, candidate_angles, jittered_grid};
+use crate::planners::ms_mcts::stage::{goal_angle, start_angle};
 use crate::scene::Scene;
 
 /// What an event does.
@@ -47,11 +48,26 @@ struct Event {
     kind: Kind,
 }
 
-/// Whether a disc of object `i` at `p` is in the way of the tunnel to `to` for object `j`, or of
-/// `j`'s disc at `to`.
-fn in_way(scene: &Scene, i: usize, p: Point, j: usize, to: Point, tol: f64) -> bool {
-    scene.tunnel(to, j).blocked_by(p, scene.radii[i], tol)
-        || discs_overlap(p, scene.radii[i], to, scene.radii[j], tol)
+/// Whether object `i` at pose `(p, a)` is in the way of the tunnel to pose `(to, ta)` for
+/// object `j`, or of `j`'s shape there.
+#[allow(clippy::too_many_arguments)]
+fn in_way(
+    scene: &Scene,
+    i: usize,
+    p: Point,
+    a: f64,
+    j: usize,
+    to: Point,
+    ta: f64,
+    tol: f64,
+) -> bool {
+    scene.blocks_at(&scene.tunnel_at(j, to, ta), i, p, a, tol)
+        || scene.overlap_at(i, p, a, j, to, ta, tol)
+}
+
+/// Whether object `i` stands away from its goal pose at the start.
+fn off_goal(scene: &Scene, i: usize) -> bool {
+    !scene.at_goal_pose(i, scene.starts[i], start_angle(scene, i))
 }
 
 /// Which fixed positions are in the way of which moves, for every pair of objects: what the
@@ -80,20 +96,22 @@ impl Conflicts {
             goal_in_place: vec![0; n],
         };
         for j in 0..n {
-            let pick = scene.tunnel(scene.starts[j], j);
+            let pick = scene.tunnel_at(j, scene.starts[j], start_angle(scene, j));
+            let (gj, gaj) = (scene.goals[j], goal_angle(scene, j));
             for i in (0..n).filter(|&i| i != j) {
-                let (s, g, r) = (scene.starts[i], scene.goals[i], scene.radii[i]);
+                let (s, sa) = (scene.starts[i], start_angle(scene, i));
+                let (g, ga) = (scene.goals[i], goal_angle(scene, i));
                 let bit = 1u64 << i;
-                if pick.blocked_by(s, r, TOL) {
+                if scene.blocks_at(&pick, i, s, sa, TOL) {
                     c.start_in_pick[j] |= bit;
                 }
-                if in_way(scene, i, s, j, scene.goals[j], TOL) {
+                if in_way(scene, i, s, sa, j, gj, gaj, TOL) {
                     c.start_in_place[j] |= bit;
                 }
-                if pick.blocked_by(g, r, TOL) {
+                if scene.blocks_at(&pick, i, g, ga, TOL) {
                     c.goal_in_pick[j] |= bit;
                 }
-                if in_way(scene, i, g, j, scene.goals[j], TOL) {
+                if in_way(scene, i, g, ga, j, gj, gaj, TOL) {
                     c.goal_in_place[j] |= bit;
                 }
             }
@@ -271,6 +289,8 @@ pub struct Progress {
     pub actions: Vec<Action>,
     /// The arrangement after them.
     pub positions: Vec<Point>,
+    /// The objects' angles there (0 for discs; docs/MODEL.md, *Movable boxes*).
+    pub angles: Vec<f64>,
     /// Objects waiting in a buffer.
     pub buffered: Vec<bool>,
     /// Objects at their goal whose goal is in the way of nothing still to happen.
@@ -284,9 +304,9 @@ impl Progress {
     }
 }
 
-/// Per object, the position its buffer candidates were sorted for and the candidates, nearest
+/// Per object, the pose its buffer candidates were sorted for and the candidate poses, nearest
 /// detour first, each with its own tunnel.
-type GridCache = Vec<(Point, Vec<(Point, Tunnel)>)>;
+type GridCache = Vec<((Point, f64), Vec<(Point, f64, Tunnel)>)>;
 
 /// How long a buffer candidate can be kept.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -318,6 +338,7 @@ fn realise<R: Rng + ?Sized>(
     let mut progress = Progress {
         actions: Vec::with_capacity(order.len()),
         positions: scene.starts.clone(),
+        angles: (0..n).map(|i| start_angle(scene, i)).collect(),
         buffered: vec![false; n],
         placed: (0..n).map(|i| !off_goal(scene, i)).collect(),
     };
@@ -340,27 +361,30 @@ fn realise<R: Rng + ?Sized>(
         while let Some(k) = shifts.iter().rposition(|s| s.0 == t) {
             let (_, i, t2) = shifts.remove(k);
             let pos = &progress.positions;
+            let ang = &progress.angles;
             let now = Timeline {
                 scene,
                 events,
                 order,
                 shifts: &shifts,
                 pos,
+                ang,
             };
             let wait = Wait {
                 object: i,
                 from: t,
                 until: t2,
             };
-            let Some((b, fit)) = pick_buffer(&now, wait, buffers, rng, grids, spread) else {
+            let Some(((b, ba), fit)) = pick_buffer(&now, wait, buffers, rng, grids, spread) else {
                 break 'events;
             };
-            let action = Action::new(i, pos[i], b);
+            let action = make_action(scene, i, (pos[i], ang[i]), (b, ba));
             // The planner's own check with its margins (a shift goes to a buffer).
-            if !action_ok(scene, pos, &progress.buffered, &action, true) {
+            if !action_ok(scene, pos, ang, &progress.buffered, &action, true) {
                 break 'events;
             }
             progress.positions[i] = b;
+            progress.angles[i] = ba;
             progress.actions.push(action);
             if let Fit::Until(k) = fit {
                 shifts.push((k, i, t2));
@@ -369,8 +393,9 @@ fn realise<R: Rng + ?Sized>(
         let e = events[x];
         let i = e.object;
         let pos = &progress.positions;
+        let ang = &progress.angles;
         let to = match e.kind {
-            Kind::Move | Kind::Arrive => scene.goals[i],
+            Kind::Move | Kind::Arrive => (scene.goals[i], goal_angle(scene, i)),
             Kind::Leave => {
                 let Some(t2) = arrival(t, i) else {
                     break;
@@ -381,6 +406,7 @@ fn realise<R: Rng + ?Sized>(
                     order,
                     shifts: &shifts,
                     pos,
+                    ang,
                 };
                 let wait = Wait {
                     object: i,
@@ -398,22 +424,33 @@ fn realise<R: Rng + ?Sized>(
                 }
             }
         };
-        let action = Action::new(i, pos[i], to);
+        let action = make_action(scene, i, (pos[i], ang[i]), to);
         if !action_ok(
             scene,
             pos,
+            ang,
             &progress.buffered,
             &action,
             e.kind == Kind::Leave,
         ) {
             break;
         }
-        progress.positions[i] = to;
+        progress.positions[i] = to.0;
+        progress.angles[i] = to.1;
         progress.buffered[i] = e.kind == Kind::Leave;
         progress.placed[i] = e.kind != Kind::Leave;
         progress.actions.push(action);
     }
     progress
+}
+
+/// The action moving object `i` from pose `from` to pose `to` (a disc's angles 0).
+fn make_action(scene: &Scene, i: usize, from: (Point, f64), to: (Point, f64)) -> Action {
+    if scene.is_box(i) {
+        Action::posed(i, from.0, from.1, to.0, to.1)
+    } else {
+        Action::new(i, from.0, to.0)
+    }
 }
 
 /// Where a realisation stands: the scene, the events and their order, the shifts still due
@@ -424,6 +461,7 @@ struct Timeline<'a> {
     order: &'a [usize],
     shifts: &'a [(usize, usize, usize)],
     pos: &'a [Point],
+    ang: &'a [f64],
 }
 
 /// A wait in a buffer: `object` enters it now, before the event at index `from` of the order,
@@ -445,41 +483,52 @@ fn pick_buffer<R: Rng + ?Sized>(
     rng: &mut R,
     grids: &mut GridCache,
     spread: bool,
-) -> Option<(Point, Fit)> {
+) -> Option<((Point, f64), Fit)> {
     let (scene, i, from) = (now.scene, wait.object, wait.from);
-    let here = now.pos[i];
+    let here = (now.pos[i], now.ang[i]);
     let (cached_here, grid) = &mut grids[i];
     if grid.is_empty() || *cached_here != here {
         // Drawn once per object and start for all sets and schedules (a shift draws afresh).
         let mut points = Vec::new();
         jittered_grid(scene, i, buffers, rng, &mut points);
+        // Every point with each of its candidate angles (a disc: angle 0 only).
+        let mut poses: Vec<(Point, f64)> = Vec::with_capacity(points.len());
+        for &p in &points {
+            poses.extend(candidate_angles(scene, i, p).into_iter().map(|a| (p, a)));
+        }
         // Obstacles never move: candidates on one or with a tunnel through one go at once.
         if !scene.obstacles().is_empty() {
-            let r = scene.radii[i];
-            points.retain(|&p| {
-                scene.disc_clear_of_obstacles(p, r, BUFFER_TOL)
-                    && scene.tunnel_clear_of_obstacles(&scene.tunnel(p, i), BUFFER_TOL)
+            poses.retain(|&(p, a)| {
+                scene.obstacle_overlapping_at(i, p, a, BUFFER_TOL).is_none()
+                    && scene.tunnel_clear_of_obstacles(&scene.tunnel_at(i, p, a), BUFFER_TOL)
             });
         }
         let goal = scene.goals[i];
         // Shortest detour first; a stable sort on the distance's bits (non-negative floats
         // order like their bits) keeps the drawing order among equal detours.
-        let mut keyed: Vec<(u64, Point)> = points
+        let mut keyed: Vec<(u64, (Point, f64))> = poses
             .iter()
-            .map(|&p| (((p - here).length() + (goal - p).length()).to_bits(), p))
+            .map(|&(p, a)| {
+                let detour = (p - here.0).length() + (goal - p).length();
+                (detour.to_bits(), (p, a))
+            })
             .collect();
         keyed.sort_by_key(|&(k, _)| k);
         grid.clear();
-        grid.extend(keyed.into_iter().map(|(_, p)| (p, scene.tunnel(p, i))));
+        grid.extend(
+            keyed
+                .into_iter()
+                .map(|(_, (p, a))| (p, a, scene.tunnel_at(i, p, a))),
+        );
         *cached_here = here;
     }
     let window = Window::new(now, wait);
-    let mut longest: Option<(Point, usize)> = None;
+    let mut longest: Option<((Point, f64), usize)> = None;
     // With `spread`, one of the few shortest-detour buffers that fit is taken at random, so
     // that different schedules also try different buffers.
-    let mut fitting: SmallVec<[Point; 4]> = SmallVec::new();
-    for (b, tb) in grid.iter() {
-        let b = *b;
+    let mut fitting: SmallVec<[(Point, f64); 4]> = SmallVec::new();
+    for (b, ba, tb) in grid.iter() {
+        let b = (*b, *ba);
         match window.fits(scene, b, tb) {
             Fit::Full if !spread => return Some((b, Fit::Full)),
             Fit::Full => {
@@ -503,18 +552,18 @@ fn pick_buffer<R: Rng + ?Sized>(
 
 /// What a buffer for object `i` must stay clear of while it waits (entered now, in arrangement
 /// `pos`, before the event at index `from` of the order, and left at its arrival at index `t2`):
-/// the discs standing now, and for every event in between the tunnels and goal it uses, with the
-/// positions known at the arrival. Built once per choice of buffer, so that checking each
+/// the objects standing now, and for every event in between the tunnels and goal it uses, with
+/// the poses known at the arrival. Built once per choice of buffer, so that checking each
 /// candidate constructs no tunnel but its own.
 struct Window {
     object: usize,
-    /// Discs other than the object's own, where they stand now.
-    now: Vec<(Point, f64)>,
+    /// Objects other than the object itself, where they stand now.
+    now: Vec<Body>,
     /// The events in between.
     steps: Vec<Step>,
-    /// Discs known to stand somewhere at the arrival (objects waiting in buffers chosen later are
-    /// unknown and skipped: their buffers are checked against this one when they are chosen).
-    end: Vec<(Point, f64)>,
+    /// Objects known to stand somewhere at the arrival (objects waiting in buffers chosen later
+    /// are unknown and skipped: their buffers are checked against this one when they are chosen).
+    end: Vec<Body>,
     /// Index of the arrival.
     t2: usize,
 }
@@ -525,8 +574,8 @@ struct Step {
     idx: usize,
     /// The picking tunnel of its object where that is known to stand.
     pick: Option<Tunnel>,
-    /// For an event that takes a goal: the goal's tunnel, centre and radius.
-    goal: Option<(Tunnel, Point, f64)>,
+    /// For an event that takes a goal: the goal's tunnel and the object's shape there.
+    goal: Option<(Tunnel, Body)>,
     /// Whether the event is another object's.
     other: bool,
     /// Whether it is another object's shift rather than an event of the order.
@@ -541,19 +590,21 @@ impl Window {
             order,
             shifts,
             pos,
+            ang,
         } = *now;
         let Wait {
             object: i,
             from,
             until: t2,
         } = wait;
-        let mut known: Vec<Option<Point>> = pos.iter().map(|&p| Some(p)).collect();
-        let others = |known: &[Option<Point>]| -> Vec<(Point, f64)> {
+        let mut known: Vec<Option<(Point, f64)>> =
+            pos.iter().zip(ang).map(|(&p, &a)| Some((p, a))).collect();
+        let others = |known: &[Option<(Point, f64)>]| -> Vec<Body> {
             known
                 .iter()
                 .enumerate()
                 .filter(|&(j, _)| j != i)
-                .filter_map(|(j, q)| q.map(|q| (q, scene.radii[j])))
+                .filter_map(|(j, q)| q.map(|(q, a)| scene.body(j, q, a)))
                 .collect()
         };
         let now = others(&known);
@@ -561,12 +612,12 @@ impl Window {
         for (idx, &y) in order.iter().enumerate().take(t2).skip(from) {
             let e = events[y];
             let j = e.object;
-            let pick = known[j].map(|p| scene.tunnel(p, j));
+            let pick = known[j].map(|(p, a)| scene.tunnel_at(j, p, a));
             let goal = match e.kind {
                 Kind::Move | Kind::Arrive => {
-                    let g = scene.goals[j];
-                    known[j] = Some(g);
-                    Some((scene.tunnel(g, j), g, scene.radii[j]))
+                    let (g, ga) = (scene.goals[j], goal_angle(scene, j));
+                    known[j] = Some((g, ga));
+                    Some((scene.tunnel_at(j, g, ga), scene.body(j, g, ga)))
                 }
                 Kind::Leave => {
                     known[j] = None;
@@ -587,7 +638,7 @@ impl Window {
             if j != i && (from..t2).contains(&time) {
                 steps.push(Step {
                     idx: time,
-                    pick: Some(scene.tunnel(pos[j], j)),
+                    pick: Some(scene.tunnel_at(j, pos[j], ang[j])),
                     goal: None,
                     other: true,
                     shift: true,
@@ -609,36 +660,36 @@ impl Window {
     /// How long the object may wait at `b` (whose tunnel is `tb`): `b` must overlap nothing and
     /// block no tunnel of the events in between, and its own tunnel must be free when it is
     /// entered and when it is left.
-    fn fits(&self, scene: &Scene, b: Point, tb: &Tunnel) -> Fit {
+    fn fits(&self, scene: &Scene, (b, ba): (Point, f64), tb: &Tunnel) -> Fit {
         let i = self.object;
-        let r = scene.radii[i];
-        if !scene.inside(i, b, BUFFER_TOL)
+        let body = scene.body(i, b, ba);
+        if !scene.inside_at(i, b, ba, BUFFER_TOL)
             || !scene.tunnel_clear_of_walls(tb, BUFFER_TOL)
-            || self.now.iter().any(|&(q, rq)| {
-                tb.blocked_by(q, rq, BUFFER_TOL) || discs_overlap(b, r, q, rq, BUFFER_TOL)
-            })
+            || self
+                .now
+                .iter()
+                .any(|q| q.blocks_tunnel(tb, BUFFER_TOL) || body.overlaps(q, BUFFER_TOL))
         {
             return Fit::No;
         }
         for step in &self.steps {
-            if step.pick.is_some_and(|t| t.blocked_by(b, r, BUFFER_TOL)) {
+            if step
+                .pick
+                .is_some_and(|t| body.blocks_tunnel(&t, BUFFER_TOL))
+            {
                 return Fit::Until(step.idx);
             }
             // `b` must not be in the way of the event, and the goal taken must not close `b`'s
             // own tunnel (the object could then neither shift nor arrive).
-            if let Some((tg, g, rg)) = step.goal
-                && (tg.blocked_by(b, r, BUFFER_TOL)
-                    || discs_overlap(b, r, g, rg, BUFFER_TOL)
-                    || (step.other && tb.blocked_by(g, rg, BUFFER_TOL)))
+            if let Some((tg, g)) = &step.goal
+                && (body.blocks_tunnel(tg, BUFFER_TOL)
+                    || body.overlaps(g, BUFFER_TOL)
+                    || (step.other && g.blocks_tunnel(tb, BUFFER_TOL)))
             {
                 return Fit::Until(step.idx);
             }
         }
-        if self
-            .end
-            .iter()
-            .all(|&(q, rq)| !tb.blocked_by(q, rq, BUFFER_TOL))
-        {
+        if self.end.iter().all(|q| !q.blocks_tunnel(tb, BUFFER_TOL)) {
             Fit::Full
         } else {
             Fit::Until(self.t2)
@@ -746,7 +797,7 @@ pub fn tight_plan<R: Rng + ?Sized>(
     let n = scene.len();
     let conflicts = Conflicts::new(scene);
     let mut best: Option<Progress> = None;
-    let mut grids: GridCache = vec![(Point::ZERO, Vec::new()); n];
+    let mut grids: GridCache = vec![((Point::ZERO, 0.0), Vec::new()); n];
     let n_off = conflicts.off.iter().filter(|&&o| o).count();
     let past_deadline = || {
         deadline.is_some_and(|d| Instant::now() >= d)
@@ -977,11 +1028,14 @@ mod tests {
                 } else {
                     // A partial schedule is a valid prefix: replaying it must succeed.
                     let mut pos = s.starts.clone();
+                    let mut ang = s.start_angles.clone();
                     for (t, a) in p.actions.iter().enumerate() {
-                        check_action(&s, &pos, &s.start_angles, t, a).unwrap();
+                        check_action(&s, &pos, &ang, t, a).unwrap();
                         pos[a.object] = a.to;
+                        ang[a.object] = a.to_angle;
                     }
                     assert_eq!(pos, p.positions);
+                    assert_eq!(ang, p.angles);
                 }
             }
         }

@@ -347,6 +347,10 @@ impl Planner for PertsCirs {
         "perts-cirs"
     }
 
+    fn refuses(&self, scene: &Scene) -> Option<String> {
+        crate::planners::baselines::refuse_boxes(scene, self.name())
+    }
+
     fn plan(
         &self,
         scene: &Scene,

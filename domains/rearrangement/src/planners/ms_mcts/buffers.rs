@@ -9,7 +9,10 @@
 
 use rand::Rng;
 
-use crate::geometry::{BUFFER_TOL, Point, Tunnel, TunnelProbe, discs_overlap};
+use smallvec::SmallVec;
+
+use crate::body::{ANGLE_TOL, Body, ObjectShape, normalize_angle, same_angle};
+use crate::geometry::{BUFFER_TOL, Point, Tunnel, TunnelProbe, discs_overlap, inside_floor};
 use crate::scene::Scene;
 
 /// How candidates are laid out.
@@ -44,7 +47,9 @@ pub fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
 
 /// The candidate set `P` of Algorithm 1 for object `i`: the grid of spacing
 /// `params.spacing * r` over the floor, each point moved by `N(0, (params.sigma * r)^2 I)`,
-/// keeping the points whose disc lies inside the floor (with the buffer margin).
+/// keeping the points whose disc lies inside the floor (with the buffer margin). For a box `r`
+/// is its circumradius, and a point is kept when the disc of its smaller half extent lies
+/// inside (some angle may fit there; each pose is checked on its own later).
 pub fn jittered_grid<R: Rng + ?Sized>(
     scene: &Scene,
     i: usize,
@@ -64,7 +69,11 @@ pub fn jittered_grid<R: Rng + ?Sized>(
                 p.x += sigma * standard_normal(rng);
                 p.y += sigma * standard_normal(rng);
             }
-            if scene.inside(i, p, BUFFER_TOL) {
+            let inside = match box_half(scene, i) {
+                Some(h) => inside_floor(p, h[0].min(h[1]), scene.width, scene.depth, BUFFER_TOL),
+                None => scene.inside(i, p, BUFFER_TOL),
+            };
+            if inside {
                 out.push(p);
             }
         }
@@ -156,6 +165,65 @@ pub struct BufferProposer {
     others: Vec<Other>,
     object: usize,
     shadow: Vec<(Point, f64)>,
+    /// The posed scan (scenes with boxes): the active set's candidate poses, nearest point
+    /// first, each point's angles in [`candidate_angles`] order, with their cached checks; the
+    /// other objects' bodies; the shadow bodies.
+    posed: Vec<PosedCandidate>,
+    posed_others: Vec<Body>,
+    posed_shadow: Vec<Body>,
+}
+
+/// A candidate pose of the posed scan: a point of the active set and an angle.
+#[derive(Debug, Clone, Copy)]
+struct PosedCandidate {
+    idx: u32,
+    angle: f64,
+    base: u8,
+    blocked_at: u8,
+}
+
+/// The half extents of object `i` when it is a box.
+#[inline]
+pub(crate) fn box_half(scene: &Scene, i: usize) -> Option<[f64; 2]> {
+    match scene.shapes.get(i) {
+        Some(ObjectShape::Box { half_extents }) => Some(*half_extents),
+        _ => None,
+    }
+}
+
+/// The angles a buffer of object `i` at `p` may take, in the order they are tried
+/// (docs/MODEL.md, *Movable boxes*): for a box of half extents `(a, b)` reached along the
+/// direction angle `theta` from the home, the angle that makes its support across the arm
+/// `e_perp` smallest (its longer side along the arm: `theta`, or `theta + pi/2` when `b > a`),
+/// its goal angle, its start angle, and the angle that makes its support along the arm `e_par`
+/// smallest; repeated angles (the same modulo the box's symmetry) once. A disc: `[0]`.
+pub fn candidate_angles(scene: &Scene, i: usize, p: Point) -> SmallVec<[f64; 4]> {
+    let mut out: SmallVec<[f64; 4]> = SmallVec::new();
+    let Some(half) = box_half(scene, i) else {
+        out.push(0.0);
+        return out;
+    };
+    let d = p - scene.home;
+    let theta = d.y.atan2(d.x);
+    let turned = theta + std::f64::consts::FRAC_PI_2;
+    let (narrow, short) = if half[1] <= half[0] {
+        (theta, turned)
+    } else {
+        (turned, theta)
+    };
+    let goal = scene.goal_angles.get(i).copied().unwrap_or(0.0);
+    let start = scene.start_angles.get(i).copied().unwrap_or(0.0);
+    for a in [
+        normalize_angle(narrow, half),
+        goal,
+        start,
+        normalize_angle(short, half),
+    ] {
+        if !out.iter().any(|&b| same_angle(a, b, half, ANGLE_TOL)) {
+            out.push(a);
+        }
+    }
+    out
 }
 
 /// What a proposal must respect, besides the arrangement.
@@ -184,6 +252,9 @@ impl BufferProposer {
             others: Vec::new(),
             object: 0,
             shadow: Vec::new(),
+            posed: Vec::new(),
+            posed_others: Vec::new(),
+            posed_shadow: Vec::new(),
         }
     }
 
@@ -361,6 +432,201 @@ impl BufferProposer {
         }
         out.extend(best.iter().map(|c| points[c.idx as usize]));
     }
+}
+
+impl BufferProposer {
+    /// The posed counterpart of [`BufferProposer::prepare`] and
+    /// [`BufferProposer::prepare_pooled`] for scenes with boxes (docs/MODEL.md, *Movable
+    /// boxes*): the candidate set is drawn the same way (a fresh one, or with `pooled` one of
+    /// the object's pooled sets), and every point gets the angles of [`candidate_angles`]; the
+    /// other objects stand at `positions` with `angles`, and `shadow` holds the bodies the
+    /// buffer's own tunnel must avoid.
+    #[allow(clippy::too_many_arguments)]
+    pub fn prepare_posed<R: Rng + ?Sized>(
+        &mut self,
+        scene: &Scene,
+        positions: &[Point],
+        angles: &[f64],
+        i: usize,
+        shadow: &[Body],
+        pooled: bool,
+        rng: &mut R,
+    ) {
+        if pooled {
+            if self.pool.len() < scene.len() {
+                self.pool.resize(scene.len(), Vec::new());
+            }
+            if self.pool[i].is_empty() {
+                for _ in 0..POOL {
+                    let mut set = CandidateSet::default();
+                    set.draw(scene, i, &self.params, rng, false);
+                    self.pool[i].push(set);
+                }
+            }
+            let pick = (rng.next_u64() % POOL as u64) as usize;
+            self.source = Source::Pool(i, pick);
+        } else {
+            self.fresh.draw(scene, i, &self.params, rng, false);
+            self.source = Source::Fresh;
+        }
+        let points = &active(self.source, &self.fresh, &self.pool).points;
+        let here = positions[i];
+        let mut order: Vec<(u64, u32)> = points
+            .iter()
+            .enumerate()
+            .map(|(idx, &p)| ((p - here).length_squared().to_bits(), idx as u32))
+            .collect();
+        order.sort_by(|a, b| {
+            a.0.cmp(&b.0).then_with(|| {
+                let (pa, pb) = (points[a.1 as usize], points[b.1 as usize]);
+                pa.y.total_cmp(&pb.y).then(pa.x.total_cmp(&pb.x))
+            })
+        });
+        self.posed.clear();
+        for &(_, idx) in &order {
+            for a in candidate_angles(scene, i, points[idx as usize]) {
+                self.posed.push(PosedCandidate {
+                    idx,
+                    angle: a,
+                    base: UNCHECKED,
+                    blocked_at: UNCHECKED,
+                });
+            }
+        }
+        self.posed_others.clear();
+        self.posed_others.extend(
+            (0..positions.len())
+                .filter(|&j| j != i)
+                .map(|j| scene.body(j, positions[j], angles.get(j).copied().unwrap_or(0.0))),
+        );
+        self.posed_shadow.clear();
+        self.posed_shadow.extend_from_slice(shadow);
+        self.object = i;
+    }
+
+    /// The posed counterpart of [`BufferProposer::scan_prefix`]: pushes onto `out` at most `m`
+    /// admissible poses `(centre, angle)` with the first `len` tunnels of `keep_all` kept free,
+    /// nearest point first, at most one angle per point (the first of [`candidate_angles`] that
+    /// is admissible). Every scan after one [`BufferProposer::prepare_posed`] must pass the same
+    /// `keep_all` (each pose's first blocked tunnel in it is cached).
+    pub fn scan_posed(
+        &mut self,
+        scene: &Scene,
+        keep_all: &[Tunnel],
+        len: usize,
+        out: &mut Vec<(Point, f64)>,
+    ) {
+        let m = self.params.max_candidates;
+        if m == 0 {
+            return;
+        }
+        let points = &active(self.source, &self.fresh, &self.pool).points;
+        let i = self.object;
+        let mut found = 0;
+        let mut last_taken = u32::MAX;
+        for c in self.posed.iter_mut() {
+            if c.idx == last_taken || c.base == REJECTED {
+                continue;
+            }
+            let p = points[c.idx as usize];
+            if c.blocked_at == UNCHECKED || c.base == UNCHECKED {
+                let body = scene.body(i, p, c.angle);
+                if c.blocked_at == UNCHECKED {
+                    let first = keep_all
+                        .iter()
+                        .position(|t| body.blocks_tunnel(t, BUFFER_TOL))
+                        .unwrap_or(keep_all.len());
+                    c.blocked_at = first.min(usize::from(UNCHECKED) - 1) as u8;
+                }
+                if usize::from(c.blocked_at) < len {
+                    continue;
+                }
+                if c.base == UNCHECKED {
+                    let ok = posed_base_admissible(
+                        scene,
+                        i,
+                        p,
+                        c.angle,
+                        &body,
+                        &self.posed_others,
+                        &self.posed_shadow,
+                    );
+                    c.base = if ok { ACCEPTED } else { REJECTED };
+                }
+            }
+            if usize::from(c.blocked_at) < len || c.base != ACCEPTED {
+                continue;
+            }
+            out.push((p, c.angle));
+            last_taken = c.idx;
+            found += 1;
+            if found == m {
+                return;
+            }
+        }
+    }
+}
+
+/// Whether object `i` at pose `(p, a)` (its shape `body`) is admissible apart from the tunnels
+/// to keep free: inside the floor, its placing tunnel clear of walls and obstacles, no obstacle
+/// under it, overlapping none of `others` and its placing tunnel blocked by none of them nor
+/// by the `shadow` bodies (all with the buffer margin).
+fn posed_base_admissible(
+    scene: &Scene,
+    i: usize,
+    p: Point,
+    a: f64,
+    body: &Body,
+    others: &[Body],
+    shadow: &[Body],
+) -> bool {
+    if !scene.inside_at(i, p, a, BUFFER_TOL) {
+        return false;
+    }
+    let place = scene.tunnel_at(i, p, a);
+    if !scene.tunnel_clear_of_walls(&place, BUFFER_TOL) {
+        return false;
+    }
+    if !scene.obstacles().is_empty()
+        && (scene
+            .obstacles()
+            .iter()
+            .any(|o| body.overlaps_obstacle(o, BUFFER_TOL))
+            || !scene.tunnel_clear_of_obstacles(&place, BUFFER_TOL))
+    {
+        return false;
+    }
+    for o in others {
+        if body.overlaps(o, BUFFER_TOL) || o.blocks_tunnel(&place, BUFFER_TOL) {
+            return false;
+        }
+    }
+    !shadow.iter().any(|b| b.blocks_tunnel(&place, BUFFER_TOL))
+}
+
+/// [`admissible`] with poses (scenes with boxes): object `i` at pose `(p, a)` in the
+/// arrangement `positions`, `angles`, keeping `keep_free` free, its placing tunnel clear of the
+/// `shadow` bodies.
+#[allow(clippy::too_many_arguments)]
+pub fn admissible_at(
+    scene: &Scene,
+    positions: &[Point],
+    angles: &[f64],
+    i: usize,
+    p: Point,
+    a: f64,
+    keep_free: &[Tunnel],
+    shadow: &[Body],
+) -> bool {
+    let body = scene.body(i, p, a);
+    if keep_free.iter().any(|t| body.blocks_tunnel(t, BUFFER_TOL)) {
+        return false;
+    }
+    let others: SmallVec<[Body; 8]> = (0..positions.len())
+        .filter(|&j| j != i)
+        .map(|j| scene.body(j, positions[j], angles.get(j).copied().unwrap_or(0.0)))
+        .collect();
+    posed_base_admissible(scene, i, p, a, &body, &others, shadow)
 }
 
 /// Checks candidate `c` unless `best` (the nearest admissible candidates so far, nearest first,

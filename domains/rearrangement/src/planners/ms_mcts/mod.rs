@@ -452,7 +452,12 @@ impl MsMcts {
                 Err(f) => return Attempt::Failed(f),
             };
             for m in &moves {
-                actions.push(Action::new(m.object, state.pos[m.object], m.to));
+                let o = m.object;
+                actions.push(if scene.is_box(o) {
+                    Action::posed(o, state.pos[o], state.ang[o], m.to, m.angle)
+                } else {
+                    Action::new(o, state.pos[o], m.to)
+                });
                 state.apply(m);
             }
         }
@@ -590,6 +595,7 @@ impl Planner for MsMcts {
                 } else {
                     let mut state = Arrangement::start(scene);
                     state.pos = progress.positions.iter().copied().collect();
+                    state.ang = progress.angles.iter().copied().collect();
                     state.buffered = (0..scene.len())
                         .filter(|&i| progress.buffered[i])
                         .fold(0, |m, i| m | 1 << i);

@@ -10,16 +10,18 @@ use crate::plan::Action;
 use crate::planners::check::plan_ok;
 use crate::scene::Scene;
 
-/// Step 1: `(o, a, b), (o, b, c)` becomes `(o, a, c)`, or nothing when `a = c`. Always valid:
-/// the merged action picks through the first action's picking tunnel and places through the
-/// second's placing tunnel, with every other object where it was.
+/// Step 1: `(o, a, b), (o, b, c)` becomes `(o, a, c)`, or nothing when `a = c` (for a box:
+/// the same pose, position and angle). Always valid: the merged action picks through the first
+/// action's picking tunnel and places through the second's placing tunnel, with every other
+/// object where it was.
 pub fn merge_consecutive(actions: &[Action]) -> Vec<Action> {
     let mut out: Vec<Action> = Vec::with_capacity(actions.len());
     for &a in actions {
         match out.last_mut() {
             Some(last) if last.object == a.object => {
                 last.to = a.to;
-                if same_position(last.from, last.to, 0.0) {
+                last.to_angle = a.to_angle;
+                if same_position(last.from, last.to, 0.0) && last.from_angle == last.to_angle {
                     out.pop();
                 }
             }
@@ -52,12 +54,14 @@ pub fn merge_pairs(scene: &Scene, actions: &[Action], stop: &dyn Fn() -> bool) -
             let early = {
                 let mut c = plan.clone();
                 c[t].to = plan[u].to;
+                c[t].to_angle = plan[u].to_angle;
                 c.remove(u);
                 c
             };
             let late = {
                 let mut c = plan.clone();
                 c[u].from = plan[t].from;
+                c[u].from_angle = plan[t].from_angle;
                 c.remove(t);
                 c
             };

@@ -6,16 +6,19 @@
 use mcts::{Domain, SearchRng};
 use smallvec::SmallVec;
 
-use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap, same_position};
-use crate::planners::ms_mcts::buffers::{BufferProposer, Constraints, admissible};
+use crate::body::Body;
+use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel};
+use crate::planners::ms_mcts::buffers::{BufferProposer, Constraints, admissible, admissible_at};
 use crate::scene::Scene;
 use rand::Rng;
 
-/// Positions of all objects, and which of them stand at a position the planner chose.
+/// Poses of all objects, and which of them stand at a pose the planner chose.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Arrangement {
     /// Centre of every object, by scene index.
     pub pos: SmallVec<[Point; 8]>,
+    /// Angle of every object (0 for a disc; docs/MODEL.md, *Movable boxes*).
+    pub ang: SmallVec<[f64; 8]>,
     /// Bit `i` is set when object `i` stands in a buffer (a planner-chosen position); such
     /// positions are checked with the stricter [`BUFFER_TOL`].
     pub buffered: u64,
@@ -26,6 +29,7 @@ impl Arrangement {
     pub fn start(scene: &Scene) -> Self {
         Arrangement {
             pos: scene.starts.iter().copied().collect(),
+            ang: (0..scene.len()).map(|i| start_angle(scene, i)).collect(),
             buffered: 0,
         }
     }
@@ -37,6 +41,7 @@ impl Arrangement {
     /// The arrangement after `m`.
     pub fn apply(&mut self, m: &Move) {
         self.pos[m.object] = m.to;
+        self.ang[m.object] = m.angle;
         if m.buffer {
             self.buffered |= 1 << m.object;
         } else {
@@ -52,6 +57,8 @@ pub struct Move {
     pub object: usize,
     /// Where it goes.
     pub to: Point,
+    /// The angle it gets there (0 for a disc; a box's goal angle at its goal).
+    pub angle: f64,
     /// Whether `to` is a buffer (planner-chosen) rather than the object's goal.
     pub buffer: bool,
 }
@@ -103,6 +110,9 @@ pub struct Stage<'a> {
     ok: usize,
     params: StageParams,
     penalty: f64,
+    /// Whether the scene has boxes: buffers are then poses, proposed with the pose-aware
+    /// predicates (a scene of discs takes the disc fast paths, exactly as before boxes).
+    posed: bool,
 }
 
 impl<'a> std::ops::Deref for StageDomain<'a> {
@@ -116,6 +126,7 @@ impl<'a> std::ops::Deref for StageDomain<'a> {
 struct Scratch {
     keep: Vec<Tunnel>,
     points: Vec<Point>,
+    poses: Vec<(Point, f64)>,
 }
 
 impl<'a> StageDomain<'a> {
@@ -141,6 +152,7 @@ impl<'a> StageDomain<'a> {
                 ok: order[k],
                 params,
                 penalty: n * scene.width.max(scene.depth),
+                posed: scene.has_boxes(),
             },
             proposer,
             scratch: Scratch::default(),
@@ -183,12 +195,21 @@ impl Stage<'_> {
         !self.scene.tunnel_clear_of_walls(t, TOL)
             || !self.scene.tunnel_clear_of_obstacles(t, TOL)
             || (0..s.pos.len()).any(|j| {
-                j != mover && t.blocked_by(s.pos[j], self.scene.radii[j], self.tol(s, fixed, j))
+                j != mover
+                    && self
+                        .scene
+                        .blocks_at(t, j, s.pos[j], s.ang[j], self.tol(s, fixed, j))
             })
     }
 
     fn pick_tunnel(&self, s: &Arrangement, i: usize) -> Tunnel {
-        self.scene.tunnel(s.pos[i], i)
+        self.scene.tunnel_at(i, s.pos[i], s.ang[i])
+    }
+
+    /// The placing tunnel of `o_k`'s goal pose.
+    fn goal_tunnel(&self) -> Tunnel {
+        let (sc, ok) = (self.scene, self.ok);
+        sc.tunnel_at(ok, sc.goals[ok], goal_angle(sc, ok))
     }
 
     /// Objects not yet placed (other than `o_k`) that stand in `o_k`'s picking or placing
@@ -200,14 +221,13 @@ impl Stage<'_> {
         let sc = self.scene;
         let ok = self.ok;
         let pick = self.pick_tunnel(s, ok);
-        let place = sc.tunnel(sc.goals[ok], ok);
+        let place = self.goal_tunnel();
         let pick_fixed = !s.is_buffered(ok);
         let mut out: SmallVec<[usize; 8]> = SmallVec::new();
         for &j in &self.order[self.k + 1..] {
-            let q = s.pos[j];
-            let r = sc.radii[j];
-            let in_pick = pick.blocked_by(q, r, self.tol(s, pick_fixed, j));
-            let in_place = place.blocked_by(q, r, self.tol(s, true, j));
+            let (q, a) = (s.pos[j], s.ang[j]);
+            let in_pick = sc.blocks_at(&pick, j, q, a, self.tol(s, pick_fixed, j));
+            let in_place = sc.blocks_at(&place, j, q, a, self.tol(s, true, j));
             let on_goal = self.on_goal(s, j);
             let cut_off = self.cut_off(s, j);
             if in_pick || in_place || on_goal || cut_off {
@@ -221,11 +241,13 @@ impl Stage<'_> {
     /// `o_k` to its goal).
     fn on_goal(&self, s: &Arrangement, j: usize) -> bool {
         let (sc, ok) = (self.scene, self.ok);
-        discs_overlap(
+        sc.overlap_at(
+            ok,
             sc.goals[ok],
-            sc.radii[ok],
+            goal_angle(sc, ok),
+            j,
             s.pos[j],
-            sc.radii[j],
+            s.ang[j],
             self.tol(s, true, j),
         )
     }
@@ -234,14 +256,19 @@ impl Stage<'_> {
     fn cut_off(&self, s: &Arrangement, j: usize) -> bool {
         let (sc, ok) = (self.scene, self.ok);
         let tol = if s.is_buffered(j) { BUFFER_TOL } else { TOL };
-        self.pick_tunnel(s, j)
-            .blocked_by(sc.goals[ok], sc.radii[ok], tol)
+        sc.blocks_at(
+            &self.pick_tunnel(s, j),
+            ok,
+            sc.goals[ok],
+            goal_angle(sc, ok),
+            tol,
+        )
     }
 
     /// Whether `o_k` stands at its goal and leaves every unplaced object reachable.
     fn stage_done(&self, s: &Arrangement) -> bool {
         let ok = self.ok;
-        if !same_position(s.pos[ok], self.scene.goals[ok], TOL) {
+        if !self.scene.at_goal_pose(ok, s.pos[ok], s.ang[ok]) {
             return false;
         }
         self.order[self.k + 1..]
@@ -267,13 +294,25 @@ impl StageDomain<'_> {
         let StageDomain {
             stage: st,
             proposer,
-            scratch: Scratch { keep, points },
+            scratch:
+                Scratch {
+                    keep,
+                    points,
+                    poses,
+                },
         } = self;
         let sc = st.scene;
         let ok = st.ok;
+        let posed = st.posed;
         let goal_disc = [(sc.goals[ok], sc.radii[ok])];
-        let shadow: &[(Point, f64)] = if i == ok { &[] } else { &goal_disc };
-        if rollout {
+        let shadow: &[(Point, f64)] = if i == ok || posed { &[] } else { &goal_disc };
+        let goal_body = [sc.body(ok, sc.goals[ok], goal_angle(sc, ok))];
+        let shadow_bodies: &[Body] = if i == ok || !posed { &[] } else { &goal_body };
+        if posed {
+            // A scene with boxes: candidates are poses (docs/MODEL.md, *Movable boxes*), judged
+            // with the pose-aware predicates.
+            proposer.prepare_posed(sc, &s.pos, &s.ang, i, shadow_bodies, rollout, rng);
+        } else if rollout {
             // Rollouts pick one of a few candidate sets drawn per object instead of drawing a
             // fresh one, which makes them several times cheaper (expansion always draws fresh
             // candidates, as Algorithm 1 does).
@@ -288,7 +327,7 @@ impl StageDomain<'_> {
         keep.clear();
         if i != ok {
             keep.push(st.pick_tunnel(s, ok));
-            keep.push(sc.tunnel(sc.goals[ok], ok));
+            keep.push(st.goal_tunnel());
         }
         if let Some(e) = extra
             && e != i
@@ -308,34 +347,54 @@ impl StageDomain<'_> {
         level_len.reverse();
         level_len.push(base);
         for &len in &level_len {
-            points.clear();
             let mut found = false;
-            if st.params.goal_first
-                && i != ok
-                && !same_position(s.pos[i], sc.goals[i], TOL)
-                && admissible(
-                    sc,
-                    &s.pos,
-                    i,
-                    sc.goals[i],
-                    Constraints {
-                        keep_free: &keep[..len],
-                        shadow,
-                    },
-                )
-            {
-                out.push(Move {
-                    object: i,
-                    to: sc.goals[i],
-                    buffer: false,
-                });
-                found = true;
+            if st.params.goal_first && i != ok && !sc.at_goal_pose(i, s.pos[i], s.ang[i]) {
+                let (g, ga) = (sc.goals[i], goal_angle(sc, i));
+                let fits = if posed {
+                    admissible_at(sc, &s.pos, &s.ang, i, g, ga, &keep[..len], shadow_bodies)
+                } else {
+                    admissible(
+                        sc,
+                        &s.pos,
+                        i,
+                        g,
+                        Constraints {
+                            keep_free: &keep[..len],
+                            shadow,
+                        },
+                    )
+                };
+                if fits {
+                    out.push(Move {
+                        object: i,
+                        to: g,
+                        angle: ga,
+                        buffer: false,
+                    });
+                    found = true;
+                }
             }
+            if posed {
+                poses.clear();
+                proposer.scan_posed(sc, keep, len, poses);
+                if found || !poses.is_empty() {
+                    out.extend(poses.iter().map(|&(p, a)| Move {
+                        object: i,
+                        to: p,
+                        angle: a,
+                        buffer: true,
+                    }));
+                    return true;
+                }
+                continue;
+            }
+            points.clear();
             proposer.scan_prefix(sc, keep, len, points);
             if found || !points.is_empty() {
                 out.extend(points.iter().map(|&p| Move {
                     object: i,
                     to: p,
+                    angle: 0.0,
                     buffer: true,
                 }));
                 return true;
@@ -363,7 +422,7 @@ impl StageDomain<'_> {
         if blockers.is_empty() {
             // Line 29: the subgoal is reachable in one move.
             let pick = self.pick_tunnel(s, ok);
-            let place = sc.tunnel(sc.goals[ok], ok);
+            let place = self.goal_tunnel();
             // Rule 2 as well as rules 3 and 4: no object (static ones included) on the goal.
             if !self.tunnel_blocked(s, &pick, !s.is_buffered(ok), ok)
                 && !self.tunnel_blocked(s, &place, true, ok)
@@ -372,6 +431,7 @@ impl StageDomain<'_> {
                 out.push(Move {
                     object: ok,
                     to: sc.goals[ok],
+                    angle: goal_angle(sc, ok),
                     buffer: false,
                 });
             }
@@ -455,7 +515,7 @@ impl StageDomain<'_> {
                 let fixed = !s.is_buffered(i);
                 let mut pick_blockers: SmallVec<[usize; 8]> = (0..s.pos.len())
                     .filter(|&j| {
-                        j != i && t.blocked_by(s.pos[j], sc.radii[j], self.tol(s, fixed, j))
+                        j != i && sc.blocks_at(&t, j, s.pos[j], s.ang[j], self.tol(s, fixed, j))
                     })
                     .collect();
                 if rollout && self.params.shuffle_pick_blockers {
@@ -575,9 +635,21 @@ pub fn goal_blocked_by_static(
     s: &Arrangement,
 ) -> Option<usize> {
     let ok = order[k];
-    let t = scene.tunnel(scene.goals[ok], ok);
+    let t = scene.tunnel_at(ok, scene.goals[ok], goal_angle(scene, ok));
     order[..k]
         .iter()
         .copied()
-        .find(|&j| t.blocked_by(s.pos[j], scene.radii[j], TOL))
+        .find(|&j| scene.blocks_at(&t, j, s.pos[j], s.ang[j], TOL))
+}
+
+/// Object `i`'s start angle (0 for a disc).
+#[inline]
+pub(crate) fn start_angle(scene: &Scene, i: usize) -> f64 {
+    scene.start_angles.get(i).copied().unwrap_or(0.0)
+}
+
+/// Object `i`'s goal angle (0 for a disc).
+#[inline]
+pub(crate) fn goal_angle(scene: &Scene, i: usize) -> f64 {
+    scene.goal_angles.get(i).copied().unwrap_or(0.0)
 }
