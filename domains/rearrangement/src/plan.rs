@@ -218,7 +218,8 @@ pub struct PlanFile {
     /// the end: `"proven-on-candidates"` or `"best-found"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimality_distance: Option<String>,
-    /// The candidate set the certificate refers to: `"coarse"` or `"fine"` (docs/MODEL.md,
+    /// The candidate set the certificate refers to: `"coarse"` or `"fine"` (`"coarse-poses"`,
+    /// `"fine-poses"` on a scene with boxes; docs/MODEL.md,
     /// *The planners*, `optimal`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimality_candidates: Option<String>,

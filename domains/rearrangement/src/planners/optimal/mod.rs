@@ -31,6 +31,13 @@
 //!   distances (`distance_lower_bound`, [`move_lower_bound`]). When it ends, the order is
 //!   proven over the candidate set; when the budget ends first, the best plan seen is kept.
 //!
+//! - **Boxes.** A box's slots are poses: start pose, goal pose and candidate buffer poses,
+//!   the candidate positions times its goal angle, its start angle and the two angles along and
+//!   across the approach from the home ([`Candidates`]); every relation between slots is the
+//!   pose predicate ([`Scene::tunnel_at`], [`Scene::blocks_at`], [`Scene::overlap_at`]), which
+//!   for discs is the disc predicate itself, so disc scenes plan exactly as before. On a scene
+//!   with boxes the certificate's candidate set is named `coarse-poses` or `fine-poses`.
+//!
 //! The certificate ([`Optimality`]): `proven` when the plan meets a lower bound that holds for
 //! every plan (the tight bound, or the root value of the heuristic); `proven-on-candidates` when
 //! every shorter plan over the candidate set was ruled out; `best-found` when the budget ended
@@ -66,6 +73,10 @@ pub use cost::{Cost, PlanCost, move_lower_bound, plan_cost};
 pub use feedback::min_fvs;
 pub use rules::{Key, MAX_SEARCH_OBJECTS};
 pub use search::{Mode, SearchResult, search};
+
+/// Iterations `ms-mcts-fvs` gets for the upper bound on a scene with boxes when the options
+/// set no iteration budget (the search itself then runs on the options' budget).
+const FVS_ITERATIONS_WITH_BOXES: u64 = 100_000;
 
 /// The planner `optimal`.
 #[derive(Debug, Clone)]
@@ -106,10 +117,20 @@ impl Planner for Optimal {
     ) -> Result<Planned, PlanFailure> {
         let started = Instant::now();
         let fvs = MsMcts::new("ms-mcts-fvs", MsMctsConfig::fvs());
-        let first = PlanOptions {
+        let mut first = PlanOptions {
             anytime: false,
             ..options.clone()
         };
+        if scene.has_boxes() {
+            // On a scene with boxes the `ms-mcts-fvs` plan is only a help (it may find none):
+            // it gets a quarter of the budget, and a bounded one when there is none.
+            first.time_limit = options.time_limit.map(|t| t / 4);
+            first.iterations = Some(
+                options
+                    .iterations
+                    .map_or(FVS_ITERATIONS_WITH_BOXES, |n| n / 4),
+            );
+        }
         let upper = match fvs.plan(scene, &first, seed) {
             // On a scene with boxes the upper bound is the `ms-mcts-fvs` plan only when the
             // judge accepts it; otherwise the search runs without one.
@@ -168,7 +189,10 @@ impl Planner for Optimal {
         };
         // 1. The fewest steps over the coarse set.
         let mut cand = Candidates::new(scene, &self.params);
-        let mut set = "coarse";
+        // On a scene with boxes the names say that a box's candidates are poses (its candidate
+        // positions times the angles of docs/MODEL.md, *What `proven-on-candidates` covers*).
+        let boxes = scene.has_boxes();
+        let mut set = if boxes { "coarse-poses" } else { "coarse" };
         let result = search(
             scene,
             &cand,
@@ -215,7 +239,7 @@ impl Planner for Optimal {
                 }
                 lower = r.lower;
                 cand = more;
-                set = "fine";
+                set = if boxes { "fine-poses" } else { "fine" };
             }
         }
         // 3. The tie-break at the fewest steps, over the set that settled them.

@@ -520,3 +520,285 @@ fn swap_is_proven() {
     assert_eq!(c.level, Optimality::Proven);
     assert_eq!(c.bound, 3);
 }
+
+// Scenes with boxes (docs/MODEL.md, *Movable boxes*): slots are poses.
+
+/// Instance `index` of the paper's suite (seed `seed`, `n` objects) with `boxes` of its objects
+/// made boxes (`None` when the generator keeps any of them a disc).
+fn boxed(n: usize, seed: u64, index: usize, boxes: usize) -> Option<Scene> {
+    let params = crate::generate::SuiteParams::paper();
+    let b = crate::generate::try_instance_with_boxes(&params, n, seed, index, boxes, None).ok()?;
+    (b.kept_discs.is_empty() && b.scene.has_boxes()).then_some(b.scene)
+}
+
+/// On small scenes with boxes (2 and 3 objects, one or two boxes) over a coarse candidate set:
+/// a box's buffers are poses at the listed angles only; the slot-pair rows agree with the
+/// pose predicates; a brute-force breadth-first search over the same moves confirms the
+/// search's optimum, and the heuristic is never above the true distance to the goal of any
+/// arrangement it reaches (the root value is what a `proven` certificate may rest on).
+#[test]
+fn with_boxes_breadth_first_search_confirms_the_optimum_and_the_heuristic() {
+    use crate::body::{ANGLE_TOL, same_angle};
+    let params = OptimalParams {
+        spacing: 8.0,
+        per_class: 1,
+        ..OptimalParams::default()
+    };
+    let (mut checked, mut states) = (0, 0);
+    for (n, boxes, count) in [(2usize, 1usize, 4usize), (2, 2, 4), (3, 1, 2), (3, 3, 2)] {
+        for index in 0..count {
+            let Some(scene) = boxed(n, 11, index, boxes) else {
+                continue;
+            };
+            let cand = Candidates::new(&scene, &params);
+            for i in (0..n).filter(|&i| scene.is_box(i)) {
+                let half = scene.shapes[i].half_extents().unwrap();
+                let home = scene.home;
+                for (p, a) in cand.buffer_poses(i) {
+                    let theta = (p - home).y.atan2((p - home).x);
+                    let listed = [
+                        scene.start_angles[i],
+                        scene.goal_angles[i],
+                        theta,
+                        theta + std::f64::consts::FRAC_PI_2,
+                    ];
+                    assert!(
+                        listed.iter().any(|&b| same_angle(a, b, half, 1e-9)),
+                        "buffer angle {a} at {p:?} is none of {listed:?}"
+                    );
+                    assert!(
+                        !same_angle(a, scene.goal_angles[i], half, ANGLE_TOL) || {
+                            a == scene.goal_angles[i]
+                        }
+                    );
+                }
+            }
+            let h = Heuristic::new(&scene, &cand);
+            for i in 0..n {
+                for j in (0..n).filter(|&j| j != i) {
+                    for p in 0..cand.len(i) as u16 {
+                        for q in 0..cand.len(j) as u16 {
+                            assert_eq!(h.rel(BLOCKS, i, p, j, q), h.blocks(i, p, j, q));
+                            assert_eq!(h.rel(OVERLAPS, i, p, j, q), h.overlaps(i, p, j, q));
+                        }
+                    }
+                }
+            }
+            let start = State::start(&scene);
+            let from_start = bfs(&h, &start);
+            let mut goal = start.clone();
+            for i in 0..n {
+                goal.set(i, GOAL);
+            }
+            let Some(&(optimum, _)) = from_start.get(&goal.slot) else {
+                continue;
+            };
+            let to_goal = bfs(&h, &goal);
+            for (d, st) in to_goal.values() {
+                assert!(h.estimate(st) <= *d, "heuristic above the distance {d}");
+            }
+            states += to_goal.len();
+            let options = PlanOptions {
+                time_limit: None,
+                iterations: None,
+                anytime: false,
+                cancel: None,
+            };
+            let result = search(&scene, &cand, None, &options, None, Mode::StepsThenTieBreak);
+            let actions = result.actions.expect("a plan over the candidates");
+            assert_eq!(actions.len(), optimum, "n={n} boxes={boxes} index={index}");
+            assert!(result.steps_settled && result.distance_settled);
+            let m = validate(&scene, &actions).expect("a valid plan");
+            assert!(m.steps >= lower_bounds(&scene).steps_tight);
+            checked += 1;
+        }
+    }
+    assert!(
+        checked >= 6 && states > 1000,
+        "{checked} scenes, {states} arrangements"
+    );
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 10, ..Default::default() })]
+
+    /// Random scenes of 2 to 4 objects of the paper's suite, some of them boxes: `optimal`'s
+    /// plan (on a node budget) is valid by the validator, its certificate is consistent (a
+    /// `proven` plan meets the tight bound or the heuristic at the start, a bound never above
+    /// the plan), and every box action carries the box's angles.
+    #[test]
+    fn optimal_plans_random_scenes_with_boxes(
+        n in 2usize..5, k in 1usize..5, index in 0usize..40, seed in 0u64..200
+    ) {
+        let Some(scene) = boxed(n, seed, index, k.min(n)) else { return Ok(()) };
+        let options = PlanOptions::iterations(3_000);
+        let p = Optimal::new("optimal", OptimalParams::default()).plan(&scene, &options, seed);
+        if let Ok(p) = p {
+            let m = validate(&scene, &p.actions);
+            proptest::prop_assert!(m.is_ok(), "{:?}", m.err());
+            let c = p.stats.optimality.unwrap();
+            proptest::prop_assert!(c.bound <= p.actions.len());
+            proptest::prop_assert!(c.bound >= lower_bounds(&scene).steps_tight.min(p.actions.len()));
+            if c.level == Optimality::Proven {
+                proptest::prop_assert_eq!(c.bound, p.actions.len());
+            }
+        }
+    }
+}
+
+/// Breadth-first search over the judge's own rules ([`crate::validate::check_action`]) on a
+/// pose set of its own: every object's start and goal pose, and a grid of positions of
+/// spacing `step` times the angles `0, pi/4, pi/2, 3 pi/4` (the goal angle for a disc). The
+/// fewest steps to the goal over that set, searched up to `max_depth` (`None`: none found).
+fn judge_bfs(scene: &Scene, step: f64, max_depth: usize) -> Option<usize> {
+    use crate::validate::check_action;
+    let n = scene.len();
+    let mut poses: Vec<Vec<(Point, f64)>> = Vec::new();
+    for i in 0..n {
+        let mut own = vec![
+            (scene.starts[i], scene.start_angles[i]),
+            (scene.goals[i], scene.goal_angles[i]),
+        ];
+        let mut y = step / 2.0;
+        while y < scene.depth {
+            let mut x = step / 2.0;
+            while x < scene.width {
+                if scene.is_box(i) {
+                    for a in [0.0, 0.25, 0.5, 0.75] {
+                        own.push((Point::new(x, y), a * std::f64::consts::PI));
+                    }
+                } else {
+                    own.push((Point::new(x, y), 0.0));
+                }
+                x += step;
+            }
+            y += step;
+        }
+        poses.push(own);
+    }
+    let start: Vec<usize> = vec![0; n];
+    let done = |s: &[usize]| {
+        (0..n).all(|i| {
+            let (p, a) = poses[i][s[i]];
+            scene.at_goal_pose(i, p, a)
+        })
+    };
+    let mut seen = std::collections::HashSet::from([start.clone()]);
+    let mut frontier = vec![start];
+    for depth in 0..=max_depth {
+        if frontier.iter().any(|s| done(s)) {
+            return Some(depth);
+        }
+        if depth == max_depth {
+            break;
+        }
+        let mut next = Vec::new();
+        for s in &frontier {
+            let positions: Vec<Point> = (0..n).map(|i| poses[i][s[i]].0).collect();
+            let angles: Vec<f64> = (0..n).map(|i| poses[i][s[i]].1).collect();
+            for i in 0..n {
+                for (t, &(q, b)) in poses[i].iter().enumerate() {
+                    if t == s[i] {
+                        continue;
+                    }
+                    let a = Action::posed(i, positions[i], angles[i], q, b);
+                    if check_action(scene, &positions, &angles, 0, &a).is_ok() {
+                        let mut c = s.clone();
+                        c[i] = t;
+                        if seen.insert(c.clone()) {
+                            next.push(c);
+                        }
+                    }
+                }
+            }
+        }
+        frontier = next;
+    }
+    None
+}
+
+/// A `proven` length is never above a plan the judge accepts: on tiny scenes with a box (a
+/// swap of a box and a disc, and generated 2-object scenes), a brute-force breadth-first search
+/// over the judge's rules on a pose set of its own (not the planner's candidates) finds no
+/// plan shorter than `optimal`'s proven plan.
+#[test]
+fn a_proven_length_is_never_above_a_judged_plan_with_boxes() {
+    let swap = paper_floor(
+        r#"{"id": "a", "shape": "box", "half_extents": [1.2, 0.6], "start": [5.0, 5.0],
+            "start_angle": 0.4, "goal": [15.0, 15.0], "goal_angle": 1.2},
+           {"id": "b", "start": [15.0, 5.0], "goal": [5.0, 15.0]}"#,
+    );
+    let mut scenes = vec![swap];
+    scenes.extend((0..6).filter_map(|index| boxed(2, 5, index, 1 + index % 2)));
+    let mut proven = 0;
+    for (k, scene) in scenes.iter().enumerate() {
+        let p = Optimal::new("optimal", OptimalParams::default())
+            .plan(scene, &PlanOptions::iterations(20_000), 0)
+            .unwrap();
+        validate(scene, &p.actions).unwrap();
+        let c = p.stats.optimality.unwrap();
+        if c.level != Optimality::Proven || p.actions.is_empty() {
+            continue;
+        }
+        proven += 1;
+        let shorter = judge_bfs(scene, 2.5, p.actions.len() - 1);
+        assert_eq!(
+            shorter, None,
+            "scene {k}: the judge accepts a plan shorter than proven"
+        );
+    }
+    assert!(proven >= 4, "only {proven} scenes proven");
+}
+
+/// A hand case where the optimum needs a buffer pose at a turned angle: the box `lid` (5.6 x 1,
+/// lying across the approach at its start, which is its goal) blocks both tunnels of the disc
+/// `can`; the only room for `lid` that blocks neither is a slot straight ahead of the home,
+/// 5.2 wide between obstacles, which the box enters only turned along the approach (across
+/// it, neither its body nor its tunnel of width 5.6 fits). Every 3-step plan is `lid` to a
+/// buffer, `can` to its goal, `lid` back (`can` cannot be picked first, and `lid` must end at
+/// its goal); a brute-force scan of buffers at `lid`'s own angle (every 0.25 over the floor)
+/// finds none the judge accepts, and `optimal` proves 3 steps with `lid` turned.
+#[test]
+fn the_optimum_may_need_a_turned_buffer_pose() {
+    use crate::body::same_angle;
+    let scene = Scene::from_json(
+        r#"{"workspace": {"width": 20.0, "depth": 20.0},
+            "robot": {"home": [10.0, -2.0], "path_width": 4.0}, "object_radius": 1.0,
+            "objects": [
+              {"id": "lid", "shape": "box", "half_extents": [2.8, 0.5],
+               "start": [10.0, 1.0], "goal": [10.0, 1.0]},
+              {"id": "can", "start": [16.0, 1.0], "goal": [4.0, 1.0]}],
+            "obstacles": [
+              {"id": "slot-left", "shape": "box", "center": [6.95, 11.05], "half_extents": [0.45, 8.95]},
+              {"id": "slot-right", "shape": "box", "center": [13.05, 11.05], "half_extents": [0.45, 8.95]},
+              {"id": "left-block", "shape": "box", "center": [3.25, 11.75], "half_extents": [3.25, 8.25]},
+              {"id": "right-block", "shape": "box", "center": [16.75, 11.75], "half_extents": [3.25, 8.25]}]}"#,
+    )
+    .unwrap();
+    let half = scene.shapes[0].half_extents().unwrap();
+    let s = (scene.starts[0], scene.starts[1]);
+    let g = (scene.goals[0], scene.goals[1]);
+    let mut valid_at_own_angle = 0;
+    for yi in 0..=80 {
+        for xi in 0..=80 {
+            let b = Point::new(xi as f64 * 0.25, yi as f64 * 0.25);
+            let plan = [
+                Action::posed(0, s.0, 0.0, b, 0.0),
+                Action::new(1, s.1, g.1),
+                Action::posed(0, b, 0.0, g.0, 0.0),
+            ];
+            valid_at_own_angle += usize::from(validate(&scene, &plan).is_ok());
+        }
+    }
+    assert_eq!(valid_at_own_angle, 0);
+    let p = Optimal::new("optimal", OptimalParams::default())
+        .plan(&scene, &PlanOptions::iterations(50_000), 0)
+        .unwrap();
+    let m = validate(&scene, &p.actions).unwrap();
+    assert_eq!(m.steps, 3);
+    let c = p.stats.optimality.unwrap();
+    assert_eq!((c.level, c.bound), (Optimality::Proven, 3));
+    let buffer = p.actions[0];
+    assert_eq!(buffer.object, 0);
+    assert!(!same_angle(buffer.to_angle, 0.0, half, 1e-3), "{buffer:?}");
+}
