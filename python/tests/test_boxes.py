@@ -52,14 +52,6 @@ BOXED_PLAN = {
 }
 
 
-def skip_until_the_planners_plan_boxes(plan):
-    """Skips (saying why) while the planner answers a box scene with the invalid plan of a
-    planner that does not know boxes yet; any other failure fails."""
-    reason = plan.get("reason", "")
-    if not plan["solved"] and "returned an invalid plan" in reason and "box " in reason:
-        pytest.skip(f"the planner does not plan boxes yet: {reason}")
-
-
 def boxed_with(change):
     inst = copy.deepcopy(BOXED)
     change(inst)
@@ -274,7 +266,6 @@ def test_a_box_angle_within_the_tolerance_or_a_half_turn_away_is_the_same():
 
 def test_a_box_scene_is_planned_and_its_plan_validated():
     plan = msmcts.plan(BOXED, seed=0, iterations=5000, time_limit=None)
-    skip_until_the_planners_plan_boxes(plan)
     assert plan["solved"] is True, plan.get("reason")
     metrics = msmcts.validate(BOXED, plan)
     assert metrics["steps"] == len(plan["actions"]) >= 2
@@ -296,7 +287,6 @@ def test_the_example_shelf_with_boxes_plans_and_validates():
     assert "box" in shapes and "disc" in shapes
     msmcts.render_svg(instance)  # a valid instance
     plan = msmcts.plan(EXAMPLE, seed=0, iterations=20000, time_limit=None)
-    skip_until_the_planners_plan_boxes(plan)
     assert plan["solved"] is True, plan.get("reason")
     assert msmcts.validate(EXAMPLE, plan)["steps"] == len(plan["actions"])
     assert "<svg" in msmcts.render_svg(EXAMPLE, plan)[:200]

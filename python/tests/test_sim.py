@@ -391,10 +391,7 @@ def test_inside_the_shelf_the_grasp_is_rigid_and_only_at_the_home_the_wrist_turn
 def test_the_planned_shelf_with_boxes_simulates_clean():
     example = pathlib.Path(__file__).resolve().parents[2] / "examples" / "shelf-with-boxes.json"
     plan = msmcts.plan(example, seed=0, iterations=20_000, time_limit=None)
-    reason = plan.get("reason", "")
-    if not plan["solved"] and "returned an invalid plan" in reason and "box " in reason:
-        pytest.skip(f"the planner does not plan boxes yet: {reason}")
-    assert plan["solved"], reason
+    assert plan["solved"], plan.get("reason")
     report = sim.run(example, plan, progress=False)
     assert report["collision_free"], quick(report)
     assert all(not a["disturbed"] and not a["grasp_missed"] for a in report["actions"]), quick(report)
