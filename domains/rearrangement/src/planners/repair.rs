@@ -107,10 +107,12 @@ impl Judged {
 
 fn judge(scene: &Scene, plan: &[Action]) -> Vec<Judged> {
     let mut pos = scene.starts.clone();
+    // Discs only (the repair leaves plans of scenes with boxes as they are): every angle is 0.
+    let angles = vec![0.0; scene.len()];
     let mut chosen = vec![false; scene.len()];
     plan.iter()
         .map(|a| {
-            let j = a.judged(scene, &pos);
+            let j = a.judged(scene, &pos, &angles);
             let o = j.object;
             let to_chosen = chosen_position(scene, o, j.to);
             let judged = Judged {
@@ -171,12 +173,16 @@ impl Others {
         let mut chosen = self.chosen[t].clone();
         pos[o] = from;
         chosen[o] = chosen_position(scene, o, from);
-        let action = Action {
-            object: o,
-            from,
-            to,
-        };
-        action_ok(scene, &pos, &chosen, &action, chosen_position(scene, o, to))
+        let action = Action::new(o, from, to);
+        let angles = vec![0.0; scene.len()];
+        action_ok(
+            scene,
+            &pos,
+            &angles,
+            &chosen,
+            &action,
+            chosen_position(scene, o, to),
+        )
     }
 }
 
@@ -327,7 +333,8 @@ pub fn repair<R: Rng + ?Sized>(
     rng: &mut R,
     budget: &mut Budget,
 ) -> Vec<Action> {
-    if plan.is_empty() || !plan_ok(scene, plan) {
+    // Routes are re-planned for discs; a plan of a scene with boxes is left as it is.
+    if plan.is_empty() || scene.has_boxes() || !plan_ok(scene, plan) {
         return plan.to_vec();
     }
     let n = scene.len();
@@ -426,7 +433,8 @@ pub fn order_search<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Option<Vec<Action>> {
     let n = scene.len();
-    if n <= ENUMERATE_SETS_UP_TO {
+    // Disc scenes only (buffers are positions here, not poses).
+    if n <= ENUMERATE_SETS_UP_TO || scene.has_boxes() {
         return None;
     }
     let conflicts = Conflicts::new(scene);
@@ -447,7 +455,7 @@ pub fn order_search<R: Rng + ?Sized>(
             preds[y].push(x);
         }
     }
-    let mut grids: GridCache = vec![(Point::ZERO, Vec::new()); n];
+    let mut grids: GridCache = vec![((Point::ZERO, 0.0), Vec::new()); n];
     let mut current: Option<(Vec<usize>, Progress)> = None;
     for style in [Style::ShortWaits, Style::LeaveLate, Style::LeaveEarly] {
         let order = schedule(scene, &events, &graph, style, &mut || 0)?;
@@ -597,11 +605,11 @@ mod tests {
     }
 
     fn act(object: usize, from: (f64, f64), to: (f64, f64)) -> Action {
-        Action {
+        Action::new(
             object,
-            from: Point::new(from.0, from.1),
-            to: Point::new(to.0, to.1),
-        }
+            Point::new(from.0, from.1),
+            Point::new(to.0, to.1),
+        )
     }
 
     #[test]
