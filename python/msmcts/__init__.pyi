@@ -77,9 +77,9 @@ def validate(
     gives its ``retrieval_reach``), ``lower_bound_steps``, ``lower_bound_relocation``,
     ``lower_bound_steps_tight`` (and ``lower_bound_steps_tight_exact: False`` when that bound is
     not the exact one), ``optimality_gap`` (``steps - lower_bound_steps_tight``: 0 proves the
-    plan optimal in steps; docs/MODEL.md, *The optimality gap*). Raises ``InvalidPlan`` for a plan that breaks a rule (static obstacles
-    and the three execution rules included), ``ValueError`` for bad input. The tolerance gives
-    no shortcut (docs/MODEL.md, *Tunnels and tolerances*): each action is judged where its
+    plan optimal in steps; docs/MODEL.md, *Metrics and lower bounds*). Raises ``InvalidPlan``
+    for a plan that breaks a rule (static obstacles and the three execution rules included),
+    ``ValueError`` for bad input. The tolerance gives no shortcut (docs/MODEL.md, *Tunnels and tolerances*): each action is judged where its
     object stands, a ``to`` within ``1e-4`` of the object's goal at the goal, and a start within
     ``1e-4`` of its goal is the goal. ``check_walls``
     (``None``: the instance's value) also judges the walls; a crossing is reported under

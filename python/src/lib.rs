@@ -448,9 +448,10 @@ fn wait_for_plan(
 /// gives its ``retrieval_reach``), ``lower_bound_steps``, ``lower_bound_relocation``,
 /// ``lower_bound_steps_tight`` (and ``lower_bound_steps_tight_exact: False`` when that bound is
 /// not the exact one), ``optimality_gap`` (``steps - lower_bound_steps_tight``: 0 proves the
-/// plan optimal in steps; docs/MODEL.md, *The optimality gap*). The tolerance gives no shortcut (docs/MODEL.md, *Tunnels and
-/// tolerances*): each action is judged where its object stands, a ``to`` within ``1e-4`` of the
-/// object's goal at the goal, and a start within ``1e-4`` of its goal is the goal.
+/// plan optimal in steps; docs/MODEL.md, *Metrics and lower bounds*). The tolerance gives no
+/// shortcut (docs/MODEL.md, *Tunnels and tolerances*): each action is judged where its object
+/// stands, a ``to`` within ``1e-4`` of the object's goal at the goal, and a start within
+/// ``1e-4`` of its goal is the goal.
 ///
 /// Raises ``InvalidPlan`` (a ``ValueError``, with ``step``, ``rule`` and ``message``) for a plan
 /// that breaks a rule, an unknown object id, a static obstacle in the way and the three

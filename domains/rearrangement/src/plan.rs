@@ -111,8 +111,8 @@ pub struct Metrics {
     /// exceed it, which leaves a weaker bound that is still valid).
     #[serde(default = "yes", skip_serializing_if = "is_true")]
     pub lower_bound_steps_tight_exact: bool,
-    /// `steps - lower_bound_steps_tight` (docs/MODEL.md, *The optimality gap*): 0 proves the plan
-    /// has the fewest steps possible. Absent without a tight bound.
+    /// `steps - lower_bound_steps_tight` (docs/MODEL.md, *Metrics and lower bounds*): 0 proves
+    /// the plan has the fewest steps possible. Absent without a tight bound.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimality_gap: Option<i64>,
     /// The length of the executed motions (docs/MODEL.md, *Execution*), when every action has

@@ -500,8 +500,8 @@ pub fn metrics(scene: &Scene, actions: &[Action]) -> Metrics {
     }
 }
 
-/// `steps - tight` as a signed count (docs/MODEL.md, *The optimality gap*); saturating, so that
-/// no count overflows it.
+/// `steps - tight` as a signed count (docs/MODEL.md, *Metrics and lower bounds*); saturating,
+/// so that no count overflows it.
 pub fn optimality_gap(steps: usize, tight: usize) -> i64 {
     let signed = |c: usize| i64::try_from(c).unwrap_or(i64::MAX);
     signed(steps).saturating_sub(signed(tight))

@@ -1,7 +1,7 @@
 //! The tight step bound is a lower bound, whatever its node budget: never above the minimum
 //! feedback vertex set of random graphs small enough to solve by brute force, never above the
 //! steps of a plan the judge accepts, and the optimality gap every plan reports is the plan's
-//! steps minus it (docs/MODEL.md, *Metrics and lower bounds*, *The optimality gap*).
+//! steps minus it (docs/MODEL.md, *Metrics and lower bounds*).
 
 use std::time::Duration;
 
