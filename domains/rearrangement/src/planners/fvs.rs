@@ -690,6 +690,9 @@ pub const ENUMERATE_SETS_UP_TO: usize = 16;
 /// Greedy sets tried for a scene of more than [`ENUMERATE_SETS_UP_TO`] objects.
 const GREEDY_SETS: usize = 4;
 
+/// From this many objects on, a greedy set drops the members it does not need ([`prune`]).
+const PRUNE_FROM: usize = 32;
+
 /// A set of twice-moving objects whose event graph is acyclic, built greedily: a feedback vertex
 /// set of the precedence graph (from a bounded search), then, while there is no schedule, the
 /// object that never moves but is in the way of an event, or a once-moving object on a cycle of
@@ -801,7 +804,7 @@ pub fn tight_plan_varied<R: Rng + ?Sized>(
     if n > ENUMERATE_SETS_UP_TO {
         let fvs = feedback_vertex_bounds(&precedence_graph(scene), TIGHT_BOUND_SEARCH_NODES).set;
         let mut seen = Vec::new();
-        for draw in 0..GREEDY_SETS {
+        for _ in 0..GREEDY_SETS {
             if past_deadline() {
                 break;
             }
@@ -813,9 +816,11 @@ pub fn tight_plan_varied<R: Rng + ?Sized>(
             else {
                 break;
             };
-            // Pruned (fewer twice-moving objects), but every second draw of the first plan as
-            // grown: a larger set is easier to realise.
-            let twice = if varied || draw % 2 == 0 {
+            // Pruned from PRUNE_FROM objects on, and for varied sets: fewer twice-moving
+            // objects, but harder to realise (first plans, density 8, four scenes each: pruned
+            // 43, 40, 43, 36 steps against grown 42, 39, 41, 38 at 24 objects; 78, 91, 78, 73
+            // against 79, 91, 84, 79 at 40; 148 against 155 on one 60-object scene).
+            let twice = if varied || n >= PRUNE_FROM {
                 prune(&conflicts, grown)
             } else {
                 grown
