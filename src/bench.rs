@@ -102,6 +102,10 @@ pub struct BenchArgs {
     /// "check_walls": true; instances that become unsolvable count as failures).
     #[arg(long)]
     pub check_walls: bool,
+    /// Keep improving every plan until its time limit (or, with --iterations, its iteration
+    /// budget) ends, as `plan --anytime` does: each instance then takes its whole budget.
+    #[arg(long)]
+    pub anytime: bool,
 }
 
 /// The subcommands of `msmcts bench`.
@@ -497,7 +501,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
     let options = PlanOptions {
         time_limit: Some(error::time_limit(args.time_limit)?),
         iterations: args.iterations,
-        anytime: false,
+        anytime: args.anytime,
         cancel: None,
     };
     if args.jobs == 0 || args.jobs > MAX_JOBS {
@@ -549,6 +553,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, CliError> {
         scaling: args.scaling,
         density: suite.density(),
         check_walls: args.check_walls,
+        anytime: args.anytime,
         shard,
         version: env!("CARGO_PKG_VERSION").to_string(),
         threads: args.threads,

@@ -448,7 +448,10 @@ fn merge_refuses_what_is_not_one_runs_shards() {
     let t2 = run("t2", &["--shard", "2/3"]);
     let seed = run("seed", &["--shard", "2/2", "--seed", "9"]);
     let walls = run("walls", &["--shard", "2/2", "--check-walls"]);
+    let anytime = run("anytime", &["--shard", "2/2", "--anytime"]);
+    assert_eq!(json(&anytime.join("bench.json"))["anytime"], true);
     let whole = run("whole", &[]);
+    assert_eq!(json(&whole.join("bench.json"))["anytime"], false);
     let out = dir.join("merged");
     let name = |p: &Path, f: &str| p.join(f).display().to_string();
 
@@ -469,6 +472,14 @@ fn merge_refuses_what_is_not_one_runs_shards() {
         &[
             &name(&walls, "bench.json"),
             "setting check_walls is true but false",
+        ],
+    );
+    let r = merge(&[s1.clone(), anytime.clone()], &out);
+    assert_bad_input(
+        &r,
+        &[
+            &name(&anytime, "bench.json"),
+            "setting anytime is true but false",
         ],
     );
     let r = merge(&[s1.clone(), whole.clone()], &out);

@@ -92,6 +92,9 @@ pub struct Settings {
     pub density: Option<f64>,
     /// `--check-walls`: every instance planned and judged with its walls checked.
     pub check_walls: bool,
+    /// `--anytime`: every plan improved until its budget ends (absent in older files: `false`).
+    #[serde(default)]
+    pub anytime: bool,
     /// `--shard` (`null` for a whole run).
     pub shard: Option<Shard>,
     /// The version of `msmcts` that ran.
@@ -402,6 +405,7 @@ mod tests {
             scaling: true,
             density: Some(8.0),
             check_walls: false,
+            anytime: false,
             shard: None,
             version: "0".into(),
             threads: 1,
