@@ -117,8 +117,8 @@ impl Candidates {
         let halves: Vec<Option<[f64; 2]>> = (0..n)
             .map(|i| scene.shapes.get(i).and_then(|s| s.half_extents()))
             .collect();
-        for i in 0..n {
-            if let Some(half) = halves[i] {
+        for (i, half) in halves.iter().enumerate() {
+            if let Some(half) = *half {
                 slots.push(box_slots(scene, i, params, half));
                 continue;
             }
