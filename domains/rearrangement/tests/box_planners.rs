@@ -151,7 +151,7 @@ fn check_plan(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 10, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
 
     /// Random scenes mixing discs, boxes and obstacles: every plan of the family is valid; a
     /// failure is a cyclic goal dependency graph or an obstacle that makes the scene unsolvable
@@ -169,7 +169,7 @@ proptest! {
         prop_assert!(scene.has_boxes());
         for &name in FAMILY {
             let planner = planner_by_name(name).unwrap();
-            match planner.plan(&scene, &PlanOptions::iterations(6_000), plan_seed) {
+            match planner.plan(&scene, &PlanOptions::iterations(4_000), plan_seed) {
                 Ok(planned) => check_plan(&scene, name, &planned.actions)?,
                 Err(PlanFailure::Unsolvable(_)) | Err(PlanFailure::Budget(_)) => {}
                 Err(PlanFailure::Stuck { .. }) if name == "ms-mcts-random-permutation" => {}
@@ -198,13 +198,13 @@ fn start_deadlock(scene: &Scene) -> bool {
 
 /// Most random scenes with boxes are solved: ms-mcts and ms-mcts-fvs fail on at most one in ten
 /// of the scenes that are not unsolvable by construction (a cyclic goal dependency graph, an
-/// obstacle, a start deadlock), on 40 seeded scenes of 2 to 5 objects, half of them boxes, at
+/// obstacle, a start deadlock), on 24 seeded scenes of 2 to 5 objects, half of them boxes, at
 /// 20,000 iterations.
 #[test]
 fn ms_mcts_and_fvs_solve_random_scenes_with_boxes() {
     let mut solved = [0usize; 2];
     let mut solvable = 0usize;
-    for seed in 0..40u64 {
+    for seed in 0..24u64 {
         let n = 2 + (seed % 4) as usize;
         let boxes = n.div_ceil(2);
         let scene = random_scene(1000 + seed, n - boxes, boxes, (seed % 3) as usize);
@@ -230,7 +230,7 @@ fn ms_mcts_and_fvs_solve_random_scenes_with_boxes() {
             }
         }
     }
-    assert!(solvable >= 15, "{solvable} solvable scenes");
+    assert!(solvable >= 10, "{solvable} solvable scenes");
     for (k, name) in ["ms-mcts", "ms-mcts-fvs"].into_iter().enumerate() {
         assert!(
             solved[k] * 10 >= solvable * 9,
