@@ -14,8 +14,8 @@ use pyo3::exceptions::{PyTypeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use rearrangement::generate::{
-    BOX_TRIES, OBSTACLE_TRIES, SCALED_DENSITY, SuiteParams, boxed_instance_name,
-    try_instance, try_instance_with_boxes, try_instance_with_obstacles,
+    BOX_TRIES, OBSTACLE_TRIES, SCALED_DENSITY, SuiteParams, boxed_instance_name, try_instance,
+    try_instance_with_boxes, try_instance_with_obstacles,
 };
 use rearrangement::plan::PlanFile;
 use rearrangement::planner::PlanOptions;
@@ -339,8 +339,9 @@ fn invalid_plan(py: Python<'_>, v: &Violation) -> PyErr {
 /// signal whose handler raises) stops the planner through its cancel flag and raises
 /// ``KeyboardInterrupt`` within about 0.1 s.
 ///
-/// Raises ``ValueError`` for bad input (the message names the file or field and the problem)
-/// and ``TypeError`` for an argument of the wrong type.
+/// Raises ``ValueError`` for bad input (the message names the file or field and the problem;
+/// a planner that cannot plan the scene at all, a baseline given boxes, names itself) and
+/// ``TypeError`` for an argument of the wrong type.
 #[pyfunction]
 #[pyo3(
     signature = (instance, planner = DEFAULT_PLANNER, seed = None, time_limit = Some(60.0), iterations = None, anytime = false, threads = None, check_walls = None),
@@ -392,6 +393,11 @@ fn plan<'py>(
     check_threads(planner, threads).map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
     let scene = load_scene_walls(instance, check_walls)?;
     let name = chosen.name().to_string();
+    // A planner that refuses the scene outright (a baseline given boxes) is bad input for it,
+    // as on the command line (exit 2 there).
+    if let Some(reason) = chosen.refuses(&scene) {
+        return Err(PyValueError::new_err(format!("planner: {name}: {reason}")));
+    }
     let cancel = Arc::new(AtomicBool::new(false));
     let options = PlanOptions {
         time_limit,
@@ -620,7 +626,14 @@ fn generate<'py>(
                 }
             })
             .map_err(|e| PyValueError::new_err(format!("objects: {e}")))?;
-        let stem = instance_stem(n, seed, scaled.then(|| density.unwrap_or(SCALED_DENSITY)), k, b, index);
+        let stem = instance_stem(
+            n,
+            seed,
+            scaled.then(|| density.unwrap_or(SCALED_DENSITY)),
+            k,
+            b,
+            index,
+        );
         if !kept_discs.is_empty() {
             let ids: Vec<&str> = kept_discs.iter().map(|&j| scene.ids[j].as_str()).collect();
             let note = format!(

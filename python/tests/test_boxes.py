@@ -321,3 +321,11 @@ def test_box_fields_read_the_same_from_dicts_and_files_and_file_errors_name_the_
     with pytest.raises(ValueError) as e:
         msmcts.lower_bounds(inst_path)
     assert str(e.value).startswith(f'{inst_path}: objects[0].shape: unknown shape "cone"'), str(e.value)
+
+
+@pytest.mark.parametrize("baseline", ["birrt-mrs", "perts-cirs"])
+def test_the_baselines_refuse_a_scene_with_boxes_with_value_error(baseline):
+    # As on the command line (exit 2): a planner that cannot plan boxes is bad input for the
+    # scene, not a plan that failed.
+    with pytest.raises(ValueError, match=f"planner: {baseline}"):
+        msmcts.plan(EXAMPLE, planner=baseline, iterations=100, time_limit=None)

@@ -364,3 +364,36 @@ fn the_baselines_refuse_boxes() {
         assert!(planner_by_name(name).unwrap().refuses(&scene).is_none());
     }
 }
+
+/// A disc scene written with `"shape": "disc"` on every object is the same scene as without it,
+/// and every planner of the family plans it exactly as it plans the disc scene (same seed, same
+/// iterations): boxes change nothing for discs.
+#[test]
+fn discs_written_with_their_shape_plan_as_before() {
+    use rearrangement::generate::{SuiteParams, try_instance};
+    use rearrangement::scene::Instance;
+    for (n, i) in [(5usize, 0usize), (7, 3), (8, 1)] {
+        let scene = try_instance(&SuiteParams::paper(), n, 0, i).expect("a generated instance");
+        let mut value: serde_json::Value =
+            serde_json::from_str(&scene.to_instance().to_json()).expect("json");
+        for o in value["objects"].as_array_mut().expect("objects") {
+            o["shape"] = serde_json::json!("disc");
+        }
+        let written = Scene::from_instance(&Instance::from_value(value).expect("instance"))
+            .expect("a valid scene");
+        assert_eq!(written, scene, "n{n}-{i}");
+        assert!(!written.has_boxes());
+        for name in ["ms-mcts", "ms-mcts-fvs", "ms-mcts-fvs-exec"] {
+            let planner = planner_by_name(name).unwrap();
+            let options = PlanOptions::iterations(3_000);
+            let a = planner.plan(&scene, &options, 7).map(|p| p.actions);
+            let b = planner.plan(&written, &options, 7).map(|p| p.actions);
+            assert_eq!(a.is_ok(), b.is_ok(), "{name} n{n}-{i}");
+            if let (Ok(a), Ok(b)) = (a, b) {
+                validate(&scene, &a).unwrap_or_else(|v| panic!("{name} n{n}-{i}: {v}"));
+                assert_eq!(a, b, "{name} n{n}-{i}");
+                assert!(a.iter().all(|x| x.from_angle == 0.0 && x.to_angle == 0.0));
+            }
+        }
+    }
+}

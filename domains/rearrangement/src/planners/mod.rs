@@ -10,3 +10,4 @@ pub mod ms_mcts;
 pub mod optimal;
 pub mod perts_cirs;
 pub mod repair;
+pub mod seeds;

@@ -32,8 +32,8 @@ use crate::planners::fvs::{
     realise, schedule, tight_plan_varied,
 };
 use crate::planners::ms_mcts::buffers::{BufferParams, jittered_grid};
-use crate::planners::ms_mcts::derive_seed;
 use crate::planners::ms_mcts::postopt::post_optimise;
+use crate::planners::seeds::derive_seed;
 use crate::scene::Scene;
 
 /// Candidate checks of the repair pass that runs without `--anytime` (deterministic; about
@@ -605,11 +605,7 @@ mod tests {
     }
 
     fn act(object: usize, from: (f64, f64), to: (f64, f64)) -> Action {
-        Action::new(
-            object,
-            Point::new(from.0, from.1),
-            Point::new(to.0, to.1),
-        )
+        Action::new(object, Point::new(from.0, from.1), Point::new(to.0, to.1))
     }
 
     #[test]

@@ -15,6 +15,7 @@ pub mod stage;
 pub mod topology;
 mod ziggurat;
 
+pub use crate::planners::seeds::derive_seed;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -225,18 +226,6 @@ impl MsMcts {
     pub fn config(&self) -> &MsMctsConfig {
         &self.config
     }
-}
-
-/// A seed for search `b` of `a` derived from `seed` (SplitMix64 mixing), so that every stage
-/// and retry draws an independent, reproducible stream.
-pub fn derive_seed(seed: u64, a: u64, b: u64) -> u64 {
-    fn mix(mut z: u64) -> u64 {
-        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    mix(mix(mix(seed) ^ a) ^ b.rotate_left(32))
 }
 
 /// What is left of the budget, the caller's stop request, and the threads of the stage searches.

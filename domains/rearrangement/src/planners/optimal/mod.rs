@@ -189,8 +189,8 @@ impl Planner for Optimal {
         };
         // 1. The fewest steps over the coarse set.
         let mut cand = Candidates::new(scene, &self.params);
-        // On a scene with boxes the names say that a box's candidates are poses (its candidate
-        // positions times the angles of docs/MODEL.md, *What `proven-on-candidates` covers*).
+        // On a scene with boxes the names say that a box's candidates are poses: its candidate
+        // positions times the buffer angles of docs/MODEL.md, *Movable boxes*.
         let boxes = scene.has_boxes();
         let mut set = if boxes { "coarse-poses" } else { "coarse" };
         let result = search(
