@@ -8,8 +8,8 @@ use std::process::ExitCode;
 
 use clap::Args;
 use rearrangement::generate::{
-    SCALED_DENSITY, SuiteParams, boxed_instance_name, instance_name, obstacle_instance_name,
-    try_instance, try_instance_with_boxes, try_instance_with_obstacles,
+    SCALED_DENSITY, SuiteParams, suite_instance_name, try_instance, try_instance_with_boxes,
+    try_instance_with_obstacles,
 };
 use rearrangement::scene::Scene;
 
@@ -128,24 +128,7 @@ impl Suite {
         k: Option<usize>,
         b: Option<usize>,
     ) -> String {
-        match self {
-            Suite::Paper if b.is_none() => stem(objects, seed, i, k),
-            Suite::Paper => boxed_instance_name(objects, seed, k, b, i),
-            Suite::Scaled(d) => {
-                let mut name = format!("scaled-n{objects}-s{seed}");
-                if d != SCALED_DENSITY {
-                    name.push_str(&format!("-d{d}"));
-                }
-                if let Some(k) = k {
-                    name.push_str(&format!("-k{k}"));
-                }
-                if let Some(b) = b {
-                    name.push_str(&format!("-b{b}"));
-                }
-                name.push_str(&format!("-{i}"));
-                name
-            }
-        }
+        suite_instance_name(objects, seed, self.density(), k, b, i)
     }
 }
 
@@ -240,14 +223,6 @@ pub fn with_obstacles(
         );
     }
     Ok(scene)
-}
-
-/// The file stem of instance `i` (with `k` obstacles when given).
-pub fn stem(objects: usize, seed: u64, i: usize, k: Option<usize>) -> String {
-    match k {
-        Some(k) => obstacle_instance_name(objects, seed, k, i),
-        None => instance_name(objects, seed, i),
-    }
 }
 
 /// Checks an object count for the paper's generator.

@@ -14,7 +14,7 @@ use pyo3::exceptions::{PyTypeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use rearrangement::generate::{
-    BOX_TRIES, OBSTACLE_TRIES, SCALED_DENSITY, SuiteParams, boxed_instance_name, try_instance,
+    BOX_TRIES, OBSTACLE_TRIES, SCALED_DENSITY, SuiteParams, suite_instance_name, try_instance,
     try_instance_with_boxes, try_instance_with_obstacles,
 };
 use rearrangement::plan::PlanFile;
@@ -626,12 +626,12 @@ fn generate<'py>(
                 }
             })
             .map_err(|e| PyValueError::new_err(format!("objects: {e}")))?;
-        let stem = instance_stem(
+        let stem = suite_instance_name(
             n,
             seed,
             scaled.then(|| density.unwrap_or(SCALED_DENSITY)),
-            k,
-            b,
+            (k > 0).then_some(k),
+            (b > 0).then_some(b),
             index,
         );
         if !kept_discs.is_empty() {
@@ -655,37 +655,6 @@ fn generate<'py>(
         out.append(from_json(py, &scene.to_instance().to_json())?)?;
     }
     Ok(out)
-}
-
-/// The file stem `msmcts generate` gives instance `index`: `paper-n<N>-s<S>[-k<K>][-b<B>]-<i>`,
-/// or `scaled-n<N>-s<S>[-d<D>][-k<K>][-b<B>]-<i>` (`-d<D>` when the density is not the default).
-fn instance_stem(
-    n: usize,
-    seed: u64,
-    density: Option<f64>,
-    k: usize,
-    b: usize,
-    index: usize,
-) -> String {
-    let k = (k > 0).then_some(k);
-    let b = (b > 0).then_some(b);
-    match density {
-        None => boxed_instance_name(n, seed, k, b, index),
-        Some(d) => {
-            let mut name = format!("scaled-n{n}-s{seed}");
-            if d != SCALED_DENSITY {
-                name.push_str(&format!("-d{d}"));
-            }
-            if let Some(k) = k {
-                name.push_str(&format!("-k{k}"));
-            }
-            if let Some(b) = b {
-                name.push_str(&format!("-b{b}"));
-            }
-            name.push_str(&format!("-{index}"));
-            name
-        }
-    }
 }
 
 /// A picture of an instance as SVG text; with ``plan``, the plan step by step (the plan is

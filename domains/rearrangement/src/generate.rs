@@ -499,6 +499,36 @@ pub fn try_instance_with_boxes(
     Ok(BoxedInstance { scene, kept_discs })
 }
 
+/// The file stem of instance `index` of a generated suite: `paper-n<N>-s<S>[-k<K>][-b<B>]-<i>`
+/// ([`boxed_instance_name`]), or with `density` (the scaled suite)
+/// `scaled-n<N>-s<S>[-d<D>][-k<K>][-b<B>]-<i>`, where `-d<D>` appears when the density is not
+/// [`SCALED_DENSITY`] (`D` printed as the shortest decimal, `8`, `7.5`). The names `msmcts
+/// generate` writes and `bench` reports.
+pub fn suite_instance_name(
+    objects: usize,
+    seed: u64,
+    density: Option<f64>,
+    k: Option<usize>,
+    b: Option<usize>,
+    index: usize,
+) -> String {
+    let Some(d) = density else {
+        return boxed_instance_name(objects, seed, k, b, index);
+    };
+    let mut name = format!("scaled-n{objects}-s{seed}");
+    if d != SCALED_DENSITY {
+        name.push_str(&format!("-d{d}"));
+    }
+    if let Some(k) = k {
+        name.push_str(&format!("-k{k}"));
+    }
+    if let Some(b) = b {
+        name.push_str(&format!("-b{b}"));
+    }
+    name.push_str(&format!("-{index}"));
+    name
+}
+
 /// The file stem of a generated instance with `k` obstacles (when given) and `b` boxes (when
 /// given): `paper-n{objects}-s{seed}[-k{k}][-b{b}]-{index}`.
 pub fn boxed_instance_name(
