@@ -137,6 +137,8 @@ struct Others {
     index: Vec<usize>,
     pos: Vec<Vec<Point>>,
     chosen: Vec<Vec<bool>>,
+    /// Every object's angle: 0 (the repair re-routes discs only).
+    angles: Vec<f64>,
 }
 
 impl Others {
@@ -147,6 +149,7 @@ impl Others {
             index: Vec::new(),
             pos: Vec::new(),
             chosen: Vec::new(),
+            angles: vec![0.0; scene.len()],
         };
         for (k, j) in judged.iter().enumerate() {
             if j.object == o {
@@ -174,11 +177,10 @@ impl Others {
         pos[o] = from;
         chosen[o] = chosen_position(scene, o, from);
         let action = Action::new(o, from, to);
-        let angles = vec![0.0; scene.len()];
         action_ok(
             scene,
             &pos,
-            &angles,
+            &self.angles,
             &chosen,
             &action,
             chosen_position(scene, o, to),
