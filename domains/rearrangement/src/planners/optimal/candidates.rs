@@ -55,6 +55,10 @@ pub(super) const START: u16 = 0;
 /// Slot index of an object's goal.
 pub(super) const GOAL: u16 = 1;
 
+/// Candidate positions examined between two questions to the stop predicate of
+/// [`Candidates::new_until`] (a few milliseconds of work at most).
+pub const STOP_EVERY: usize = 256;
+
 /// One pose an object may stand at (a position; for a box also an angle), with its tunnel and
 /// its relations to every other object's start and goal pose (bit `j` of each mask: object `j`).
 #[derive(Debug, Clone)]
@@ -112,14 +116,32 @@ pub struct Candidates {
 impl Candidates {
     /// The candidate set of `scene` with layout `params`.
     pub fn new(scene: &Scene, params: &OptimalParams) -> Candidates {
+        match Candidates::new_until(scene, params, &mut || false) {
+            Some(c) => c,
+            None => unreachable!("a build that is never stopped completes"),
+        }
+    }
+
+    /// [`Candidates::new`], or `None` as soon as `stop` says so: it is asked before each
+    /// object's set and every [`STOP_EVERY`] candidate positions, so that a planner with a
+    /// deadline does not overrun it building a large set (the fine set of 16 objects takes
+    /// about 0.7 s). A set that is returned is the same as [`Candidates::new`]'s.
+    pub fn new_until(
+        scene: &Scene,
+        params: &OptimalParams,
+        stop: &mut dyn FnMut() -> bool,
+    ) -> Option<Candidates> {
         let n = scene.len();
         let mut slots = Vec::with_capacity(n);
         let halves: Vec<Option<[f64; 2]>> = (0..n)
             .map(|i| scene.shapes.get(i).and_then(|s| s.half_extents()))
             .collect();
         for (i, half) in halves.iter().enumerate() {
+            if stop() {
+                return None;
+            }
             if let Some(half) = *half {
-                slots.push(box_slots(scene, i, params, half));
+                slots.push(box_slots(scene, i, params, half, stop)?);
                 continue;
             }
             let mut own = vec![
@@ -151,7 +173,10 @@ impl Candidates {
                 contact_points(scene, i, params.spacing, &mut points);
             }
             let mut grid: Vec<Slot> = Vec::new();
-            for p in points {
+            for (k, p) in points.into_iter().enumerate() {
+                if k % STOP_EVERY == STOP_EVERY - 1 && stop() {
+                    return None;
+                }
                 if !scene.inside(i, p, BUFFER_TOL) {
                     continue;
                 }
@@ -218,7 +243,7 @@ impl Candidates {
             own.truncate(MAX_SLOTS);
             slots.push(own);
         }
-        Candidates { slots, halves }
+        Some(Candidates { slots, halves })
     }
 
     /// The candidate buffers of object `i` (its slots past start and goal).
@@ -442,7 +467,13 @@ fn buffer_pose_allowed(scene: &Scene, i: usize, p: Point, a: f64) -> bool {
 ///
 /// A pose is allowed when [`buffer_pose_allowed`]; poses that are the box's own start or goal
 /// pose (within the judge's tolerances) are not buffers.
-fn box_slots(scene: &Scene, i: usize, params: &OptimalParams, half: [f64; 2]) -> Vec<Slot> {
+fn box_slots(
+    scene: &Scene,
+    i: usize,
+    params: &OptimalParams,
+    half: [f64; 2],
+    stop: &mut dyn FnMut() -> bool,
+) -> Option<Vec<Slot>> {
     let n = scene.len();
     let (sa, ga) = (start_angle(scene, i), goal_angle(scene, i));
     let mut own = vec![
@@ -498,7 +529,10 @@ fn box_slots(scene: &Scene, i: usize, params: &OptimalParams, half: [f64; 2]) ->
         (kept, key)
     };
     let mut classes: HashMap<Vec<u64>, Vec<(Point, Vec<Slot>)>> = HashMap::new();
-    for p in points {
+    for (k, p) in points.into_iter().enumerate() {
+        if k % STOP_EVERY == STOP_EVERY - 1 && stop() {
+            return None;
+        }
         let (poses, key) = poses_at(p);
         if !poses.is_empty() {
             classes.entry(key).or_default().push((p, poses));
@@ -561,5 +595,5 @@ fn box_slots(scene: &Scene, i: usize, params: &OptimalParams, half: [f64; 2]) ->
         }
     }
     own.truncate(MAX_SLOTS);
-    own
+    Some(own)
 }

@@ -154,12 +154,13 @@ impl Planner for Optimal {
             Ok(Planned { actions, stats })
         };
         let upper_cost = upper.as_ref().map(|p| plan_cost(scene, &p.actions));
-        if scene.len() > MAX_SEARCH_OBJECTS {
+        // Without a search (too many objects, or no time left to build the candidate set):
+        // the `ms-mcts-fvs` plan as found, proven only when it meets the tight bound.
+        let unsearched = |upper: Option<Planned>, stats: PlanStats| {
             let Some(p) = upper else {
                 return Err(PlanFailure::Budget("no plan found".into()));
             };
-            let steps = p.actions.len();
-            let level = if steps <= tight {
+            let level = if p.actions.len() <= tight {
                 Optimality::Proven
             } else {
                 Optimality::BestFound
@@ -170,7 +171,10 @@ impl Planner for Optimal {
                 distance_settled: false,
                 candidates: "coarse",
             };
-            return finish(p.actions, cert, stats);
+            finish(p.actions, cert, stats)
+        };
+        if scene.len() > MAX_SEARCH_OBJECTS {
+            return unsearched(upper, stats);
         }
         // The searches stop a little before the deadline, to leave time to answer.
         let search_deadline = options
@@ -187,8 +191,13 @@ impl Planner for Optimal {
                 || options.iterations.is_some_and(|n| nodes >= n)
                 || search_deadline.is_some_and(|d| Instant::now() >= d)
         };
+        // Building a candidate set asks the deadline too (the fine set of 16 objects takes
+        // about 0.7 s, much longer on a loaded machine).
+        let mut out_of_time = || spent(0);
         // 1. The fewest steps over the coarse set.
-        let mut cand = Candidates::new(scene, &self.params);
+        let Some(mut cand) = Candidates::new_until(scene, &self.params, &mut out_of_time) else {
+            return unsearched(upper, stats);
+        };
         // On a scene with boxes the names say that a box's candidates are poses: its candidate
         // positions times the buffer angles of docs/MODEL.md, *Movable boxes*.
         let boxes = scene.has_boxes();
@@ -221,8 +230,10 @@ impl Planner for Optimal {
             && settled
             && !spent(nodes)
             && let Some(fine) = &self.fine
+            && let Some(coarse) = Candidates::new_until(scene, &self.params, &mut out_of_time)
+            && let Some(extra) = Candidates::new_until(scene, fine, &mut out_of_time)
         {
-            let more = Candidates::new(scene, &self.params).extended(Candidates::new(scene, fine));
+            let more = coarse.extended(extra);
             let known = plan_cost(scene, &plan);
             let r = search(
                 scene,

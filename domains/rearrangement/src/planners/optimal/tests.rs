@@ -438,6 +438,48 @@ fn a_node_budget_ends_the_search_with_the_best_plan() {
     }
 }
 
+/// Building a candidate set asks its stop predicate before every object and every
+/// `STOP_EVERY` positions, gives up at once when told, and otherwise builds `new`'s set:
+/// `optimal` builds the (large) fine set with its deadline as the predicate.
+#[test]
+fn a_candidate_build_stops_when_told_and_is_otherwise_the_same_set() {
+    let scenes = [
+        crate::generate::paper_instance(8, 0, 3),
+        boxed(6, 0, 1, 2).expect("a scene with boxes"),
+    ];
+    for s in &scenes {
+        for params in [OptimalParams::default(), OptimalParams::fine()] {
+            let mut asked = 0usize;
+            let full = Candidates::new_until(s, &params, &mut || {
+                asked += 1;
+                false
+            })
+            .expect("never stopped");
+            assert!(
+                asked >= s.len(),
+                "asked {asked} times for {} objects",
+                s.len()
+            );
+            let plain = Candidates::new(s, &params);
+            for i in 0..s.len() {
+                assert_eq!(
+                    full.buffer_poses(i).collect::<Vec<_>>(),
+                    plain.buffer_poses(i).collect::<Vec<_>>()
+                );
+            }
+            for after in [0, 1, asked / 2, asked - 1] {
+                let mut k = 0usize;
+                let stopped = Candidates::new_until(s, &params, &mut || {
+                    k += 1;
+                    k > after
+                });
+                assert!(stopped.is_none(), "stop after {after} of {asked} questions");
+                assert_eq!(k, after + 1, "gave up at the first yes");
+            }
+        }
+    }
+}
+
 /// A vast floor with tiny discs does not make the candidate grid vast.
 #[test]
 fn the_grid_is_bounded_on_any_floor() {
