@@ -27,6 +27,7 @@ use crate::dependency::find_cycle;
 use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel};
 use crate::plan::Action;
 use crate::planners::check::action_ok;
+use crate::planners::directions::DirectionIndex;
 use crate::planners::ms_mcts::buffers::{BufferParams, candidate_angles, jittered_grid};
 use crate::planners::ms_mcts::stage::{goal_angle, start_angle};
 use crate::scene::Scene;
@@ -304,9 +305,132 @@ impl Progress {
     }
 }
 
-/// Per object, the pose its buffer candidates were sorted for and the candidate poses, nearest
-/// detour first, each with its own tunnel.
-pub(crate) type GridCache = Vec<((Point, f64), Vec<(Point, f64, Tunnel)>)>;
+/// Per object, its buffer candidates: drawn for one pose of the object, sorted by detour, each
+/// with its own tunnel and direction bin (prepared as a scan reaches them).
+pub(crate) struct GridCache(Vec<Grid>);
+
+impl GridCache {
+    /// No grid drawn yet for any of `n` objects.
+    pub(crate) fn new(n: usize) -> Self {
+        GridCache((0..n).map(|_| Grid::default()).collect())
+    }
+}
+
+/// Candidates prepared (tunnel, direction) before a scan needs more (then all the others are).
+const FIRST_PREPARED: usize = 32;
+
+/// One object's buffer candidates (see [`GridCache`]).
+#[derive(Default)]
+pub(crate) struct Grid {
+    /// The pose they were drawn and sorted for.
+    here: (Point, f64),
+    /// Every candidate pose, in drawing order.
+    poses: Vec<(Point, f64)>,
+    /// `(detour bits, index into poses)`, shortest detour first, ties in drawing order.
+    keys: Vec<(u64, u32)>,
+    /// The candidates in order so far, with their tunnels and direction bins.
+    entries: Vec<(Point, f64, Tunnel, Option<usize>)>,
+    /// Scratch of a draw.
+    points: Vec<Point>,
+    scratch: Vec<(u64, u32)>,
+}
+
+impl Grid {
+    /// Draws the candidates for object `i` standing at `here` (the same draws as always: the
+    /// grid of [`jittered_grid`], each point with its [`candidate_angles`]).
+    fn draw<R: Rng + ?Sized>(
+        &mut self,
+        scene: &Scene,
+        i: usize,
+        here: (Point, f64),
+        buffers: &BufferParams,
+        rng: &mut R,
+    ) {
+        self.points.clear();
+        jittered_grid(scene, i, buffers, rng, &mut self.points);
+        self.poses.clear();
+        for &p in &self.points {
+            self.poses
+                .extend(candidate_angles(scene, i, p).into_iter().map(|a| (p, a)));
+        }
+        // Obstacles never move: candidates on one or with a tunnel through one go at once.
+        if !scene.obstacles().is_empty() {
+            self.poses.retain(|&(p, a)| {
+                scene.obstacle_overlapping_at(i, p, a, BUFFER_TOL).is_none()
+                    && scene.tunnel_clear_of_obstacles(&scene.tunnel_at(i, p, a), BUFFER_TOL)
+            });
+        }
+        // Shortest detour first (non-negative floats order like their bits); the drawing index
+        // breaks ties: the order of a stable sort on the detour.
+        let goal = scene.goals[i];
+        self.keys.clear();
+        self.keys
+            .extend(self.poses.iter().enumerate().map(|(k, &(p, _))| {
+                let detour = (p - here.0).length() + (goal - p).length();
+                (detour.to_bits(), k as u32)
+            }));
+        radix_sort(&mut self.keys, &mut self.scratch);
+        self.entries.clear();
+        self.here = here;
+    }
+
+    /// Prepares the next candidates in order (at least one when any is left); false when all
+    /// are.
+    fn sort_more(&mut self, scene: &Scene, i: usize) -> bool {
+        let done = self.entries.len();
+        if done == self.keys.len() {
+            return false;
+        }
+        // The nearest few first (most scans stop among them), then all the rest at once.
+        let take = if done == 0 {
+            FIRST_PREPARED.min(self.keys.len())
+        } else {
+            self.keys.len() - done
+        };
+        for &(_, k) in &self.keys[done..done + take] {
+            let (p, a) = self.poses[k as usize];
+            let bin = DirectionIndex::bin(scene.home, p);
+            self.entries.push((p, a, scene.tunnel_at(i, p, a), bin));
+        }
+        true
+    }
+}
+
+/// Sorts `keys` by their first member, ties in their current order (an LSD radix sort on
+/// bytes, skipping the bytes all keys share): the order `sort_by_key` gives, without its
+/// comparisons. `scratch` is working space.
+pub(crate) fn radix_sort(keys: &mut Vec<(u64, u32)>, scratch: &mut Vec<(u64, u32)>) {
+    let n = keys.len();
+    if n < 2 {
+        return;
+    }
+    scratch.clear();
+    scratch.resize(n, (0, 0));
+    let first = keys[0].0;
+    let differ = keys.iter().fold(0u64, |acc, &(k, _)| acc | (k ^ first));
+    for byte in 0..8 {
+        let shift = 8 * byte;
+        if (differ >> shift) & 0xff == 0 {
+            continue;
+        }
+        let mut count = [0usize; 256];
+        for &(k, _) in keys.iter() {
+            count[((k >> shift) & 0xff) as usize] += 1;
+        }
+        let mut at = 0;
+        for c in count.iter_mut() {
+            let here = *c;
+            *c = at;
+            at += here;
+        }
+        for &e in keys.iter() {
+            let d = ((e.0 >> shift) & 0xff) as usize;
+            scratch[count[d]] = e;
+            count[d] += 1;
+        }
+        std::mem::swap(keys, scratch);
+    }
+}
 
 /// How long a buffer candidate can be kept.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -486,50 +610,25 @@ fn pick_buffer<R: Rng + ?Sized>(
 ) -> Option<((Point, f64), Fit)> {
     let (scene, i, from) = (now.scene, wait.object, wait.from);
     let here = (now.pos[i], now.ang[i]);
-    let (cached_here, grid) = &mut grids[i];
-    if grid.is_empty() || *cached_here != here {
+    let grid = &mut grids.0[i];
+    if grid.poses.is_empty() || grid.here != here {
         // Drawn once per object and start for all sets and schedules (a shift draws afresh).
-        let mut points = Vec::new();
-        jittered_grid(scene, i, buffers, rng, &mut points);
-        // Every point with each of its candidate angles (a disc: angle 0 only).
-        let mut poses: Vec<(Point, f64)> = Vec::with_capacity(points.len());
-        for &p in &points {
-            poses.extend(candidate_angles(scene, i, p).into_iter().map(|a| (p, a)));
-        }
-        // Obstacles never move: candidates on one or with a tunnel through one go at once.
-        if !scene.obstacles().is_empty() {
-            poses.retain(|&(p, a)| {
-                scene.obstacle_overlapping_at(i, p, a, BUFFER_TOL).is_none()
-                    && scene.tunnel_clear_of_obstacles(&scene.tunnel_at(i, p, a), BUFFER_TOL)
-            });
-        }
-        let goal = scene.goals[i];
-        // Shortest detour first; a stable sort on the distance's bits (non-negative floats
-        // order like their bits) keeps the drawing order among equal detours.
-        let mut keyed: Vec<(u64, (Point, f64))> = poses
-            .iter()
-            .map(|&(p, a)| {
-                let detour = (p - here.0).length() + (goal - p).length();
-                (detour.to_bits(), (p, a))
-            })
-            .collect();
-        keyed.sort_by_key(|&(k, _)| k);
-        grid.clear();
-        grid.extend(
-            keyed
-                .into_iter()
-                .map(|(_, (p, a))| (p, a, scene.tunnel_at(i, p, a))),
-        );
-        *cached_here = here;
+        grid.draw(scene, i, here, buffers, rng);
     }
     let window = Window::new(now, wait);
     let mut longest: Option<((Point, f64), usize)> = None;
     // With `spread`, one of the few shortest-detour buffers that fit is taken at random, so
     // that different schedules also try different buffers.
     let mut fitting: SmallVec<[(Point, f64); 4]> = SmallVec::new();
-    for (b, ba, tb) in grid.iter() {
-        let b = (*b, *ba);
-        match window.fits(scene, b, tb) {
+    let mut next = 0;
+    loop {
+        if next == grid.entries.len() && !grid.sort_more(scene, i) {
+            break;
+        }
+        let (b, ba, tb, bin) = grid.entries[next];
+        next += 1;
+        let b = (b, ba);
+        match window.fits(scene, b, &tb, bin) {
             Fit::Full if !spread => return Some((b, Fit::Full)),
             Fit::Full => {
                 fitting.push(b);
@@ -559,6 +658,8 @@ struct Window {
     object: usize,
     /// Objects other than the object itself, where they stand now.
     now: Vec<Body>,
+    /// `now` by direction from the home: the bodies that may be in the way of a candidate.
+    now_index: DirectionIndex,
     /// The events in between.
     steps: Vec<Step>,
     /// Objects known to stand somewhere at the arrival (objects waiting in buffers chosen later
@@ -648,9 +749,14 @@ impl Window {
         // In time order, a shift before the event at its index (a stable sort keeps the events'
         // order).
         steps.sort_by_key(|s| (s.idx, !s.shift));
+        // Every candidate's tunnel is at most this wide: a disc's is the path's, a box's at
+        // most its circumradius either side.
+        let hw = (0.5 * scene.path_width).max(scene.radii[i]);
+        let now_index = DirectionIndex::new(scene.home, &now, scene.radii[i], hw, BUFFER_TOL);
         Window {
             object: i,
             now,
+            now_index,
             steps,
             end: others(&known),
             t2,
@@ -660,15 +766,21 @@ impl Window {
     /// How long the object may wait at `b` (whose tunnel is `tb`): `b` must overlap nothing and
     /// block no tunnel of the events in between, and its own tunnel must be free when it is
     /// entered and when it is left.
-    fn fits(&self, scene: &Scene, (b, ba): (Point, f64), tb: &Tunnel) -> Fit {
+    fn fits(&self, scene: &Scene, (b, ba): (Point, f64), tb: &Tunnel, bin: Option<usize>) -> Fit {
         let i = self.object;
         let body = scene.body(i, b, ba);
+        let in_way = |q: &Body| q.blocks_tunnel(tb, BUFFER_TOL) || body.overlaps(q, BUFFER_TOL);
+        // Only the bodies the index names can be in the way (the same answer as all of them).
+        let blocked_now = || match bin.map(|k| self.now_index.near_bin(k)) {
+            Some((always, here)) => always
+                .iter()
+                .chain(here)
+                .any(|&j| in_way(&self.now[j as usize])),
+            None => self.now.iter().any(in_way),
+        };
         if !scene.inside_at(i, b, ba, BUFFER_TOL)
             || !scene.tunnel_clear_of_walls(tb, BUFFER_TOL)
-            || self
-                .now
-                .iter()
-                .any(|q| q.blocks_tunnel(tb, BUFFER_TOL) || body.overlaps(q, BUFFER_TOL))
+            || blocked_now()
         {
             return Fit::No;
         }
@@ -838,7 +950,7 @@ pub fn tight_plan_varied<R: Rng + ?Sized>(
     let n = scene.len();
     let conflicts = Conflicts::new(scene);
     let mut best: Option<Progress> = None;
-    let mut grids: GridCache = vec![((Point::ZERO, 0.0), Vec::new()); n];
+    let mut grids = GridCache::new(n);
     let n_off = conflicts.off.iter().filter(|&&o| o).count();
     let past_deadline = || {
         deadline.is_some_and(|d| Instant::now() >= d)
@@ -1005,6 +1117,31 @@ mod tests {
     use crate::validate::{check_action, validate};
     use rand_chacha::ChaCha8Rng;
     use rand_chacha::rand_core::SeedableRng;
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 128, ..Default::default() })]
+
+        /// The radix sort gives the order of a stable sort on the key: random keys with many
+        /// repeats and shared bytes, and detour bits of real floats.
+        #[test]
+        fn the_radix_sort_is_a_stable_sort_by_key(
+            raw in proptest::collection::vec((0u64..40, proptest::bool::ANY, 0.0f64..1e3), 0..600),
+        ) {
+            let keys: Vec<(u64, u32)> = raw
+                .iter()
+                .enumerate()
+                .map(|(k, &(small, float, x))| {
+                    let key = if float { x.to_bits() } else { small << 40 | small };
+                    (key, k as u32)
+                })
+                .collect();
+            let mut expected = keys.clone();
+            expected.sort_by_key(|&(k, _)| k);
+            let mut got = keys;
+            radix_sort(&mut got, &mut Vec::new());
+            proptest::prop_assert_eq!(got, expected);
+        }
+    }
 
     #[test]
     fn swap_meets_the_tight_bound() {

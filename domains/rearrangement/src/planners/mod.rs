@@ -5,6 +5,7 @@
 pub mod baselines;
 pub mod birrt_mrs;
 pub mod check;
+mod directions;
 pub mod fvs;
 pub mod ms_mcts;
 pub mod optimal;

@@ -457,7 +457,7 @@ pub fn order_search<R: Rng + ?Sized>(
             preds[y].push(x);
         }
     }
-    let mut grids: GridCache = vec![((Point::ZERO, 0.0), Vec::new()); n];
+    let mut grids = GridCache::new(n);
     let mut current: Option<(Vec<usize>, Progress)> = None;
     for style in [Style::ShortWaits, Style::LeaveLate, Style::LeaveEarly] {
         let order = schedule(scene, &events, &graph, style, &mut || 0)?;
