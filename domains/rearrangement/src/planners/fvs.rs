@@ -307,12 +307,28 @@ impl Progress {
 
 /// Per object, its buffer candidates: drawn for one pose of the object, sorted by detour, each
 /// with its own tunnel and direction bin (prepared as a scan reaches them).
-pub(crate) struct GridCache(Vec<Grid>);
+pub(crate) struct GridCache {
+    grids: Vec<Grid>,
+    /// When set, no buffer is found past this instant, so that a realisation under way when
+    /// the time limit ends stops at its next buffer instead of running on.
+    deadline: Option<Instant>,
+}
 
 impl GridCache {
     /// No grid drawn yet for any of `n` objects.
     pub(crate) fn new(n: usize) -> Self {
-        GridCache((0..n).map(|_| Grid::default()).collect())
+        GridCache {
+            grids: (0..n).map(|_| Grid::default()).collect(),
+            deadline: None,
+        }
+    }
+
+    /// [`GridCache::new`], finding no buffer past `deadline`.
+    pub(crate) fn until(n: usize, deadline: Option<Instant>) -> Self {
+        GridCache {
+            deadline,
+            ..GridCache::new(n)
+        }
     }
 }
 
@@ -599,7 +615,7 @@ struct Wait {
 
 /// The buffer for a wait: among the jittered grid, one that serves the whole wait with the
 /// shortest detour, else the one that serves longest (at least past the event at `from`), or
-/// `None`.
+/// `None` (also once the cache's deadline has passed).
 fn pick_buffer<R: Rng + ?Sized>(
     now: &Timeline,
     wait: Wait,
@@ -610,7 +626,10 @@ fn pick_buffer<R: Rng + ?Sized>(
 ) -> Option<((Point, f64), Fit)> {
     let (scene, i, from) = (now.scene, wait.object, wait.from);
     let here = (now.pos[i], now.ang[i]);
-    let grid = &mut grids.0[i];
+    if grids.deadline.is_some_and(|d| Instant::now() >= d) {
+        return None;
+    }
+    let grid = &mut grids.grids[i];
     if grid.poses.is_empty() || grid.here != here {
         // Drawn once per object and start for all sets and schedules (a shift draws afresh).
         grid.draw(scene, i, here, buffers, rng);
@@ -950,7 +969,7 @@ pub fn tight_plan_varied<R: Rng + ?Sized>(
     let n = scene.len();
     let conflicts = Conflicts::new(scene);
     let mut best: Option<Progress> = None;
-    let mut grids = GridCache::new(n);
+    let mut grids = GridCache::until(n, deadline);
     let n_off = conflicts.off.iter().filter(|&&o| o).count();
     let past_deadline = || {
         deadline.is_some_and(|d| Instant::now() >= d)
@@ -1141,6 +1160,35 @@ mod tests {
             radix_sort(&mut got, &mut Vec::new());
             proptest::prop_assert_eq!(got, expected);
         }
+    }
+
+    /// Past its deadline the constructive planner finds no buffer, so a realisation under way
+    /// stops instead of running on: the swap's order (object 0 through a buffer) is realised
+    /// completely with no deadline and stops at the buffer with one that has passed.
+    #[test]
+    fn no_buffer_is_found_past_the_deadline() {
+        let s = paper_floor(SWAP);
+        let conflicts = Conflicts::new(&s);
+        let (events, graph) = event_graph(&conflicts, 1).expect("object 0 twice is acyclic");
+        let order = schedule(&s, &events, &graph, Style::LeaveLate, &mut || 0).unwrap();
+        let params = BufferParams::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let full = realise(
+            &s,
+            &events,
+            &order,
+            &params,
+            &mut rng,
+            &mut GridCache::new(2),
+            false,
+        );
+        assert!(full.complete());
+        let past = Instant::now().checked_sub(std::time::Duration::from_secs(1));
+        let mut late = GridCache::until(2, past);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let cut = realise(&s, &events, &order, &params, &mut rng, &mut late, false);
+        assert!(!cut.complete());
+        assert!(cut.actions.len() < full.actions.len());
     }
 
     #[test]

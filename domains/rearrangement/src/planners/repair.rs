@@ -378,19 +378,22 @@ pub fn repair<R: Rng + ?Sized>(
 }
 
 /// The bounded repair pass every complete constructive plan gets (with or without
-/// `--anytime`): [`repair`] with [`REPAIR_CHECKS`] checks and buffers drawn from `seed`; the
-/// repaired plan when `better` ranks it first, else `plan`.
+/// `--anytime`): [`repair`] with [`REPAIR_CHECKS`] checks and buffers drawn from `seed`, ended
+/// early by the time limit's `deadline` (the wall clock only stops it sooner: without one the
+/// pass is the same on every machine); the repaired plan when `better` ranks it first, else
+/// `plan`.
 pub fn repair_if_better(
     scene: &Scene,
     plan: Vec<Action>,
     seed: u64,
+    deadline: Option<Instant>,
     cancel: Option<&AtomicBool>,
     better: &dyn Fn(&[Action], &[Action]) -> bool,
 ) -> Vec<Action> {
     let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX - 4, 0));
     let mut budget = Budget {
         checks: REPAIR_CHECKS,
-        deadline: None,
+        deadline,
         cancel,
     };
     let repaired = repair(

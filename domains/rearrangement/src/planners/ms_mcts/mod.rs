@@ -519,7 +519,10 @@ impl Planner for MsMcts {
             cancel: options.cancel.clone(),
             workers: Workers::new(self.threads),
         };
-        let stop = || options.cancelled();
+        // Post-optimisation stops at a stop request or at the time limit (it then returns the
+        // plan merged so far: with an iteration budget alone it always runs to its end).
+        let deadline = allowance.deadline;
+        let stop = move || options.cancelled() || deadline.is_some_and(|d| Instant::now() >= d);
         let mut stats = PlanStats::default();
         // The constructive head (variant `tight_first`): a complete plan is returned at once;
         // a partial one is completed by the stages.
@@ -583,6 +586,7 @@ impl Planner for MsMcts {
                         scene,
                         actions,
                         seed,
+                        allowance.deadline,
                         options.cancel.as_deref(),
                         &better,
                     );
