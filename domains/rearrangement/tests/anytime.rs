@@ -58,3 +58,28 @@ fn anytime_beyond_sixteen_objects_searches_orders_reproducibly() {
         .unwrap();
     assert_eq!(a.actions, b.actions);
 }
+
+#[test]
+fn anytime_ruin_and_recreate_is_valid_reproducible_and_never_worse_at_24_objects() {
+    // 24 objects at density 8: each restart of the budget starts with ruin and recreate of the
+    // best plan so far (planners/repair.rs, `lns`).
+    let scene = instance(&SuiteParams::scaled_density(24, 8.0), 24, 0, 1);
+    let planner = planner_by_name("ms-mcts-fvs").unwrap();
+    let first = planner
+        .plan(&scene, &PlanOptions::iterations(8000), 0)
+        .unwrap();
+    let a = planner
+        .plan(&scene, &anytime(RESTART_ITERATIONS), 0)
+        .unwrap();
+    let m = validate(&scene, &a.actions).unwrap();
+    assert!(
+        m.steps < first.actions.len(),
+        "{} vs {}",
+        m.steps,
+        first.actions.len()
+    );
+    let b = planner
+        .plan(&scene, &anytime(RESTART_ITERATIONS), 0)
+        .unwrap();
+    assert_eq!(a.actions, b.actions);
+}

@@ -407,6 +407,409 @@ pub fn repair_if_better(
     }
 }
 
+/// Slot choices tried per buffer by [`insert_route`] on either leg of a wait.
+const INSERT_TRIES: usize = 6;
+
+/// Object `o`'s buffer candidates for [`insert_route`]: the jittered grid, kept where a buffer
+/// may stand (clear of obstacles, with its tunnel), nearest detour first.
+fn buffer_candidates<R: Rng + ?Sized>(
+    scene: &Scene,
+    o: usize,
+    buffers: &BufferParams,
+    rng: &mut R,
+) -> Vec<Point> {
+    let mut grid = Vec::new();
+    jittered_grid(scene, o, buffers, rng, &mut grid);
+    let (s, g, r) = (scene.starts[o], scene.goals[o], scene.radii[o]);
+    grid.retain(|&p| {
+        chosen_position(scene, o, p)
+            && (scene.obstacles().is_empty()
+                || (scene.disc_clear_of_obstacles(p, r, BUFFER_TOL)
+                    && scene.tunnel_clear_of_obstacles(&scene.tunnel(p, o), BUFFER_TOL)))
+    });
+    let mut keyed: Vec<(u64, Point)> = grid
+        .iter()
+        .map(|&p| (((p - s).length() + (g - p).length()).to_bits(), p))
+        .collect();
+    keyed.sort_by_key(|&(k, _)| k);
+    keyed.into_iter().map(|(_, p)| p).collect()
+}
+
+/// The fewest-move route that puts object `o` back into a plan that does not move it
+/// (`judged`, `others` of that plan): one move at a slot where its start is in the way of
+/// nothing before and its goal of nothing after; else two, start to a buffer of `grid` at a
+/// slot `t1`, buffer to goal at a slot `t2 > t1`, the buffer in the way of nothing in between;
+/// else three, through the buffers that serve longest first and then a second buffer. Unlike
+/// [`reroute`] every slot a buffer allows is a candidate (a few tries per buffer and leg).
+/// `None` when the budget ends or nothing fits.
+fn insert_route(
+    scene: &Scene,
+    judged: &[Judged],
+    others: &Others,
+    o: usize,
+    grid: &[Point],
+    preferred: usize,
+    budget: &mut Budget,
+) -> Option<Route> {
+    let m = others.slots();
+    let (s, g) = (scene.starts[o], scene.goals[o]);
+    let other = |t: usize| &judged[others.index[t]];
+    if !budget.spend(m as u64 / 4 + 1) {
+        return None;
+    }
+    let leave_by = (0..m)
+        .find(|&t| other(t).blocked_by(scene, o, s, false))
+        .unwrap_or(m);
+    let arrive_from = (0..m)
+        .rev()
+        .find(|&t| other(t).blocked_by(scene, o, g, false))
+        .map_or(0, |t| t + 1);
+    if same_position(s, g, TOL) {
+        if leave_by == m && arrive_from == 0 {
+            return Some(Vec::new());
+        }
+    } else if arrive_from <= leave_by {
+        for t in arrive_from..=leave_by {
+            if !budget.spend(1) {
+                return None;
+            }
+            if others.move_ok(scene, o, t, s, g) {
+                return Some(vec![(t, s, g)]);
+            }
+        }
+    }
+    if m == 0 {
+        return None;
+    }
+    let leg = Leg {
+        scene,
+        judged,
+        others,
+        o,
+        arrive_from,
+        grid,
+        preferred,
+    };
+    leg.chain(s, 0, leave_by.min(m - 1), CHAIN_SHIFTS, budget)
+}
+
+/// Buffers that serve longest tried as the first of a longer chain, per shift.
+const CHAIN_FIRSTS: usize = 3;
+
+/// Shifts (buffer to buffer) a route of [`insert_route`] may make at most.
+const CHAIN_SHIFTS: usize = 2;
+
+/// The plan an object is put back into, for the legs of its route through buffers.
+struct Leg<'a> {
+    scene: &'a Scene,
+    judged: &'a [Judged],
+    others: &'a Others,
+    o: usize,
+    /// The first slot at which the object may take its goal.
+    arrive_from: usize,
+    grid: &'a [Point],
+    /// How many buffers at the head of the grid get every slot tried (the object's old ones).
+    preferred: usize,
+}
+
+impl Leg<'_> {
+    /// A route from `from` (left at a slot in `lo..=hi`) to the goal through one buffer, else
+    /// through up to `shifts` more: the buffers that serve longest first.
+    fn chain(
+        &self,
+        from: Point,
+        lo: usize,
+        hi: usize,
+        shifts: usize,
+        budget: &mut Budget,
+    ) -> Option<Route> {
+        let m = self.others.slots();
+        let mut serving = Vec::new();
+        if let Some(route) = self.via_buffer(from, lo, hi, budget, &mut serving)? {
+            return Some(route);
+        }
+        if shifts == 0 {
+            return None;
+        }
+        serving.sort_by_key(|&(e, k, _, _)| (usize::MAX - e, k));
+        for &(e1, _, t1, b1) in serving.iter().take(CHAIN_FIRSTS) {
+            if t1 + 1 > e1.min(m - 1) {
+                continue;
+            }
+            if let Some(rest) = self.chain(b1, t1 + 1, e1.min(m - 1), shifts - 1, budget) {
+                let mut route = vec![(t1, from, b1)];
+                route.extend(rest);
+                return Some(route);
+            }
+            if budget.over() {
+                return None;
+            }
+        }
+        None
+    }
+
+    /// From `from` to a buffer `b` of the grid at a slot `t1` in `lo..=hi` (latest first), then
+    /// to the goal at a slot `t2 > t1`, `t2 >= arrive_from`, `b` in the way of nothing in
+    /// `t1..t2`. `Some(None)` when nothing fits (with `serving` holding, per buffer entered, the
+    /// first slot it is in the way of, its grid index, the slot and the buffer), `None` when
+    /// the budget ends.
+    fn via_buffer(
+        &self,
+        from: Point,
+        lo: usize,
+        hi: usize,
+        budget: &mut Budget,
+        serving: &mut Vec<(usize, usize, usize, Point)>,
+    ) -> Option<Option<Route>> {
+        let Leg {
+            scene,
+            judged,
+            others,
+            o,
+            arrive_from,
+            grid,
+            preferred,
+        } = *self;
+        let m = others.slots();
+        let g = scene.goals[o];
+        let other = |t: usize| &judged[others.index[t]];
+        for (k, &b) in grid.iter().enumerate() {
+            if budget.over() || !budget.spend(1) {
+                return None;
+            }
+            let blocked = |t: usize| other(t).blocked_by(scene, o, b, true);
+            // The object's old buffers get every slot and every stretch tried; the grid's
+            // points a few slots of the latest stretch.
+            let limit = if k < preferred {
+                usize::MAX
+            } else {
+                INSERT_TRIES
+            };
+            // Stretches of slots `b` is in the way of nothing at, latest first; `next_blocked`
+            // is the first slot after the stretch whose action `b` is in the way of (or `m`):
+            // the latest arrival for every departure in the stretch.
+            let mut top = hi;
+            while top > lo && blocked(top) {
+                top -= 1;
+            }
+            if blocked(top) {
+                continue;
+            }
+            let mut next_blocked = (top + 1..m).find(|&t| blocked(t)).unwrap_or(m);
+            let mut entered = false;
+            loop {
+                let mut tries = 0;
+                let mut t1 = top;
+                let bottom = loop {
+                    let lo2 = arrive_from.max(t1 + 1);
+                    tries += 1;
+                    if !budget.spend(1) {
+                        return None;
+                    }
+                    if others.move_ok(scene, o, t1, from, b) {
+                        if !entered {
+                            serving.push((next_blocked, k, t1, b));
+                            entered = true;
+                        }
+                        for t2 in (lo2..=next_blocked).take(limit) {
+                            if !budget.spend(1) {
+                                return None;
+                            }
+                            if others.move_ok(scene, o, t2, b, g) {
+                                return Some(Some(vec![(t1, from, b), (t2, b, g)]));
+                            }
+                        }
+                    }
+                    if tries >= limit || t1 <= lo || blocked(t1 - 1) {
+                        break t1;
+                    }
+                    t1 -= 1;
+                };
+                // The next stretch below (old buffers only).
+                if k >= preferred || bottom <= lo + 1 || !blocked(bottom - 1) {
+                    break;
+                }
+                next_blocked = bottom - 1;
+                top = bottom - 1;
+                while top > lo && blocked(top) {
+                    top -= 1;
+                }
+                if blocked(top) {
+                    break;
+                }
+            }
+        }
+        Some(None)
+    }
+}
+
+/// [`splice`] for an object the plan does not move: its new actions made afresh (discs).
+fn splice_new(plan: &[Action], others: &Others, o: usize, route: &Route) -> Vec<Action> {
+    let mut out = Vec::with_capacity(others.slots() + route.len());
+    let mut r = route.iter().peekable();
+    for t in 0..=others.slots() {
+        while let Some(&&(slot, from, to)) = r.peek() {
+            if slot != t {
+                break;
+            }
+            out.push(Action::new(o, from, to));
+            r.next();
+        }
+        if t < others.slots() {
+            out.push(plan[others.index[t]]);
+        }
+    }
+    out
+}
+
+/// What [`lns`] did: moves tried, moves whose every object found a route, moves kept (no
+/// longer, passing the check), and moves that shortened the plan.
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub struct LnsStats {
+    /// Ruin-and-recreate moves tried.
+    pub tried: u64,
+    /// Moves whose objects all found a route again.
+    pub rebuilt: u64,
+    /// Moves kept (the plan no longer and passing [`plan_ok`]).
+    pub kept: u64,
+    /// Moves that made the plan shorter.
+    pub shorter: u64,
+    /// Failed insertions by the object's move count before (1, 2, 3, 4+).
+    pub failed: [u64; 5],
+}
+
+/// Objects taken out together by one [`lns`] move, at most.
+const LNS_MAX_OBJECTS: u64 = 4;
+
+/// Moves in a row without a shorter plan after which [`lns`] stops (small scenes run out of
+/// new moves long before the checks end).
+const LNS_STALL: u64 = 150;
+
+/// Nearest objects among which the partners of a move's first object are drawn.
+const LNS_NEIGHBOURS: usize = 8;
+
+/// Ruin and recreate over whole routes (discs; variant `ms-mcts-fvs --anytime`): each move takes
+/// out the routes of one object that moves twice or more (three times or more preferred) and of
+/// up to three objects standing near it, puts them back one after the other in a random order,
+/// each with its fewest-move route in the plan as it is then ([`insert_route`]), and keeps the
+/// new plan when it is no longer and passes the planners' own check ([`plan_ok`]). Equal plans
+/// are kept too, so that the search walks across plateaus. Runs until `budget` ends or
+/// [`LNS_STALL`] moves in a row found nothing shorter; returns
+/// the shortest plan seen, post-optimised, when the validator accepts it, else `plan`.
+pub fn lns<R: Rng + ?Sized>(
+    scene: &Scene,
+    plan: &[Action],
+    buffers: &BufferParams,
+    rng: &mut R,
+    budget: &mut Budget,
+    stats: &mut LnsStats,
+) -> Vec<Action> {
+    if plan.is_empty() || scene.has_boxes() || !plan_ok(scene, plan) {
+        return plan.to_vec();
+    }
+    let n = scene.len();
+    let mut best = plan.to_vec();
+    let mut current = plan.to_vec();
+    let mut moves = vec![0usize; n];
+    let mut stall = 0u64;
+    while !budget.over() && stall < LNS_STALL {
+        stall += 1;
+        moves.fill(0);
+        for a in &current {
+            moves[a.object] += 1;
+        }
+        let heavy: Vec<usize> = (0..n).filter(|&o| moves[o] >= 3).collect();
+        let twice: Vec<usize> = (0..n).filter(|&o| moves[o] >= 2).collect();
+        if twice.is_empty() {
+            break;
+        }
+        let draw = rng.next_u64();
+        let o = if !heavy.is_empty() && draw % 4 != 0 {
+            heavy[(rng.next_u64() % heavy.len() as u64) as usize]
+        } else {
+            twice[(rng.next_u64() % twice.len() as u64) as usize]
+        };
+        // One object alone half the time (measured: the move that pays most), else two to
+        // LNS_MAX_OBJECTS.
+        let k = if rng.next_u64() % 2 == 0 {
+            1
+        } else {
+            2 + (rng.next_u64() % (LNS_MAX_OBJECTS - 1)) as usize
+        };
+        // Partners: among the objects whose start or goal is nearest `o`'s start or goal.
+        let near = |j: usize| {
+            let (a, b) = (scene.starts[o], scene.goals[o]);
+            [scene.starts[j], scene.goals[j]]
+                .iter()
+                .flat_map(|&q| [(q - a).length(), (q - b).length()])
+                .fold(f64::INFINITY, f64::min)
+        };
+        let mut pool: Vec<(u64, usize)> = (0..n)
+            .filter(|&j| j != o)
+            .map(|j| (near(j).to_bits(), j))
+            .collect();
+        pool.sort_unstable();
+        pool.truncate(LNS_NEIGHBOURS);
+        let mut taken = vec![o];
+        while taken.len() < k && !pool.is_empty() {
+            let i = (rng.next_u64() % pool.len() as u64) as usize;
+            taken.push(pool.swap_remove(i).1);
+        }
+        // A random order of putting back.
+        for i in (1..taken.len()).rev() {
+            let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+            taken.swap(i, j);
+        }
+        stats.tried += 1;
+        let mut candidate: Vec<Action> = current
+            .iter()
+            .copied()
+            .filter(|a| !taken.contains(&a.object))
+            .collect();
+        let mut rebuilt = true;
+        for &x in &taken {
+            // The buffers `x` used before first, then the grid.
+            let mut grid: Vec<Point> = current
+                .iter()
+                .filter(|a| a.object == x && chosen_position(scene, x, a.to))
+                .map(|a| a.to)
+                .collect();
+            let preferred = grid.len();
+            grid.extend(buffer_candidates(scene, x, buffers, rng));
+            let judged = judge(scene, &candidate);
+            let others = Others::new(scene, &judged, x);
+            match insert_route(scene, &judged, &others, x, &grid, preferred, budget) {
+                Some(route) => candidate = splice_new(&candidate, &others, x, &route),
+                None => {
+                    stats.failed[moves[x].min(4)] += 1;
+                    rebuilt = false;
+                    break;
+                }
+            }
+        }
+        if !rebuilt || candidate.len() > current.len() {
+            continue;
+        }
+        stats.rebuilt += 1;
+        if !budget.spend(candidate.len() as u64) || !plan_ok(scene, &candidate) {
+            continue;
+        }
+        stats.kept += 1;
+        if candidate.len() < best.len() {
+            stats.shorter += 1;
+            stall = 0;
+            best = candidate.clone();
+        }
+        current = candidate;
+    }
+    let best = post_optimise(scene, &best, &|| false);
+    if best.len() <= plan.len() && crate::validate::validate(scene, &best).is_ok() {
+        best
+    } else {
+        plan.to_vec()
+    }
+}
+
 /// How a realised order ranks: complete first, then more objects placed, fewer steps, less
 /// relocation (smaller is better).
 fn rank(p: &Progress) -> (bool, usize, usize, u64) {
@@ -506,6 +909,9 @@ pub fn order_search<R: Rng + ?Sized>(
 /// `--anytime --iterations N` makes a fixed number of restarts (same seed, same plan).
 pub const RESTART_ITERATIONS: u64 = 2_000;
 
+/// Candidate checks of the [`lns`] round that precedes each restart of [`improve`].
+pub const LNS_CHECKS: u64 = 2_000_000;
+
 /// Moves of one [`order_search`] restart of [`improve`].
 const ORDER_STEPS: u64 = 150;
 
@@ -546,6 +952,31 @@ pub fn improve(
     }
     while allowance.restarts.is_none_or(|r| k < r) && !over() {
         k += 1;
+        // First the incumbent improved by ruin and recreate ([`lns`], discs only), then a
+        // restart.
+        if !scene.has_boxes() {
+            let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX - 5, k));
+            let mut budget = Budget {
+                checks: LNS_CHECKS,
+                deadline: allowance.deadline,
+                cancel: allowance.cancel,
+            };
+            let mut stats = LnsStats::default();
+            let improved = lns(
+                scene,
+                &best,
+                &BufferParams::default(),
+                &mut rng,
+                &mut budget,
+                &mut stats,
+            );
+            if better(&improved, &best) {
+                best = improved;
+            }
+            if over() {
+                break;
+            }
+        }
         let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX - 3, k));
         let stop = || over();
         // Beyond 16 objects every other restart searches event orders (the first one for
@@ -694,6 +1125,84 @@ mod tests {
             let b = repair(&scene, &plan.actions, &BufferParams::default(), &mut rng, &mut budget(20_000));
             prop_assert_eq!(a, b);
         }
+    }
+
+    #[test]
+    fn lns_shortens_a_first_plan_that_repair_leaves_as_it_is() {
+        // A scaled scene at density 8 (measured): the first plan of ms-mcts-fvs has 37 steps
+        // (tight bound 34); more repair keeps 37, ruin and recreate finds 36.
+        let scene = crate::generate::instance(
+            &crate::generate::SuiteParams::scaled_density(24, 8.0),
+            24,
+            0,
+            1,
+        );
+        let planner = crate::registry::planner_by_name("ms-mcts-fvs").unwrap();
+        let first = planner
+            .plan(&scene, &PlanOptions::iterations(8000), 0)
+            .unwrap()
+            .actions;
+        let params = BufferParams::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let repaired = repair(&scene, &first, &params, &mut rng, &mut budget(300_000));
+        assert_eq!(repaired.len(), first.len(), "repair finds nothing more");
+        let run = || {
+            let mut rng = ChaCha8Rng::seed_from_u64(1);
+            let mut stats = LnsStats::default();
+            let out = lns(
+                &scene,
+                &first,
+                &params,
+                &mut rng,
+                &mut budget(300_000),
+                &mut stats,
+            );
+            (out, stats)
+        };
+        let (out, stats) = run();
+        validate(&scene, &out).unwrap();
+        assert!(out.len() < first.len(), "{} vs {}", out.len(), first.len());
+        assert!(
+            stats.shorter >= 1 && stats.kept >= stats.shorter,
+            "{stats:?}"
+        );
+        assert_eq!(run().0, out, "same seed, same plan");
+        // No budget: the plan as it was.
+        let mut stats = LnsStats::default();
+        assert_eq!(
+            lns(
+                &scene,
+                &first,
+                &params,
+                &mut rng,
+                &mut budget(0),
+                &mut stats
+            ),
+            first
+        );
+    }
+
+    #[test]
+    fn lns_puts_a_detouring_swap_back_to_three_steps() {
+        let s = paper_floor(SWAP);
+        let plan = [
+            act(0, (5.0, 5.0), (18.0, 2.0)),
+            act(1, (15.0, 5.0), (2.0, 2.0)),
+            act(0, (18.0, 2.0), (18.0, 13.0)),
+            act(1, (2.0, 2.0), (5.0, 15.0)),
+            act(0, (18.0, 13.0), (15.0, 15.0)),
+        ];
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut stats = LnsStats::default();
+        let out = lns(
+            &s,
+            &plan,
+            &BufferParams::default(),
+            &mut rng,
+            &mut budget(200_000),
+            &mut stats,
+        );
+        assert_eq!(validate(&s, &out).unwrap().steps, 3, "{out:?} {stats:?}");
     }
 
     #[test]
