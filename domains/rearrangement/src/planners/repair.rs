@@ -13,6 +13,10 @@
 //! chosen) are what this removes: once the plan is fixed, a buffer that serves the whole wait
 //! often exists.
 //!
+//! With `--anytime`, [`lns`] widens the neighbourhood: the routes of up to four objects that
+//! stand near each other are taken out together and put back one by one (ruin and recreate), so
+//! that one object's buffer can be one the others' old routes were in the way of.
+//!
 //! The work is counted in candidate checks ([`Budget`]), never in seconds, so that a capped
 //! repair gives the same plan on every machine.
 
@@ -925,7 +929,9 @@ pub struct Allowance<'a> {
     pub restarts: Option<u64>,
 }
 
-/// The anytime improvement of `ms-mcts-fvs`: restarts of the constructive plan
+/// The anytime improvement of `ms-mcts-fvs`: rounds of an [`lns`] pass on the best plan so far
+/// ([`LNS_CHECKS`] checks, discs only; round `k` draws from `derive_seed(seed, u64::MAX - 5,
+/// k)`), each followed by a restart of the constructive plan
 /// ([`tight_plan_varied`], other greedy sets beyond 16 objects, fresh random schedules and
 /// buffers), each post-optimised and [`repair`]ed, until the allowance ends; returns the plan
 /// `better` ranks first among `first` and every complete restart (so never worse than
