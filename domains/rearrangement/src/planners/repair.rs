@@ -13,9 +13,10 @@
 //! chosen) are what this removes: once the plan is fixed, a buffer that serves the whole wait
 //! often exists.
 //!
-//! With `--anytime`, [`lns`] widens the neighbourhood: the routes of up to four objects that
-//! stand near each other are taken out together and put back one by one (ruin and recreate), so
-//! that one object's buffer can be one the others' old routes were in the way of.
+//! With `--anytime`, [`lns`] searches the same neighbourhood more widely (ruin and recreate):
+//! every slot a buffer allows, the object's old buffers first, chains of buffers, and plans of
+//! equal length kept so that the search crosses plateaus; it can take out the routes of
+//! neighbours too ([`LNS_MAX_OBJECTS`], measured worse so far).
 //!
 //! The work is counted in candidate checks ([`Budget`]), never in seconds, so that a capped
 //! repair gives the same plan on every machine.
@@ -682,8 +683,13 @@ pub struct LnsStats {
     pub failed: [u64; 5],
 }
 
-/// Objects taken out together by one [`lns`] move, at most.
-const LNS_MAX_OBJECTS: u64 = 4;
+/// Objects taken out together by one [`lns`] move, at most (the first object and up to this
+/// less one of its neighbours). Measured (40 objects, density 8, four scenes, first plans of
+/// 78, 91, 69, 90 steps, 2,000,000 checks): one object alone 73, 89, 68, 82; two to four half
+/// the time 78, 91, 69, 90 (before the stretch search of old buffers) and 78, 91, 68, 83 a
+/// quarter of the time; one in eight 76, 90, 69, 84. Larger groups fail to go back far more
+/// often than they find a shorter plan.
+const LNS_MAX_OBJECTS: u64 = 1;
 
 /// Moves in a row without a shorter plan after which [`lns`] stops (small scenes run out of
 /// new moves long before the checks end).
@@ -694,7 +700,7 @@ const LNS_NEIGHBOURS: usize = 8;
 
 /// Ruin and recreate over whole routes (discs; variant `ms-mcts-fvs --anytime`): each move takes
 /// out the routes of one object that moves twice or more (three times or more preferred) and of
-/// up to three objects standing near it, puts them back one after the other in a random order,
+/// up to [`LNS_MAX_OBJECTS`] less one objects standing near it, puts them back one after the other in a random order,
 /// each with its fewest-move route in the plan as it is then ([`insert_route`]), and keeps the
 /// new plan when it is no longer and passes the planners' own check ([`plan_ok`]). Equal plans
 /// are kept too, so that the search walks across plateaus. Runs until `budget` ends or
@@ -733,13 +739,7 @@ pub fn lns<R: Rng + ?Sized>(
         } else {
             twice[(rng.next_u64() % twice.len() as u64) as usize]
         };
-        // One object alone half the time (measured: the move that pays most), else two to
-        // LNS_MAX_OBJECTS.
-        let k = if rng.next_u64() % 2 == 0 {
-            1
-        } else {
-            2 + (rng.next_u64() % (LNS_MAX_OBJECTS - 1)) as usize
-        };
+        let k = 1 + (rng.next_u64() % LNS_MAX_OBJECTS) as usize;
         // Partners: among the objects whose start or goal is nearest `o`'s start or goal.
         let near = |j: usize| {
             let (a, b) = (scene.starts[o], scene.goals[o]);
