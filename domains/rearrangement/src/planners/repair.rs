@@ -739,7 +739,11 @@ pub fn lns<R: Rng + ?Sized>(
         } else {
             twice[(rng.next_u64() % twice.len() as u64) as usize]
         };
-        let k = 1 + (rng.next_u64() % LNS_MAX_OBJECTS) as usize;
+        let draw = rng.next_u64();
+        let k = match LNS_MAX_OBJECTS {
+            0 | 1 => 1,
+            max => 1 + (draw % max) as usize,
+        };
         // Partners: among the objects whose start or goal is nearest `o`'s start or goal.
         let near = |j: usize| {
             let (a, b) = (scene.starts[o], scene.goals[o]);
