@@ -340,8 +340,9 @@ pub fn repair<R: Rng + ?Sized>(
     rng: &mut R,
     budget: &mut Budget,
 ) -> Vec<Action> {
-    // Routes are re-planned for discs; a plan of a scene with boxes is left as it is.
-    if plan.is_empty() || scene.has_boxes() || !plan_ok(scene, plan) {
+    // Routes are re-planned for discs; a plan of a scene with boxes is left as it is (and so
+    // is every plan once the budget is over: its checks alone take a while at 60 objects).
+    if plan.is_empty() || scene.has_boxes() || budget.over() || !plan_ok(scene, plan) {
         return plan.to_vec();
     }
     let n = scene.len();
@@ -375,6 +376,9 @@ pub fn repair<R: Rng + ?Sized>(
     }
     let stop = || budget.over();
     let best = post_optimise(scene, &best, &stop);
+    if best == plan {
+        return best;
+    }
     if best.len() <= plan.len() && crate::validate::validate(scene, &best).is_ok() {
         best
     } else {
