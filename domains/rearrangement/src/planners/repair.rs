@@ -277,22 +277,9 @@ fn reroute<R: Rng + ?Sized>(
     }
     // Two moves through one buffer `b`: leave at slot `t1 <= leave_by`, arrive at slot
     // `t2 >= arrive_from`, `t1 < t2`, with `b` in the way of no action in between.
-    let mut grid = Vec::new();
-    jittered_grid(scene, o, buffers, rng, &mut grid);
-    let r = scene.radii[o];
-    grid.retain(|&p| {
-        chosen_position(scene, o, p)
-            && (scene.obstacles().is_empty()
-                || (scene.disc_clear_of_obstacles(p, r, BUFFER_TOL)
-                    && scene.tunnel_clear_of_obstacles(&scene.tunnel(p, o), BUFFER_TOL)))
-    });
-    let mut keyed: Vec<(u64, Point)> = grid
-        .iter()
-        .map(|&p| (((p - s).length() + (g - p).length()).to_bits(), p))
-        .collect();
-    keyed.sort_by_key(|&(k, _)| k);
+    let candidates = buffer_candidates(scene, o, buffers, rng);
     let lows: Vec<usize> = (0..=leave_by.min(m)).rev().take(SLOT_SPREAD + 1).collect();
-    for (_, b) in keyed {
+    for b in candidates {
         if budget.over() {
             return None;
         }
