@@ -161,6 +161,11 @@ pub struct BufferProposer {
     /// tunnels to keep free with the buffered object's radius applied.
     best: Vec<Candidate>,
     probes: Vec<TunnelProbe>,
+    /// After a scan with `len` kept free found nothing (so it checked every candidate): that
+    /// `len` (else `usize::MAX`), and the candidates whose first blocked tunnel comes before it,
+    /// as `(blocked_at, round, index in round)`. Every other candidate was rejected.
+    failed_len: usize,
+    unblocking: Vec<(u8, u8, u32)>,
     /// The other objects of the arrangement with the object's radius applied.
     others: Vec<Other>,
     object: usize,
@@ -249,6 +254,8 @@ impl BufferProposer {
             rounds: [Vec::new(), Vec::new(), Vec::new()],
             best: Vec::new(),
             probes: Vec::new(),
+            failed_len: usize::MAX,
+            unblocking: Vec::new(),
             others: Vec::new(),
             object: 0,
             shadow: Vec::new(),
@@ -363,6 +370,8 @@ impl BufferProposer {
                 round3.push(c);
             }
         }
+        self.failed_len = usize::MAX;
+        self.unblocking.clear();
         let r = scene.radii[i];
         self.others.clear();
         self.others.extend(
@@ -422,12 +431,43 @@ impl BufferProposer {
         };
         let best = &mut self.best;
         best.clear();
-        for round in &mut self.rounds {
-            for c in round.iter_mut() {
-                consider(&mut check, points, c, best, m);
+        let narrowed = len < self.failed_len && self.failed_len != usize::MAX;
+        if narrowed {
+            // A scan with more tunnels kept free found nothing, so every candidate it let
+            // through was rejected: only those it blocked and this one does not (first blocked
+            // tunnel in `len..failed_len`) can be admissible. Which `m` are the nearest of them
+            // does not depend on the order they are checked in.
+            for &(b, round, at) in &self.unblocking {
+                if usize::from(b) >= len {
+                    let c = &mut self.rounds[usize::from(round)][at as usize];
+                    consider(&mut check, points, c, best, m);
+                }
             }
-            if best.len() == m {
-                break;
+        } else {
+            for round in &mut self.rounds {
+                for c in round.iter_mut() {
+                    consider(&mut check, points, c, best, m);
+                }
+                if best.len() == m {
+                    break;
+                }
+            }
+        }
+        if best.is_empty() && len < self.failed_len {
+            // Nothing found: every candidate was checked (`best` never filled), its first
+            // blocked tunnel is known, and each one `len` lets through was rejected.
+            self.failed_len = len;
+            if narrowed {
+                self.unblocking.retain(|&(b, _, _)| usize::from(b) < len);
+            } else {
+                self.unblocking.clear();
+                for (round, cands) in self.rounds.iter().enumerate() {
+                    for (at, c) in cands.iter().enumerate() {
+                        if usize::from(c.blocked_at) < len {
+                            self.unblocking.push((c.blocked_at, round as u8, at as u32));
+                        }
+                    }
+                }
             }
         }
         out.extend(best.iter().map(|c| points[c.idx as usize]));
@@ -827,9 +867,104 @@ fn admissible_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::generate::{SuiteParams, instance};
     use crate::test_scenes::{SWAP, paper_floor};
+    use proptest::prelude::*;
     use rand_chacha::ChaCha8Rng;
     use rand_chacha::rand_core::SeedableRng;
+
+    /// A proposer prepared for object `i` from `seed` (a fresh or a pooled candidate set).
+    fn prepared(
+        scene: &Scene,
+        params: BufferParams,
+        i: usize,
+        shadow: &[(Point, f64)],
+        pooled: bool,
+        seed: u64,
+    ) -> BufferProposer {
+        let mut prop = BufferProposer::new(params);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        if pooled {
+            prop.prepare_pooled(scene, &scene.starts, i, shadow, &mut rng);
+        } else {
+            prop.prepare(scene, &scene.starts, i, shadow, &mut rng);
+        }
+        prop
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 40, ..ProptestConfig::default() })]
+
+        /// One preparation scanned with fewer and fewer tunnels kept free (a scan after an
+        /// empty one checks only the candidates the dropped tunnels blocked) gives at every
+        /// length the buffers of a fresh preparation scanned once, and both are the `m` nearest
+        /// candidates that the plain predicate `admissible` accepts: random scaled scenes
+        /// (densities 6 to 12), objects, tunnel sets and seeds.
+        #[test]
+        fn narrowed_scans_equal_fresh_scans_and_the_plain_predicate(
+            objects in 4usize..=24,
+            index in 0usize..50,
+            density in 6.0f64..=12.0,
+            pick in any::<u64>(),
+            keep_count in 0usize..=16,
+            stride in 1usize..=5,
+            m in 1usize..=4,
+            discrete in any::<bool>(),
+            pooled in any::<bool>(),
+            with_shadow in any::<bool>(),
+            seed in any::<u64>(),
+        ) {
+            let scene = instance(&SuiteParams::scaled_density(objects, density), objects, 5, index);
+            let n = scene.len();
+            let i = (pick % n as u64) as usize;
+            let params = BufferParams {
+                sigma: if discrete { 0.0 } else { 1.0 },
+                max_candidates: m,
+                ..BufferParams::default()
+            };
+            // The object of interest's tunnels, then picking tunnels of others.
+            let ok = (i + 1) % n;
+            let mut keep = vec![scene.tunnel(scene.starts[ok], ok), scene.tunnel(scene.goals[ok], ok)];
+            keep.extend(
+                (0..keep_count)
+                    .map(|k| (i + 1 + k * stride) % n)
+                    .filter(|&j| j != i)
+                    .map(|j| scene.tunnel(scene.starts[j], j)),
+            );
+            let goal_disc = [(scene.goals[ok], scene.radii[ok])];
+            let shadow: &[(Point, f64)] = if with_shadow { &goal_disc } else { &[] };
+            let mut narrowing = prepared(&scene, params, i, shadow, pooled, seed);
+            for len in (0..=keep.len()).rev() {
+                let mut got = Vec::new();
+                narrowing.scan_prefix(&scene, &keep, len, &mut got);
+                let mut fresh = prepared(&scene, params, i, shadow, pooled, seed);
+                let mut want = Vec::new();
+                fresh.scan_prefix(&scene, &keep, len, &mut want);
+                prop_assert_eq!(&got, &want, "len {}", len);
+                let points = &active(fresh.source, &fresh.fresh, &fresh.pool).points;
+                let here = scene.starts[i];
+                let mut plain: Vec<Point> = points
+                    .iter()
+                    .copied()
+                    .filter(|&p| {
+                        admissible(&scene, &scene.starts, i, p, Constraints {
+                            keep_free: &keep[..len],
+                            shadow,
+                        })
+                    })
+                    .collect();
+                plain.sort_by(|a, b| {
+                    (*a - here)
+                        .length_squared()
+                        .total_cmp(&(*b - here).length_squared())
+                        .then(a.y.total_cmp(&b.y))
+                        .then(a.x.total_cmp(&b.x))
+                });
+                plain.truncate(m);
+                prop_assert_eq!(&got, &plain, "len {}", len);
+            }
+        }
+    }
 
     #[test]
     fn proposals_respect_every_constraint() {
