@@ -366,7 +366,7 @@ pub fn repair<R: Rng + ?Sized>(
     if best == plan {
         return best;
     }
-    if best.len() <= plan.len() && crate::validate::validate(scene, &best).is_ok() {
+    if best.len() <= plan.len() && crate::validate::check_plan(scene, &best).is_ok() {
         best
     } else {
         plan.to_vec()
@@ -804,8 +804,15 @@ pub fn lns<R: Rng + ?Sized>(
         }
         current = candidate;
     }
-    let best = post_optimise(scene, &best, &|| false);
-    if best.len() <= plan.len() && crate::validate::validate(scene, &best).is_ok() {
+    // Post-optimisation runs to its end unless the time limit or a stop request ends it (the
+    // checks spent do not: the same plan under the same iteration budget).
+    let (deadline, cancel) = (budget.deadline, budget.cancel);
+    let stop = move || {
+        deadline.is_some_and(|d| Instant::now() >= d)
+            || cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+    };
+    let best = post_optimise(scene, &best, &stop);
+    if best.len() <= plan.len() && crate::validate::check_plan(scene, &best).is_ok() {
         best
     } else {
         plan.to_vec()
@@ -1016,7 +1023,7 @@ pub fn improve(
             &mut rng,
             &mut budget,
         );
-        if better(&actions, &best) && crate::validate::validate(scene, &actions).is_ok() {
+        if better(&actions, &best) && crate::validate::check_plan(scene, &actions).is_ok() {
             best = actions;
         }
     }

@@ -36,6 +36,11 @@ use crate::planners::ms_mcts::topology::{random_stage_order, stage_order};
 use crate::planners::repair;
 use crate::scene::Scene;
 
+/// The share of the time limit `--anytime` improvement of `ms-mcts-fvs` may use (the rest is
+/// for the step under way when it ends: at 60 objects one plan check or repair takes up to
+/// ~0.2 s on a loaded machine).
+pub const ANYTIME_SHARE: f64 = 0.97;
+
 /// The most objects a scene may have: arrangements keep per-object flags in 64-bit masks.
 pub const MAX_OBJECTS: usize = 64;
 
@@ -591,8 +596,12 @@ impl Planner for MsMcts {
                         &better,
                     );
                     let actions = if options.anytime {
+                        // Improvement ends a little before the time limit: its last step
+                        // (a check of a 60-object plan, a repair under way) must end within it.
                         let allowance = repair::Allowance {
-                            deadline: allowance.deadline,
+                            deadline: options
+                                .time_limit
+                                .map(|t| started + t.mul_f64(ANYTIME_SHARE)),
                             cancel: options.cancel.as_deref(),
                             restarts: options.iterations.map(|i| i / repair::RESTART_ITERATIONS),
                         };

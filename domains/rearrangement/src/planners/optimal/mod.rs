@@ -134,7 +134,9 @@ impl Planner for Optimal {
         let upper = match fvs.plan(scene, &first, seed) {
             // On a scene with boxes the upper bound is the `ms-mcts-fvs` plan only when the
             // judge accepts it; otherwise the search runs without one.
-            Ok(p) if scene.has_boxes() && crate::validate::validate(scene, &p.actions).is_err() => {
+            Ok(p)
+                if scene.has_boxes() && crate::validate::check_plan(scene, &p.actions).is_err() =>
+            {
                 None
             }
             Ok(p) => Some(p),
