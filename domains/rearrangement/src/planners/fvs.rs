@@ -392,7 +392,7 @@ impl Grid {
 
     /// Prepares the next candidates in order (at least one when any is left); false when all
     /// are.
-    fn sort_more(&mut self, scene: &Scene, i: usize) -> bool {
+    fn prepare_more(&mut self, scene: &Scene, i: usize) -> bool {
         let done = self.entries.len();
         if done == self.keys.len() {
             return false;
@@ -641,7 +641,7 @@ fn pick_buffer<R: Rng + ?Sized>(
     let mut fitting: SmallVec<[(Point, f64); 4]> = SmallVec::new();
     let mut next = 0;
     loop {
-        if next == grid.entries.len() && !grid.sort_more(scene, i) {
+        if next == grid.entries.len() && !grid.prepare_more(scene, i) {
             break;
         }
         let (b, ba, tb, bin) = grid.entries[next];

@@ -68,8 +68,11 @@ impl Budget<'_> {
         true
     }
     fn over(&self) -> bool {
-        self.checks == 0
-            || self.deadline.is_some_and(|d| Instant::now() >= d)
+        self.checks == 0 || self.out_of_time()
+    }
+    /// The deadline has passed or a stop was requested (the checks left aside).
+    fn out_of_time(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() >= d)
             || self.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
     }
 }
@@ -806,11 +809,7 @@ pub fn lns<R: Rng + ?Sized>(
     }
     // Post-optimisation runs to its end unless the time limit or a stop request ends it (the
     // checks spent do not: the same plan under the same iteration budget).
-    let (deadline, cancel) = (budget.deadline, budget.cancel);
-    let stop = move || {
-        deadline.is_some_and(|d| Instant::now() >= d)
-            || cancel.is_some_and(|c| c.load(Ordering::Relaxed))
-    };
+    let stop = || budget.out_of_time();
     let best = post_optimise(scene, &best, &stop);
     if best.len() <= plan.len() && crate::validate::check_plan(scene, &best).is_ok() {
         best
@@ -1052,18 +1051,24 @@ mod tests {
         Action::new(object, Point::new(from.0, from.1), Point::new(to.0, to.1))
     }
 
-    #[test]
-    fn a_swap_with_needless_detours_is_repaired_to_three_steps() {
-        // The two-disc swap needs one buffer (3 steps); this plan takes `b` to a needless
-        // buffer and `a` through two buffers (5 steps, valid).
-        let s = paper_floor(SWAP);
-        let plan = [
+    /// The two-disc swap in 5 valid steps: `b` to a needless buffer, `a` through two buffers
+    /// (it needs one buffer: 3 steps).
+    fn detouring_swap() -> [Action; 5] {
+        [
             act(0, (5.0, 5.0), (18.0, 2.0)),
             act(1, (15.0, 5.0), (2.0, 2.0)),
             act(0, (18.0, 2.0), (18.0, 13.0)),
             act(1, (2.0, 2.0), (5.0, 15.0)),
             act(0, (18.0, 13.0), (15.0, 15.0)),
-        ];
+        ]
+    }
+
+    #[test]
+    fn a_swap_with_needless_detours_is_repaired_to_three_steps() {
+        // The two-disc swap needs one buffer (3 steps); this plan takes `b` to a needless
+        // buffer and `a` through two buffers (5 steps, valid).
+        let s = paper_floor(SWAP);
+        let plan = detouring_swap();
         assert!(plan_ok(&s, &plan), "the input plan is valid");
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let out = repair(
@@ -1196,13 +1201,7 @@ mod tests {
     #[test]
     fn lns_puts_a_detouring_swap_back_to_three_steps() {
         let s = paper_floor(SWAP);
-        let plan = [
-            act(0, (5.0, 5.0), (18.0, 2.0)),
-            act(1, (15.0, 5.0), (2.0, 2.0)),
-            act(0, (18.0, 2.0), (18.0, 13.0)),
-            act(1, (2.0, 2.0), (5.0, 15.0)),
-            act(0, (18.0, 13.0), (15.0, 15.0)),
-        ];
+        let plan = detouring_swap();
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let mut stats = LnsStats::default();
         let out = lns(
