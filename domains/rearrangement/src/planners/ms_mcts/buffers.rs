@@ -7,6 +7,8 @@
 //! of the dependency objects, and its own placing tunnel `T(p)` is free; at most `m` are kept.
 //! Every predicate here involves the planner-chosen `p`, so all use [`BUFFER_TOL`].
 
+use std::cell::Cell;
+
 use rand::Rng;
 
 use smallvec::SmallVec;
@@ -93,11 +95,24 @@ pub const POOL: usize = 8;
 /// One candidate set `P` of Algorithm 1 for one object, with each point's placing tunnel
 /// when the set is pooled (computed once per set, not once per check; a fresh set is scanned
 /// once, so it computes the tunnels of the few candidates that reach that check instead).
+///
+/// A pooled set also keeps, per point, whether the checks that depend on nothing but the point
+/// pass (its disc and placing tunnel clear of the walls and obstacles) and the *witness*: the
+/// other object (as an index into the proposer's `others`) that last rejected the point. The
+/// pooled set is scanned again and again in arrangements that differ in a few objects, and in a
+/// crowded one the object that rejected a point is most often still there: checking it first
+/// rejects the point with one test instead of a pass over all objects. The answer is the same
+/// (the witness is one of the tests the pass would make), only the order of the tests changes.
 #[derive(Debug, Clone, Default)]
 struct CandidateSet {
     points: Vec<Point>,
     tunnels: Vec<Tunnel>,
+    fixed_ok: Vec<bool>,
+    witness: Vec<Cell<u32>>,
 }
+
+/// No witness yet.
+const NO_WITNESS: u32 = u32::MAX;
 
 impl CandidateSet {
     fn draw<R: Rng + ?Sized>(
@@ -111,9 +126,20 @@ impl CandidateSet {
         self.points.clear();
         jittered_grid(scene, i, params, rng, &mut self.points);
         self.tunnels.clear();
+        self.fixed_ok.clear();
+        self.witness.clear();
         if with_tunnels {
             self.tunnels
                 .extend(self.points.iter().map(|&p| scene.tunnel(p, i)));
+            let r = scene.radii[i];
+            self.fixed_ok.extend(
+                self.points
+                    .iter()
+                    .zip(&self.tunnels)
+                    .map(|(&p, place)| fixed_checks_pass(scene, p, r, place)),
+            );
+            self.witness
+                .resize(self.points.len(), Cell::new(NO_WITNESS));
         }
     }
 
@@ -709,6 +735,10 @@ impl Check<'_> {
             return false;
         }
         let p = self.set.points[c.idx as usize];
+        if c.base == UNCHECKED && self.cheaply_rejected(p, c.idx as usize) {
+            c.base = REJECTED;
+            return false;
+        }
         if c.blocked_at == UNCHECKED {
             let first = self
                 .probes
@@ -727,6 +757,23 @@ impl Check<'_> {
         c.base == ACCEPTED
     }
 
+    /// Whether a pooled candidate `idx` at `p` fails a check [`Check::base_admissible`]
+    /// makes that is cached or cheap: its fixed checks, or its witness (see [`CandidateSet`]).
+    /// `false` says nothing.
+    #[inline]
+    fn cheaply_rejected(&self, p: Point, idx: usize) -> bool {
+        if self.set.fixed_ok.get(idx) == Some(&false) {
+            return true;
+        }
+        let Some(w) = self.set.witness.get(idx) else {
+            return false;
+        };
+        match self.others.get(w.get() as usize) {
+            Some(o) => o.rejects(p, &self.set.tunnel(self.scene, self.object, idx)),
+            None => false,
+        }
+    }
+
     /// [`admissible_with`] with no tunnels to keep free, for candidate `idx` at `p` (inside the
     /// floor: the candidate set keeps only such points), with the other objects prepared.
     fn base_admissible(&self, p: Point, idx: usize) -> bool {
@@ -734,14 +781,18 @@ impl Check<'_> {
         let i = self.object;
         let r = scene.radii[i];
         let place = self.set.tunnel(scene, i, idx);
-        if !scene.tunnel_clear_of_walls(&place, BUFFER_TOL)
-            || !scene.disc_clear_of_obstacles(p, r, BUFFER_TOL)
-            || !scene.tunnel_clear_of_obstacles(&place, BUFFER_TOL)
-        {
+        let fixed_ok = match self.set.fixed_ok.get(idx) {
+            Some(&ok) => ok,
+            None => fixed_checks_pass(scene, p, r, &place),
+        };
+        if !fixed_ok {
             return false;
         }
-        for o in self.others {
-            if o.overlaps(p) || place.blocked_by(o.centre, o.radius, BUFFER_TOL) {
+        for (k, o) in self.others.iter().enumerate() {
+            if o.rejects(p, &place) {
+                if let Some(w) = self.set.witness.get(idx) {
+                    w.set(k as u32);
+                }
                 return false;
             }
         }
@@ -779,6 +830,22 @@ impl Other {
     fn overlaps(&self, p: Point) -> bool {
         self.reach > 0.0 && (p - self.centre).length_squared() < self.reach2
     }
+
+    /// Whether this object rules out a candidate at `p` with placing tunnel `place`: it
+    /// overlaps the candidate or blocks the tunnel.
+    #[inline]
+    fn rejects(&self, p: Point, place: &Tunnel) -> bool {
+        self.overlaps(p) || place.blocked_by(self.centre, self.radius, BUFFER_TOL)
+    }
+}
+
+/// The checks of a candidate `p` (radius `r`, placing tunnel `place`) that depend on nothing
+/// but the candidate: its placing tunnel clear of the walls, its disc and tunnel clear of the
+/// obstacles.
+fn fixed_checks_pass(scene: &Scene, p: Point, r: f64, place: &Tunnel) -> bool {
+    scene.tunnel_clear_of_walls(place, BUFFER_TOL)
+        && scene.disc_clear_of_obstacles(p, r, BUFFER_TOL)
+        && scene.tunnel_clear_of_obstacles(place, BUFFER_TOL)
 }
 
 /// Nearest first; ties (exact in the discrete proposal) broken by position, so that the order
@@ -962,6 +1029,93 @@ mod tests {
                 });
                 plain.truncate(m);
                 prop_assert_eq!(&got, &plain, "len {}", len);
+            }
+        }
+    }
+
+    /// The `m` nearest points of the proposer's active set that the plain predicate
+    /// `admissible` accepts in arrangement `positions`, nearest first.
+    fn plain_scan(
+        prop: &BufferProposer,
+        scene: &Scene,
+        positions: &[Point],
+        i: usize,
+        constraints: Constraints<'_>,
+        m: usize,
+    ) -> Vec<Point> {
+        let points = &active(prop.source, &prop.fresh, &prop.pool).points;
+        let here = positions[i];
+        let mut plain: Vec<Point> = points
+            .iter()
+            .copied()
+            .filter(|&p| admissible(scene, positions, i, p, constraints))
+            .collect();
+        plain.sort_by(|a, b| {
+            (*a - here)
+                .length_squared()
+                .total_cmp(&(*b - here).length_squared())
+                .then(a.y.total_cmp(&b.y))
+                .then(a.x.total_cmp(&b.x))
+        });
+        plain.truncate(m);
+        plain
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+        /// One proposer scanning its pooled sets again and again, in arrangements where
+        /// objects stand at their starts, at their goals or anywhere (as in a search: what it
+        /// learnt about a point in one arrangement must not change its answer in the next),
+        /// with tunnel sets of objects at any of those places: every scan gives the `m`
+        /// nearest candidates the plain predicate accepts.
+        #[test]
+        fn pooled_scans_across_arrangements_equal_the_plain_predicate(
+            objects in 4usize..=32,
+            index in 0usize..50,
+            density in 6.0f64..=10.0,
+            m in 1usize..=4,
+            with_shadow in any::<bool>(),
+            seed in any::<u64>(),
+        ) {
+            let scene = instance(&SuiteParams::scaled_density(objects, density), objects, 5, index);
+            let n = scene.len();
+            let params = BufferParams { max_candidates: m, ..BufferParams::default() };
+            let mut prop = BufferProposer::new(params);
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            for _ in 0..12 {
+                let positions: Vec<Point> = (0..n)
+                    .map(|j| match rng.next_u64() % 4 {
+                        0 | 1 => scene.starts[j],
+                        2 => scene.goals[j],
+                        _ => Point::new(
+                            rng.random_range(0.0..scene.width),
+                            rng.random_range(0.0..scene.depth),
+                        ),
+                    })
+                    .collect();
+                let i = (rng.next_u64() % n as u64) as usize;
+                let mut keep = Vec::new();
+                for j in (0..n).filter(|&j| j != i) {
+                    match rng.next_u64() % 6 {
+                        0 => keep.push(scene.tunnel(scene.goals[j], j)),
+                        1 | 2 => keep.push(scene.tunnel(positions[j], j)),
+                        _ => {}
+                    }
+                }
+                let ok = (i + 1) % n;
+                let goal_disc = [(scene.goals[ok], scene.radii[ok])];
+                let shadow: &[(Point, f64)] = if with_shadow { &goal_disc } else { &[] };
+                prop.prepare_pooled(&scene, &positions, i, shadow, &mut rng);
+                for len in (0..=keep.len()).rev() {
+                    let mut got = Vec::new();
+                    prop.scan_prefix(&scene, &keep, len, &mut got);
+                    let want = plain_scan(&prop, &scene, &positions, i, Constraints {
+                        keep_free: &keep[..len],
+                        shadow,
+                    }, m);
+                    prop_assert_eq!(&got, &want, "len {}", len);
+                }
             }
         }
     }
