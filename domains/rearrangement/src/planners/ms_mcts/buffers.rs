@@ -111,8 +111,11 @@ struct CandidateSet {
     witness: Vec<Cell<u32>>,
 }
 
-/// No witness yet.
+/// No witness yet: the point was never checked against the others.
 const NO_WITNESS: u32 = u32::MAX;
+
+/// No witness: the last check against the others found none ruling the point out.
+const NONE_RULES_OUT: u32 = u32::MAX - 1;
 
 impl CandidateSet {
     fn draw<R: Rng + ?Sized>(
@@ -739,6 +742,16 @@ impl Check<'_> {
             c.base = REJECTED;
             return false;
         }
+        if c.base == UNCHECKED
+            && self.set.witness.get(c.idx as usize).map(Cell::get) == Some(NO_WITNESS)
+        {
+            // A pooled point seen for the first time: the full check finds its witness.
+            let ok = self.base_admissible(p, c.idx as usize);
+            c.base = if ok { ACCEPTED } else { REJECTED };
+            if !ok {
+                return false;
+            }
+        }
         if c.blocked_at == UNCHECKED {
             let first = self
                 .probes
@@ -795,6 +808,9 @@ impl Check<'_> {
                 }
                 return false;
             }
+        }
+        if let Some(w) = self.set.witness.get(idx) {
+            w.set(NONE_RULES_OUT);
         }
         !self
             .shadow
