@@ -59,6 +59,19 @@ pub fn jittered_grid<R: Rng + ?Sized>(
     rng: &mut R,
     out: &mut Vec<Point>,
 ) {
+    jittered_grid_cells(scene, i, params, rng, out, None);
+}
+
+/// [`jittered_grid`], also pushing onto `cells` each kept point's grid cell (the index of its
+/// unmoved grid point, row by row).
+fn jittered_grid_cells<R: Rng + ?Sized>(
+    scene: &Scene,
+    i: usize,
+    params: &BufferParams,
+    rng: &mut R,
+    out: &mut Vec<Point>,
+    mut cells: Option<&mut Vec<u32>>,
+) {
     let r = scene.radii[i];
     let step = params.spacing * r;
     let sigma = params.sigma * r;
@@ -77,6 +90,9 @@ pub fn jittered_grid<R: Rng + ?Sized>(
             };
             if inside {
                 out.push(p);
+                if let Some(cells) = cells.as_deref_mut() {
+                    cells.push((gy * nx.max(1) + gx) as u32);
+                }
             }
         }
     }
@@ -97,18 +113,14 @@ pub const POOL: usize = 8;
 /// once, so it computes the tunnels of the few candidates that reach that check instead).
 ///
 /// A pooled set also keeps, per point, whether the checks that depend on nothing but the point
-/// pass (its disc and placing tunnel clear of the walls and obstacles) and the *witness*: the
-/// other object (as an index into the proposer's `others`) that last rejected the point. The
-/// pooled set is scanned again and again in arrangements that differ in a few objects, and in a
-/// crowded one the object that rejected a point is most often still there: checking it first
-/// rejects the point with one test instead of a pass over all objects. The answer is the same
-/// (the witness is one of the tests the pass would make), only the order of the tests changes.
+/// pass (its disc and placing tunnel clear of the walls and obstacles). Every set keeps each
+/// point's grid cell, the key of the proposer's *witnesses* (see [`BufferProposer`]).
 #[derive(Debug, Clone, Default)]
 struct CandidateSet {
     points: Vec<Point>,
     tunnels: Vec<Tunnel>,
     fixed_ok: Vec<bool>,
-    witness: Vec<Cell<u32>>,
+    cells: Vec<u32>,
 }
 
 /// No witness yet: the point was never checked against the others.
@@ -127,10 +139,17 @@ impl CandidateSet {
         with_tunnels: bool,
     ) {
         self.points.clear();
-        jittered_grid(scene, i, params, rng, &mut self.points);
+        self.cells.clear();
+        jittered_grid_cells(
+            scene,
+            i,
+            params,
+            rng,
+            &mut self.points,
+            Some(&mut self.cells),
+        );
         self.tunnels.clear();
         self.fixed_ok.clear();
-        self.witness.clear();
         if with_tunnels {
             self.tunnels
                 .extend(self.points.iter().map(|&p| scene.tunnel(p, i)));
@@ -141,8 +160,6 @@ impl CandidateSet {
                     .zip(&self.tunnels)
                     .map(|(&p, place)| fixed_checks_pass(scene, p, r, place)),
             );
-            self.witness
-                .resize(self.points.len(), Cell::new(NO_WITNESS));
         }
     }
 
@@ -177,6 +194,15 @@ fn active<'a>(
 /// Reusable buffer proposer: holds the candidate scratch space so that proposing allocates
 /// nothing after the first call, and the pools of [`BufferProposer::prepare_pooled`] (so a
 /// proposer belongs to one scene).
+///
+/// It also keeps, per object and grid cell, a *witness*: the other object (as an index into
+/// `others`) that last ruled out a candidate of that cell for that object (overlapping it or
+/// blocking its placing tunnel). The sets of one object are scanned again and again, in
+/// arrangements that differ in a few objects, and their points in one cell lie within about a
+/// grid spacing of each other: in a crowded arrangement the object that ruled out the cell's
+/// last candidate most often rules out the next one too, and testing it first rejects the
+/// candidate with one test instead of a pass over all objects. The answers are the same (the
+/// witness is one of the tests the pass makes; only the order of the tests changes).
 #[derive(Debug, Clone)]
 pub struct BufferProposer {
     params: BufferParams,
@@ -197,6 +223,8 @@ pub struct BufferProposer {
     unblocking: Vec<(u8, u8, u32)>,
     /// The other objects of the arrangement with the object's radius applied.
     others: Vec<Other>,
+    /// The witnesses, by object and grid cell.
+    witnesses: Vec<Vec<Cell<u32>>>,
     object: usize,
     shadow: Vec<(Point, f64)>,
     /// The posed scan (scenes with boxes): the active set's candidate poses, nearest point
@@ -286,6 +314,7 @@ impl BufferProposer {
             failed_len: usize::MAX,
             unblocking: Vec::new(),
             others: Vec::new(),
+            witnesses: Vec::new(),
             object: 0,
             shadow: Vec::new(),
             posed: Vec::new(),
@@ -368,6 +397,15 @@ impl BufferProposer {
 
     fn reset(&mut self, scene: &Scene, positions: &[Point], i: usize, shadow: &[(Point, f64)]) {
         let here = positions[i];
+        if self.witnesses.len() < scene.len() {
+            self.witnesses.resize(scene.len(), Vec::new());
+        }
+        // Cells come in increasing order: the last is the largest.
+        let cells = &active(self.source, &self.fresh, &self.pool).cells;
+        let need = cells.last().map_or(0, |&c| c as usize + 1);
+        if self.witnesses[i].len() < need {
+            self.witnesses[i].resize(need, Cell::new(NO_WITNESS));
+        }
         let grid = &active(self.source, &self.fresh, &self.pool).points;
         // The rounds of a scan: the candidates nearer than each limit of `ROUND_LIMITS` (in
         // grid cells: squared spacings), not nearer than the previous one; then the rest.
@@ -457,6 +495,7 @@ impl BufferProposer {
             shadow: &self.shadow,
             probes: &self.probes,
             len,
+            witnesses: &self.witnesses[self.object],
         };
         let best = &mut self.best;
         best.clear();
@@ -728,6 +767,8 @@ struct Check<'a> {
     shadow: &'a [(Point, f64)],
     probes: &'a [TunnelProbe],
     len: usize,
+    /// The object's witnesses, by grid cell.
+    witnesses: &'a [Cell<u32>],
 }
 
 impl Check<'_> {
@@ -742,10 +783,8 @@ impl Check<'_> {
             c.base = REJECTED;
             return false;
         }
-        if c.base == UNCHECKED
-            && self.set.witness.get(c.idx as usize).map(Cell::get) == Some(NO_WITNESS)
-        {
-            // A pooled point seen for the first time: the full check finds its witness.
+        if c.base == UNCHECKED && self.witness(c.idx as usize).map(Cell::get) == Some(NO_WITNESS) {
+            // A cell seen for the first time: the full check finds its witness.
             let ok = self.base_admissible(p, c.idx as usize);
             c.base = if ok { ACCEPTED } else { REJECTED };
             if !ok {
@@ -770,15 +809,25 @@ impl Check<'_> {
         c.base == ACCEPTED
     }
 
-    /// Whether a pooled candidate `idx` at `p` fails a check [`Check::base_admissible`]
-    /// makes that is cached or cheap: its fixed checks, or its witness (see [`CandidateSet`]).
+    /// The witness of candidate `idx`'s grid cell.
+    #[inline]
+    fn witness(&self, idx: usize) -> Option<&Cell<u32>> {
+        self.set
+            .cells
+            .get(idx)
+            .and_then(|&c| self.witnesses.get(c as usize))
+    }
+
+    /// Whether candidate `idx` at `p` fails a check [`Check::base_admissible`] makes that is
+    /// cached or cheap: its fixed checks (pooled sets), or its cell's witness (see
+    /// [`BufferProposer`]).
     /// `false` says nothing.
     #[inline]
     fn cheaply_rejected(&self, p: Point, idx: usize) -> bool {
         if self.set.fixed_ok.get(idx) == Some(&false) {
             return true;
         }
-        let Some(w) = self.set.witness.get(idx) else {
+        let Some(w) = self.witness(idx) else {
             return false;
         };
         match self.others.get(w.get() as usize) {
@@ -803,13 +852,13 @@ impl Check<'_> {
         }
         for (k, o) in self.others.iter().enumerate() {
             if o.rejects(p, &place) {
-                if let Some(w) = self.set.witness.get(idx) {
+                if let Some(w) = self.witness(idx) {
                     w.set(k as u32);
                 }
                 return false;
             }
         }
-        if let Some(w) = self.set.witness.get(idx) {
+        if let Some(w) = self.witness(idx) {
             w.set(NONE_RULES_OUT);
         }
         !self
@@ -1080,7 +1129,7 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 
-        /// One proposer scanning its pooled sets again and again, in arrangements where
+        /// One proposer scanning fresh and pooled sets again and again, in arrangements where
         /// objects stand at their starts, at their goals or anywhere (as in a search: what it
         /// learnt about a point in one arrangement must not change its answer in the next),
         /// with tunnel sets of objects at any of those places: every scan gives the `m`
@@ -1122,7 +1171,11 @@ mod tests {
                 let ok = (i + 1) % n;
                 let goal_disc = [(scene.goals[ok], scene.radii[ok])];
                 let shadow: &[(Point, f64)] = if with_shadow { &goal_disc } else { &[] };
-                prop.prepare_pooled(&scene, &positions, i, shadow, &mut rng);
+                if rng.next_u64() % 3 == 0 {
+                    prop.prepare(&scene, &positions, i, shadow, &mut rng);
+                } else {
+                    prop.prepare_pooled(&scene, &positions, i, shadow, &mut rng);
+                }
                 for len in (0..=keep.len()).rev() {
                     let mut got = Vec::new();
                     prop.scan_prefix(&scene, &keep, len, &mut got);
