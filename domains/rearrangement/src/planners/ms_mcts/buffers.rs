@@ -113,14 +113,20 @@ pub const POOL: usize = 8;
 /// once, so it computes the tunnels of the few candidates that reach that check instead).
 ///
 /// A pooled set also keeps, per point, whether the checks that depend on nothing but the point
-/// pass (its disc and placing tunnel clear of the walls and obstacles). Every set keeps each
-/// point's grid cell, the key of the proposer's *witnesses* (see [`BufferProposer`]).
+/// pass (its disc and placing tunnel clear of the walls and obstacles), and what scans have
+/// learnt for good: `ruled_out[2 j]` (`[2 j + 1]`) lists the points that object `j` standing at
+/// its start (goal) rules out (overlaps, or blocks the point's placing tunnel). A fact about two
+/// fixed places holds in every arrangement, so a preparation where `j` stands there leaves
+/// those points out of the scan altogether: they are rejected, as the scan would find. Every
+/// set keeps each point's grid cell, the key of the proposer's *witnesses* (see
+/// [`BufferProposer`]).
 #[derive(Debug, Clone, Default)]
 struct CandidateSet {
     points: Vec<Point>,
     tunnels: Vec<Tunnel>,
     fixed_ok: Vec<bool>,
     cells: Vec<u32>,
+    ruled_out: Vec<Vec<u32>>,
 }
 
 /// No witness yet: the point was never checked against the others.
@@ -150,7 +156,9 @@ impl CandidateSet {
         );
         self.tunnels.clear();
         self.fixed_ok.clear();
+        self.ruled_out.clear();
         if with_tunnels {
+            self.ruled_out.resize(2 * scene.len(), Vec::new());
             self.tunnels
                 .extend(self.points.iter().map(|&p| scene.tunnel(p, i)));
             let r = scene.radii[i];
@@ -225,6 +233,10 @@ pub struct BufferProposer {
     others: Vec<Other>,
     /// The witnesses, by object and grid cell.
     witnesses: Vec<Vec<Cell<u32>>>,
+    /// Scratch: the active pooled set's points left out of this preparation (see
+    /// [`CandidateSet`]), and the facts a scan learnt, as `(point, list)` of `ruled_out`.
+    covered: Vec<bool>,
+    learned: Vec<(u32, u32)>,
     object: usize,
     shadow: Vec<(Point, f64)>,
     /// The posed scan (scenes with boxes): the active set's candidate poses, nearest point
@@ -315,6 +327,8 @@ impl BufferProposer {
             unblocking: Vec::new(),
             others: Vec::new(),
             witnesses: Vec::new(),
+            covered: Vec::new(),
+            learned: Vec::new(),
             object: 0,
             shadow: Vec::new(),
             posed: Vec::new(),
@@ -406,7 +420,21 @@ impl BufferProposer {
         if self.witnesses[i].len() < need {
             self.witnesses[i].resize(need, Cell::new(NO_WITNESS));
         }
-        let grid = &active(self.source, &self.fresh, &self.pool).points;
+        let set = active(self.source, &self.fresh, &self.pool);
+        self.covered.clear();
+        if !set.ruled_out.is_empty() {
+            self.covered.resize(set.points.len(), false);
+            for j in (0..scene.len()).filter(|&j| j != i) {
+                for (place, list) in [(scene.starts[j], 2 * j), (scene.goals[j], 2 * j + 1)] {
+                    if positions[j] == place {
+                        for &idx in &set.ruled_out[list] {
+                            self.covered[idx as usize] = true;
+                        }
+                    }
+                }
+            }
+        }
+        let grid = &set.points;
         // The rounds of a scan: the candidates nearer than each limit of `ROUND_LIMITS` (in
         // grid cells: squared spacings), not nearer than the previous one; then the rest.
         let step = self.params.spacing * scene.radii[i];
@@ -421,6 +449,9 @@ impl BufferProposer {
         round2.clear();
         round3.clear();
         for (idx, &p) in grid.iter().enumerate() {
+            if self.covered.get(idx) == Some(&true) {
+                continue;
+            }
             let d = (p - here).length_squared();
             let c = Candidate {
                 // A squared distance is never negative, so its bits order like its value.
@@ -496,6 +527,7 @@ impl BufferProposer {
             probes: &self.probes,
             len,
             witnesses: &self.witnesses[self.object],
+            learned: &mut self.learned,
         };
         let best = &mut self.best;
         best.clear();
@@ -539,6 +571,13 @@ impl BufferProposer {
             }
         }
         out.extend(best.iter().map(|c| points[c.idx as usize]));
+        if let Source::Pool(i, k) = self.source {
+            let lists = &mut self.pool[i][k].ruled_out;
+            for (idx, list) in self.learned.drain(..) {
+                lists[list as usize].push(idx);
+            }
+        }
+        self.learned.clear();
     }
 }
 
@@ -769,6 +808,8 @@ struct Check<'a> {
     len: usize,
     /// The object's witnesses, by grid cell.
     witnesses: &'a [Cell<u32>],
+    /// Facts learnt for the set's `ruled_out` lists.
+    learned: &'a mut Vec<(u32, u32)>,
 }
 
 impl Check<'_> {
@@ -779,15 +820,16 @@ impl Check<'_> {
             return false;
         }
         let p = self.set.points[c.idx as usize];
-        if c.base == UNCHECKED && self.cheaply_rejected(p, c.idx as usize) {
-            c.base = REJECTED;
-            return false;
+        if c.base == UNCHECKED {
+            if let Some(k) = self.cheaply_rejected(p, c.idx as usize) {
+                c.base = REJECTED;
+                self.learn(c.idx, k);
+                return false;
+            }
         }
         if c.base == UNCHECKED && self.witness(c.idx as usize).map(Cell::get) == Some(NO_WITNESS) {
             // A cell seen for the first time: the full check finds its witness.
-            let ok = self.base_admissible(p, c.idx as usize);
-            c.base = if ok { ACCEPTED } else { REJECTED };
-            if !ok {
+            if !self.judge_base(c) {
                 return false;
             }
         }
@@ -803,10 +845,44 @@ impl Check<'_> {
             return false;
         }
         if c.base == UNCHECKED {
-            let ok = self.base_admissible(p, c.idx as usize);
-            c.base = if ok { ACCEPTED } else { REJECTED };
+            self.judge_base(c);
         }
         c.base == ACCEPTED
+    }
+
+    /// Fills `c.base` by [`Check::base_check`] (learning what rules it out) and returns
+    /// whether it is admissible apart from the tunnels to keep free.
+    fn judge_base(&mut self, c: &mut Candidate) -> bool {
+        let p = self.set.points[c.idx as usize];
+        match self.base_check(p, c.idx as usize) {
+            Ok(()) => {
+                c.base = ACCEPTED;
+                true
+            }
+            Err(by) => {
+                c.base = REJECTED;
+                if let Some(k) = by {
+                    self.learn(c.idx, k);
+                }
+                false
+            }
+        }
+    }
+
+    /// Records, for a pooled set, that `others[k]` rules out point `idx` when `others[k]`
+    /// stands at its start or goal.
+    fn learn(&mut self, idx: u32, k: usize) {
+        let (false, Some(o)) = (self.set.ruled_out.is_empty(), self.others.get(k)) else {
+            return;
+        };
+        let j = if k < self.object { k } else { k + 1 };
+        let at = o.centre;
+        if at == self.scene.starts[j] {
+            self.learned.push((idx, 2 * j as u32));
+        }
+        if at == self.scene.goals[j] {
+            self.learned.push((idx, 2 * j as u32 + 1));
+        }
     }
 
     /// The witness of candidate `idx`'s grid cell.
@@ -818,27 +894,25 @@ impl Check<'_> {
             .and_then(|&c| self.witnesses.get(c as usize))
     }
 
-    /// Whether candidate `idx` at `p` fails a check [`Check::base_admissible`] makes that is
-    /// cached or cheap: its fixed checks (pooled sets), or its cell's witness (see
-    /// [`BufferProposer`]).
-    /// `false` says nothing.
+    /// Whether candidate `idx` at `p` fails a check [`Check::base_check`] makes that is cached
+    /// or cheap: its fixed checks (pooled sets; then `usize::MAX`), or its cell's witness (see
+    /// [`BufferProposer`]; then its index in `others`). `None` says nothing.
     #[inline]
-    fn cheaply_rejected(&self, p: Point, idx: usize) -> bool {
+    fn cheaply_rejected(&self, p: Point, idx: usize) -> Option<usize> {
         if self.set.fixed_ok.get(idx) == Some(&false) {
-            return true;
+            return Some(usize::MAX);
         }
-        let Some(w) = self.witness(idx) else {
-            return false;
-        };
-        match self.others.get(w.get() as usize) {
-            Some(o) => o.rejects(p, &self.set.tunnel(self.scene, self.object, idx)),
-            None => false,
-        }
+        let k = self.witness(idx)?.get() as usize;
+        let o = self.others.get(k)?;
+        o.rejects(p, &self.set.tunnel(self.scene, self.object, idx))
+            .then_some(k)
     }
 
     /// [`admissible_with`] with no tunnels to keep free, for candidate `idx` at `p` (inside the
-    /// floor: the candidate set keeps only such points), with the other objects prepared.
-    fn base_admissible(&self, p: Point, idx: usize) -> bool {
+    /// floor: the candidate set keeps only such points), with the other objects prepared: `Ok`
+    /// if admissible, else `Err` with the index in `others` of the object that rules it out
+    /// (`None` when a fixed check or the shadow does). Sets the cell's witness.
+    fn base_check(&self, p: Point, idx: usize) -> Result<(), Option<usize>> {
         let scene = self.scene;
         let i = self.object;
         let r = scene.radii[i];
@@ -848,23 +922,27 @@ impl Check<'_> {
             None => fixed_checks_pass(scene, p, r, &place),
         };
         if !fixed_ok {
-            return false;
+            return Err(None);
         }
         for (k, o) in self.others.iter().enumerate() {
             if o.rejects(p, &place) {
                 if let Some(w) = self.witness(idx) {
                     w.set(k as u32);
                 }
-                return false;
+                return Err(Some(k));
             }
         }
         if let Some(w) = self.witness(idx) {
             w.set(NONE_RULES_OUT);
         }
-        !self
+        if self
             .shadow
             .iter()
             .any(|&(q, rq)| place.blocked_by(q, rq, BUFFER_TOL))
+        {
+            return Err(None);
+        }
+        Ok(())
     }
 }
 
@@ -1148,7 +1226,9 @@ mod tests {
             let params = BufferParams { max_candidates: m, ..BufferParams::default() };
             let mut prop = BufferProposer::new(params);
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            for _ in 0..12 {
+            // Two objects only, so that their pooled sets are scanned again in other
+            // arrangements (with what earlier scans learnt).
+            for _ in 0..24 {
                 let positions: Vec<Point> = (0..n)
                     .map(|j| match rng.next_u64() % 4 {
                         0 | 1 => scene.starts[j],
@@ -1159,7 +1239,7 @@ mod tests {
                         ),
                     })
                     .collect();
-                let i = (rng.next_u64() % n as u64) as usize;
+                let i = (rng.next_u64() % 2) as usize;
                 let mut keep = Vec::new();
                 for j in (0..n).filter(|&j| j != i) {
                     match rng.next_u64() % 6 {
