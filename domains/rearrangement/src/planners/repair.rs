@@ -451,6 +451,7 @@ fn insert_route(
     o: usize,
     grid: &[Point],
     preferred: usize,
+    max_moves: usize,
     budget: &mut Budget,
 ) -> Option<Route> {
     let m = others.slots();
@@ -492,7 +493,19 @@ fn insert_route(
         grid,
         preferred,
     };
-    leg.chain(s, 0, leave_by.min(m - 1), CHAIN_SHIFTS, budget)
+    // At most `max_moves` moves: start to a buffer, `shifts` buffer to buffer, to the goal (a
+    // longer route would be refused anyway; the chain search spends its checks on routes that
+    // can be kept instead of returning the first longer one it finds).
+    if max_moves < 2 {
+        return None;
+    }
+    leg.chain(
+        s,
+        0,
+        leave_by.min(m - 1),
+        CHAIN_SHIFTS.min(max_moves - 2),
+        budget,
+    )
 }
 
 /// Buffers that serve longest tried as the first of a longer chain, per shift.
@@ -783,7 +796,12 @@ pub fn lns<R: Rng + ?Sized>(
             grid.extend(buffer_candidates(scene, x, buffers, rng));
             let judged = judge(scene, &candidate);
             let others = Others::new(scene, &judged, x);
-            match insert_route(scene, &judged, &others, x, &grid, preferred, budget) {
+            // No route longer than the plan can spare: the move is kept only when the plan is
+            // no longer.
+            let max_moves = current.len().saturating_sub(candidate.len());
+            match insert_route(
+                scene, &judged, &others, x, &grid, preferred, max_moves, budget,
+            ) {
                 Some(route) => candidate = splice_new(&candidate, &others, x, &route),
                 None => {
                     stats.failed[moves[x].min(4)] += 1;
@@ -920,6 +938,13 @@ pub const RESTART_ITERATIONS: u64 = 2_000;
 /// Candidate checks of the [`lns`] round that precedes each restart of [`improve`].
 pub const LNS_CHECKS: u64 = 2_000_000;
 
+/// Objects beyond which every restart of [`improve`] is an [`order_search`] (up to it, every
+/// other one; the rest redraw the constructive plan with [`tight_plan_varied`]). Measured with
+/// `--anytime --iterations 6000` on the scaled suite (instances 0-3 at 32, 40 and 60 objects,
+/// density 6 and 8): the order searches found the shorter plans, the redrawn plans rarely
+/// beat the incumbent.
+const ORDER_EVERY_RESTART_ABOVE: usize = 24;
+
 /// Moves of one [`order_search`] restart of [`improve`].
 const ORDER_STEPS: u64 = 150;
 
@@ -990,8 +1015,10 @@ pub fn improve(
         let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX - 3, k));
         let stop = || over();
         // Beyond 16 objects every other restart searches event orders (the first one for
-        // the first plan's own set).
-        let actions = if scene.len() > ENUMERATE_SETS_UP_TO && k % 2 == 1 {
+        // the first plan's own set), beyond [`ORDER_EVERY_RESTART_ABOVE`] every restart.
+        let actions = if scene.len() > ORDER_EVERY_RESTART_ABOVE
+            || (scene.len() > ENUMERATE_SETS_UP_TO && k % 2 == 1)
+        {
             order_search(scene, tight, k > 1, ORDER_STEPS, &stop, &mut rng)
         } else {
             tight_plan_varied(
@@ -1195,6 +1222,59 @@ mod tests {
                 &mut stats
             ),
             first
+        );
+    }
+
+    #[test]
+    fn insert_route_keeps_within_the_moves_it_may_take() {
+        // A scaled scene at density 8: in its first plan, objects moving three times taken
+        // out and put back find three-move routes when uncapped; with a cap of two moves each
+        // finds two moves or nothing, and with none, nothing.
+        let scene = crate::generate::instance(
+            &crate::generate::SuiteParams::scaled_density(24, 8.0),
+            24,
+            0,
+            2,
+        );
+        let planner = crate::registry::planner_by_name("ms-mcts-fvs").unwrap();
+        let first = planner
+            .plan(&scene, &PlanOptions::iterations(8000), 0)
+            .unwrap()
+            .actions;
+        let params = BufferParams::default();
+        let mut moves = vec![0usize; scene.len()];
+        for a in &first {
+            moves[a.object] += 1;
+        }
+        let mut longer = 0;
+        for o in (0..scene.len()).filter(|&o| moves[o] == 3) {
+            let without: Vec<Action> = first.iter().copied().filter(|a| a.object != o).collect();
+            let judged = judge(&scene, &without);
+            let others = Others::new(&scene, &judged, o);
+            let mut grid: Vec<Point> = first
+                .iter()
+                .filter(|a| a.object == o && chosen_position(&scene, o, a.to))
+                .map(|a| a.to)
+                .collect();
+            let preferred = grid.len();
+            let mut rng = ChaCha8Rng::seed_from_u64(o as u64);
+            grid.extend(buffer_candidates(&scene, o, &params, &mut rng));
+            let route = |cap: usize| {
+                let mut b = budget(2_000_000);
+                insert_route(&scene, &judged, &others, o, &grid, preferred, cap, &mut b)
+            };
+            let free = route(usize::MAX);
+            if free.as_ref().is_some_and(|f| f.len() > 2) {
+                longer += 1;
+            }
+            if let Some(r) = route(2) {
+                assert!(r.len() <= 2, "{r:?}");
+            }
+            assert!(route(0).is_none_or(|r| r.is_empty()));
+        }
+        assert!(
+            longer >= 1,
+            "no object needing three moves: the cap is not exercised"
         );
     }
 
