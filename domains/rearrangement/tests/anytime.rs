@@ -83,3 +83,21 @@ fn anytime_ruin_and_recreate_is_valid_reproducible_and_never_worse_at_24_objects
         .unwrap();
     assert_eq!(a.actions, b.actions);
 }
+
+#[test]
+fn anytime_beyond_24_objects_searches_orders_at_every_restart() {
+    // 26 objects at density 8, two restarts (measured): the second restart redrawing the
+    // constructive plan left 48 steps; searching event orders there too finds 47
+    // (planners/repair.rs, `improve`).
+    let scene = instance(&SuiteParams::scaled_density(26, 8.0), 26, 0, 2);
+    let planner = planner_by_name("ms-mcts-fvs").unwrap();
+    let a = planner
+        .plan(&scene, &anytime(2 * RESTART_ITERATIONS), 0)
+        .unwrap();
+    let m = validate(&scene, &a.actions).unwrap();
+    assert!(m.steps <= 47, "{} steps", m.steps);
+    let b = planner
+        .plan(&scene, &anytime(2 * RESTART_ITERATIONS), 0)
+        .unwrap();
+    assert_eq!(a.actions, b.actions);
+}
