@@ -443,7 +443,9 @@ fn buffer_candidates<R: Rng + ?Sized>(
 /// slot `t1`, buffer to goal at a slot `t2 > t1`, the buffer in the way of nothing in between;
 /// else three, through the buffers that serve longest first and then a second buffer. Unlike
 /// [`reroute`] every slot a buffer allows is a candidate (a few tries per buffer and leg).
-/// `None` when the budget ends or nothing fits.
+/// Routes of more than `max_moves` moves are not searched (`max_moves` below two: the direct
+/// move only). `None` when the budget ends or nothing fits.
+#[allow(clippy::too_many_arguments)]
 fn insert_route(
     scene: &Scene,
     judged: &[Judged],
