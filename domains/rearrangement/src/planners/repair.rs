@@ -1172,21 +1172,27 @@ mod tests {
         }
     }
 
-    #[test]
-    fn lns_shortens_a_first_plan_that_repair_leaves_as_it_is() {
-        // A scaled scene at density 8 (measured): the first plan of ms-mcts-fvs has 37 steps
-        // (tight bound 34); more repair keeps 37, ruin and recreate finds 36.
+    /// Scaled instance `index` of 24 objects at density 8 and its first `ms-mcts-fvs` plan.
+    fn first_plan_at_density_8(index: usize) -> (Scene, Vec<Action>) {
         let scene = crate::generate::instance(
             &crate::generate::SuiteParams::scaled_density(24, 8.0),
             24,
             0,
-            1,
+            index,
         );
         let planner = crate::registry::planner_by_name("ms-mcts-fvs").unwrap();
         let first = planner
             .plan(&scene, &PlanOptions::iterations(8000), 0)
             .unwrap()
             .actions;
+        (scene, first)
+    }
+
+    #[test]
+    fn lns_shortens_a_first_plan_that_repair_leaves_as_it_is() {
+        // A scaled scene at density 8 (measured): the first plan of ms-mcts-fvs has 37 steps
+        // (tight bound 34); more repair keeps 37, ruin and recreate finds 36.
+        let (scene, first) = first_plan_at_density_8(1);
         let params = BufferParams::default();
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let repaired = repair(&scene, &first, &params, &mut rng, &mut budget(300_000));
@@ -1232,17 +1238,7 @@ mod tests {
         // A scaled scene at density 8: in its first plan, objects moving three times taken
         // out and put back find three-move routes when uncapped; with a cap of two moves each
         // finds two moves or nothing, and with none, nothing.
-        let scene = crate::generate::instance(
-            &crate::generate::SuiteParams::scaled_density(24, 8.0),
-            24,
-            0,
-            2,
-        );
-        let planner = crate::registry::planner_by_name("ms-mcts-fvs").unwrap();
-        let first = planner
-            .plan(&scene, &PlanOptions::iterations(8000), 0)
-            .unwrap()
-            .actions;
+        let (scene, first) = first_plan_at_density_8(2);
         let params = BufferParams::default();
         let mut moves = vec![0usize; scene.len()];
         for a in &first {

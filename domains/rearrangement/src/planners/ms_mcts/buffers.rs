@@ -1151,26 +1151,10 @@ mod tests {
                 let mut want = Vec::new();
                 fresh.scan_prefix(&scene, &keep, len, &mut want);
                 prop_assert_eq!(&got, &want, "len {}", len);
-                let points = &active(fresh.source, &fresh.fresh, &fresh.pool).points;
-                let here = scene.starts[i];
-                let mut plain: Vec<Point> = points
-                    .iter()
-                    .copied()
-                    .filter(|&p| {
-                        admissible(&scene, &scene.starts, i, p, Constraints {
-                            keep_free: &keep[..len],
-                            shadow,
-                        })
-                    })
-                    .collect();
-                plain.sort_by(|a, b| {
-                    (*a - here)
-                        .length_squared()
-                        .total_cmp(&(*b - here).length_squared())
-                        .then(a.y.total_cmp(&b.y))
-                        .then(a.x.total_cmp(&b.x))
-                });
-                plain.truncate(m);
+                let plain = plain_scan(&fresh, &scene, &scene.starts, i, Constraints {
+                    keep_free: &keep[..len],
+                    shadow,
+                }, m);
                 prop_assert_eq!(&got, &plain, "len {}", len);
             }
         }
