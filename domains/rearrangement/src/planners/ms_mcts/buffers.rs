@@ -113,7 +113,7 @@ pub const POOL: usize = 8;
 /// once, so it computes the tunnels of the few candidates that reach that check instead).
 ///
 /// A pooled set also keeps, per point, whether the checks that depend on nothing but the point
-/// pass (its disc and placing tunnel clear of the walls and obstacles), and what scans have
+/// pass (its disc and placing tunnel clear of the walls and obstacles; found out the first time it is checked), and what scans have
 /// learnt for good: `ruled_out[2 j]` (`[2 j + 1]`) lists the points that object `j` standing at
 /// its start (goal) rules out (overlaps, or blocks the point's placing tunnel). A fact about two
 /// fixed places holds in every arrangement, so a preparation where `j` stands there leaves
@@ -124,7 +124,7 @@ pub const POOL: usize = 8;
 struct CandidateSet {
     points: Vec<Point>,
     tunnels: Vec<Tunnel>,
-    fixed_ok: Vec<bool>,
+    fixed_ok: Vec<Cell<u8>>,
     cells: Vec<u32>,
     ruled_out: Vec<Vec<u32>>,
 }
@@ -161,13 +161,8 @@ impl CandidateSet {
             self.ruled_out.resize(2 * scene.len(), Vec::new());
             self.tunnels
                 .extend(self.points.iter().map(|&p| scene.tunnel(p, i)));
-            let r = scene.radii[i];
-            self.fixed_ok.extend(
-                self.points
-                    .iter()
-                    .zip(&self.tunnels)
-                    .map(|(&p, place)| fixed_checks_pass(scene, p, r, place)),
-            );
+            self.fixed_ok
+                .resize(self.points.len(), Cell::new(UNCHECKED));
         }
     }
 
@@ -899,7 +894,7 @@ impl Check<'_> {
     /// [`BufferProposer`]; then its index in `others`). `None` says nothing.
     #[inline]
     fn cheaply_rejected(&self, p: Point, idx: usize) -> Option<usize> {
-        if self.set.fixed_ok.get(idx) == Some(&false) {
+        if self.set.fixed_ok.get(idx).map(Cell::get) == Some(REJECTED) {
             return Some(usize::MAX);
         }
         let k = self.witness(idx)?.get() as usize;
@@ -918,8 +913,14 @@ impl Check<'_> {
         let r = scene.radii[i];
         let place = self.set.tunnel(scene, i, idx);
         let fixed_ok = match self.set.fixed_ok.get(idx) {
-            Some(&ok) => ok,
-            None => fixed_checks_pass(scene, p, r, &place),
+            Some(state) if state.get() != UNCHECKED => state.get() == ACCEPTED,
+            cached => {
+                let ok = fixed_checks_pass(scene, p, r, &place);
+                if let Some(state) = cached {
+                    state.set(if ok { ACCEPTED } else { REJECTED });
+                }
+                ok
+            }
         };
         if !fixed_ok {
             return Err(None);
