@@ -113,13 +113,13 @@ pub const POOL: usize = 8;
 /// once, so it computes the tunnels of the few candidates that reach that check instead).
 ///
 /// A pooled set also keeps, per point, whether the checks that depend on nothing but the point
-/// pass (its disc and placing tunnel clear of the walls and obstacles; found out the first time it is checked), and what scans have
-/// learnt for good: `ruled_out[2 j]` (`[2 j + 1]`) lists the points that object `j` standing at
-/// its start (goal) rules out (overlaps, or blocks the point's placing tunnel). A fact about two
-/// fixed places holds in every arrangement, so a preparation where `j` stands there leaves
-/// those points out of the scan altogether: they are rejected, as the scan would find. Every
-/// set keeps each point's grid cell, the key of the proposer's *witnesses* (see
-/// [`BufferProposer`]).
+/// pass (its disc and placing tunnel clear of the walls and obstacles; found out the first time
+/// it is checked), and what scans have learnt for good: `ruled_out[2 j]` (`[2 j + 1]`) lists
+/// the points that object `j` standing at its start (goal) rules out (overlaps, or blocks the
+/// point's placing tunnel). A fact about two fixed places holds in every arrangement, so a
+/// preparation where `j` stands there leaves those points out of the scan altogether: they are
+/// rejected, as the scan would find. Every set keeps each point's grid cell, the key of the
+/// proposer's *witnesses* (see [`BufferProposer`]).
 #[derive(Debug, Clone, Default)]
 struct CandidateSet {
     points: Vec<Point>,
@@ -409,13 +409,12 @@ impl BufferProposer {
         if self.witnesses.len() < scene.len() {
             self.witnesses.resize(scene.len(), Vec::new());
         }
+        let set = active(self.source, &self.fresh, &self.pool);
         // Cells come in increasing order: the last is the largest.
-        let cells = &active(self.source, &self.fresh, &self.pool).cells;
-        let need = cells.last().map_or(0, |&c| c as usize + 1);
+        let need = set.cells.last().map_or(0, |&c| c as usize + 1);
         if self.witnesses[i].len() < need {
             self.witnesses[i].resize(need, Cell::new(NO_WITNESS));
         }
-        let set = active(self.source, &self.fresh, &self.pool);
         self.covered.clear();
         if !set.ruled_out.is_empty() {
             self.covered.resize(set.points.len(), false);
@@ -816,15 +815,18 @@ impl Check<'_> {
         }
         let p = self.set.points[c.idx as usize];
         if c.base == UNCHECKED {
-            if let Some(k) = self.cheaply_rejected(p, c.idx as usize) {
+            let idx = c.idx as usize;
+            if self.set.fixed_ok.get(idx).map(Cell::get) == Some(REJECTED) {
+                c.base = REJECTED;
+                return false;
+            }
+            if let Some(k) = self.witness_rejects(p, idx) {
                 c.base = REJECTED;
                 self.learn(c.idx, k);
                 return false;
             }
-        }
-        if c.base == UNCHECKED && self.witness(c.idx as usize).map(Cell::get) == Some(NO_WITNESS) {
             // A cell seen for the first time: the full check finds its witness.
-            if !self.judge_base(c) {
+            if self.witness(idx).map(Cell::get) == Some(NO_WITNESS) && !self.judge_base(c) {
                 return false;
             }
         }
@@ -867,11 +869,11 @@ impl Check<'_> {
     /// Records, for a pooled set, that `others[k]` rules out point `idx` when `others[k]`
     /// stands at its start or goal.
     fn learn(&mut self, idx: u32, k: usize) {
-        let (false, Some(o)) = (self.set.ruled_out.is_empty(), self.others.get(k)) else {
+        if self.set.ruled_out.is_empty() {
             return;
-        };
+        }
         let j = if k < self.object { k } else { k + 1 };
-        let at = o.centre;
+        let at = self.others[k].centre;
         if at == self.scene.starts[j] {
             self.learned.push((idx, 2 * j as u32));
         }
@@ -889,14 +891,10 @@ impl Check<'_> {
             .and_then(|&c| self.witnesses.get(c as usize))
     }
 
-    /// Whether candidate `idx` at `p` fails a check [`Check::base_check`] makes that is cached
-    /// or cheap: its fixed checks (pooled sets; then `usize::MAX`), or its cell's witness (see
-    /// [`BufferProposer`]; then its index in `others`). `None` says nothing.
+    /// The witness of candidate `idx`'s cell (see [`BufferProposer`]), as its index in
+    /// `others`, if it rules out the candidate at `p`. `None` says nothing.
     #[inline]
-    fn cheaply_rejected(&self, p: Point, idx: usize) -> Option<usize> {
-        if self.set.fixed_ok.get(idx).map(Cell::get) == Some(REJECTED) {
-            return Some(usize::MAX);
-        }
+    fn witness_rejects(&self, p: Point, idx: usize) -> Option<usize> {
         let k = self.witness(idx)?.get() as usize;
         let o = self.others.get(k)?;
         o.rejects(p, &self.set.tunnel(self.scene, self.object, idx))
