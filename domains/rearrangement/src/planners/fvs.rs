@@ -272,14 +272,62 @@ const SCHEDULES: usize = 28;
 /// Schedules tried per set at the two-move bound while no plan meets it.
 const SCHEDULES_AT_BOUND: usize = 64;
 
-/// The style of the `k`-th schedule tried for a set.
-fn style(k: usize) -> Style {
-    match k {
+/// The `k`-th schedule tried for a set: each fixed style realised with near buffers and then
+/// with deep ones, then random orders, near and deep in turn. (Deep buffers, measured on first
+/// plans at density 8, six scenes each: steps / tight bound 1.160 -> 1.113 at 12-32 objects,
+/// 1.365 -> 1.249 at 40, 1.533 -> 1.352 at 60; on the paper's suite the same steps but a
+/// quarter more relocation. Both in turn keep the paper suite's relocation.)
+fn style(k: usize) -> (Style, Prefer) {
+    let prefer = if k % 2 == 0 {
+        Prefer::Near
+    } else {
+        Prefer::Deep
+    };
+    let style = match k / 2 {
         0 => Style::ShortWaits,
         1 => Style::LeaveLate,
         2 => Style::LeaveEarly,
         _ => Style::Random,
+    };
+    (style, prefer)
+}
+
+/// Which buffer candidates a realisation tries first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Prefer {
+    /// The shortest detour (here to the buffer to the goal) first.
+    Near,
+    /// The farthest from the robot's home first (the detour a fifth as much): a buffer is in
+    /// the way of a tunnel only when the tunnel's end lies beyond it, within a cone of
+    /// directions that narrows with the buffer's distance from the home, so deep buffers are
+    /// in the way of fewer events and the waits of a crowded scene chain less.
+    Deep,
+}
+
+impl Prefer {
+    fn index(self) -> usize {
+        match self {
+            Prefer::Near => 0,
+            Prefer::Deep => 1,
+        }
     }
+}
+
+/// How a realisation chooses buffers: which candidates first, and whether one of the few
+/// first that fit is drawn at random (so that different schedules try different buffers).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Choice {
+    pub(crate) prefer: Prefer,
+    pub(crate) spread: bool,
+}
+
+impl Choice {
+    #[cfg(test)]
+    /// The first candidate that fits, nearest first.
+    pub(crate) const NEAR: Choice = Choice {
+        prefer: Prefer::Near,
+        spread: false,
+    };
 }
 
 /// How far a schedule got: its actions, the arrangement they leave, which objects stand in a
@@ -338,17 +386,27 @@ const FIRST_PREPARED: usize = 32;
 /// One object's buffer candidates (see [`GridCache`]).
 #[derive(Default)]
 pub(crate) struct Grid {
-    /// The pose they were drawn and sorted for.
+    /// The pose they were drawn for.
     here: (Point, f64),
     /// Every candidate pose, in drawing order.
     poses: Vec<(Point, f64)>,
-    /// `(detour bits, index into poses)`, shortest detour first, ties in drawing order.
-    keys: Vec<(u64, u32)>,
-    /// The candidates in order so far, with their tunnels and direction bins.
-    entries: Vec<(Point, f64, Tunnel, Option<usize>)>,
+    /// The candidates ranked for each [`Prefer`] (by [`Prefer::index`]), sorted when first
+    /// asked for.
+    ranked: [Ranked; 2],
     /// Scratch of a draw.
     points: Vec<Point>,
     scratch: Vec<(u64, u32)>,
+}
+
+/// The candidates of a [`Grid`] in one order.
+#[derive(Default)]
+struct Ranked {
+    /// Whether `keys` holds this draw's ranking.
+    sorted: bool,
+    /// `(key bits, index into poses)`, smallest key first, ties in drawing order.
+    keys: Vec<(u64, u32)>,
+    /// The candidates in order so far, with their tunnels and direction bins.
+    entries: Vec<(Point, f64, Tunnel, Option<usize>)>,
 }
 
 impl Grid {
@@ -376,37 +434,65 @@ impl Grid {
                     && scene.tunnel_clear_of_obstacles(&scene.tunnel_at(i, p, a), BUFFER_TOL)
             });
         }
-        // Shortest detour first (non-negative floats order like their bits); the drawing index
-        // breaks ties: the order of a stable sort on the detour.
-        let goal = scene.goals[i];
-        self.keys.clear();
-        self.keys
-            .extend(self.poses.iter().enumerate().map(|(k, &(p, _))| {
-                let detour = (p - here.0).length() + (goal - p).length();
-                (detour.to_bits(), k as u32)
-            }));
-        radix_sort(&mut self.keys, &mut self.scratch);
-        self.entries.clear();
+        for r in &mut self.ranked {
+            r.sorted = false;
+        }
         self.here = here;
     }
 
-    /// Prepares the next candidates in order (at least one when any is left); false when all
-    /// are.
-    fn prepare_more(&mut self, scene: &Scene, i: usize) -> bool {
-        let done = self.entries.len();
-        if done == self.keys.len() {
+    /// Ranks the candidates for `prefer` unless they are already (non-negative floats order
+    /// like their bits; the drawing index breaks ties: the order of a stable sort on the key).
+    fn rank(&mut self, scene: &Scene, i: usize, prefer: Prefer) {
+        let Grid {
+            here,
+            poses,
+            ranked,
+            scratch,
+            ..
+        } = self;
+        let r = &mut ranked[prefer.index()];
+        if r.sorted {
+            return;
+        }
+        let goal = scene.goals[i];
+        let detour = |p: Point| (p - here.0).length() + (goal - p).length();
+        let home = scene.home;
+        let deepest = poses
+            .iter()
+            .map(|&(p, _)| (p - home).length())
+            .fold(0.0, f64::max);
+        r.keys.clear();
+        r.keys.extend(poses.iter().enumerate().map(|(k, &(p, _))| {
+            let key = match prefer {
+                Prefer::Near => detour(p),
+                Prefer::Deep => (deepest - (p - home).length()) + 0.2 * detour(p),
+            };
+            (key.to_bits(), k as u32)
+        }));
+        radix_sort(&mut r.keys, scratch);
+        r.entries.clear();
+        r.sorted = true;
+    }
+
+    /// Prepares the next candidates in `prefer`'s order (at least one when any is left); false
+    /// when all are.
+    fn prepare_more(&mut self, scene: &Scene, i: usize, prefer: Prefer) -> bool {
+        let Grid { poses, ranked, .. } = self;
+        let r = &mut ranked[prefer.index()];
+        let done = r.entries.len();
+        if done == r.keys.len() {
             return false;
         }
-        // The nearest few first (most scans stop among them), then all the rest at once.
+        // The first few (most scans stop among them), then all the rest at once.
         let take = if done == 0 {
-            FIRST_PREPARED.min(self.keys.len())
+            FIRST_PREPARED.min(r.keys.len())
         } else {
-            self.keys.len() - done
+            r.keys.len() - done
         };
-        for &(_, k) in &self.keys[done..done + take] {
-            let (p, a) = self.poses[k as usize];
+        for &(_, k) in &r.keys[done..done + take] {
+            let (p, a) = poses[k as usize];
             let bin = DirectionIndex::bin(scene.home, p);
-            self.entries.push((p, a, scene.tunnel_at(i, p, a), bin));
+            r.entries.push((p, a, scene.tunnel_at(i, p, a), bin));
         }
         true
     }
@@ -472,7 +558,7 @@ pub(crate) fn realise<R: Rng + ?Sized>(
     buffers: &BufferParams,
     rng: &mut R,
     grids: &mut GridCache,
-    spread: bool,
+    choice: Choice,
 ) -> Progress {
     let n = scene.len();
     let mut progress = Progress {
@@ -515,7 +601,7 @@ pub(crate) fn realise<R: Rng + ?Sized>(
                 from: t,
                 until: t2,
             };
-            let Some(((b, ba), fit)) = pick_buffer(&now, wait, buffers, rng, grids, spread) else {
+            let Some(((b, ba), fit)) = pick_buffer(&now, wait, buffers, rng, grids, choice) else {
                 break 'events;
             };
             let action = make_action(scene, i, (pos[i], ang[i]), (b, ba));
@@ -553,7 +639,7 @@ pub(crate) fn realise<R: Rng + ?Sized>(
                     from: t + 1,
                     until: t2,
                 };
-                match pick_buffer(&now, wait, buffers, rng, grids, spread) {
+                match pick_buffer(&now, wait, buffers, rng, grids, choice) {
                     Some((b, fit)) => {
                         if let Fit::Until(k) = fit {
                             shifts.push((k, i, t2));
@@ -613,8 +699,8 @@ struct Wait {
     until: usize,
 }
 
-/// The buffer for a wait: among the jittered grid, one that serves the whole wait with the
-/// shortest detour, else the one that serves longest (at least past the event at `from`), or
+/// The buffer for a wait: among the jittered grid, the first in `choice`'s order that serves
+/// the whole wait, else the one that serves longest (at least past the event at `from`), or
 /// `None` (also once the cache's deadline has passed).
 fn pick_buffer<R: Rng + ?Sized>(
     now: &Timeline,
@@ -622,7 +708,7 @@ fn pick_buffer<R: Rng + ?Sized>(
     buffers: &BufferParams,
     rng: &mut R,
     grids: &mut GridCache,
-    spread: bool,
+    choice: Choice,
 ) -> Option<((Point, f64), Fit)> {
     let (scene, i, from) = (now.scene, wait.object, wait.from);
     let here = (now.pos[i], now.ang[i]);
@@ -634,21 +720,24 @@ fn pick_buffer<R: Rng + ?Sized>(
         // Drawn once per object and start for all sets and schedules (a shift draws afresh).
         grid.draw(scene, i, here, buffers, rng);
     }
+    let prefer = choice.prefer;
+    grid.rank(scene, i, prefer);
     let window = Window::new(now, wait);
     let mut longest: Option<((Point, f64), usize)> = None;
-    // With `spread`, one of the few shortest-detour buffers that fit is taken at random, so
-    // that different schedules also try different buffers.
+    // With `spread`, one of the few first buffers that fit is taken at random, so that
+    // different schedules also try different buffers.
     let mut fitting: SmallVec<[(Point, f64); 4]> = SmallVec::new();
     let mut next = 0;
     loop {
-        if next == grid.entries.len() && !grid.prepare_more(scene, i) {
+        if next == grid.ranked[prefer.index()].entries.len() && !grid.prepare_more(scene, i, prefer)
+        {
             break;
         }
-        let (b, ba, tb, bin) = grid.entries[next];
+        let (b, ba, tb, bin) = grid.ranked[prefer.index()].entries[next];
         next += 1;
         let b = (b, ba);
         match window.fits(scene, b, &tb, bin) {
-            Fit::Full if !spread => return Some((b, Fit::Full)),
+            Fit::Full if !choice.spread => return Some((b, Fit::Full)),
             Fit::Full => {
                 fitting.push(b);
                 if fitting.len() == fitting.inline_size() {
@@ -1093,12 +1182,16 @@ impl Orders<'_> {
         let placed = |p: &Progress| p.placed.iter().filter(|&&x| x).count();
         let relocation = |p: &Progress| p.actions.iter().map(Action::distance).sum::<f64>();
         for k in 0..schedules {
-            let Some(order) = schedule(self.scene, self.events, self.graph, style(k), &mut || {
+            let (style, prefer) = style(k);
+            let Some(order) = schedule(self.scene, self.events, self.graph, style, &mut || {
                 rng.next_u64()
             }) else {
                 break;
             };
-            let spread = style(k) == Style::Random;
+            let choice = Choice {
+                prefer,
+                spread: style == Style::Random,
+            };
             let progress = realise(
                 self.scene,
                 self.events,
@@ -1106,7 +1199,7 @@ impl Orders<'_> {
                 self.buffers,
                 rng,
                 grids,
-                spread,
+                choice,
             );
             let better = match &*best {
                 None => true,
@@ -1180,13 +1273,21 @@ mod tests {
             &params,
             &mut rng,
             &mut GridCache::new(2),
-            false,
+            Choice::NEAR,
         );
         assert!(full.complete());
         let past = Instant::now().checked_sub(std::time::Duration::from_secs(1));
         let mut late = GridCache::until(2, past);
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let cut = realise(&s, &events, &order, &params, &mut rng, &mut late, false);
+        let cut = realise(
+            &s,
+            &events,
+            &order,
+            &params,
+            &mut rng,
+            &mut late,
+            Choice::NEAR,
+        );
         assert!(!cut.complete());
         assert!(cut.actions.len() < full.actions.len());
     }

@@ -33,8 +33,8 @@ use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap, same_positi
 use crate::plan::Action;
 use crate::planners::check::{action_ok, chosen_position, plan_ok};
 use crate::planners::fvs::{
-    Conflicts, ENUMERATE_SETS_UP_TO, GridCache, Progress, Style, event_graph, greedy_set, prune,
-    realise, schedule, tight_plan_varied,
+    Choice, Conflicts, ENUMERATE_SETS_UP_TO, GridCache, Prefer, Progress, Style, event_graph,
+    greedy_set, prune, realise, schedule, tight_plan_varied,
 };
 use crate::planners::ms_mcts::buffers::{BufferParams, jittered_grid};
 use crate::planners::ms_mcts::postopt::post_optimise;
@@ -853,7 +853,7 @@ fn rank(p: &Progress) -> (bool, usize, usize, u64) {
 
 /// A local search over event orders of the constructive plan (scenes of more than
 /// [`ENUMERATE_SETS_UP_TO`] objects): the set of twice-moving objects is built greedily
-/// (`varied` as in [`tight_plan_varied`]), the best of the fixed-style orders is realised, and
+/// (`varied` as in [`tight_plan_varied`]), the best of the fixed-style orders (each with near and with deep buffers) is realised, and
 /// then, `steps` times, one event drawn at random moves to another place its precedences allow;
 /// the new order is kept when its realisation ranks no worse (waits end sooner, fewer shifts).
 /// Returns the best complete plan found (as realised, before post-optimisation).
@@ -889,15 +889,22 @@ pub fn order_search<R: Rng + ?Sized>(
         }
     }
     let mut grids = GridCache::new(n);
-    let mut current: Option<(Vec<usize>, Progress)> = None;
+    let mut current: Option<(Vec<usize>, Choice, Progress)> = None;
     for style in [Style::ShortWaits, Style::LeaveLate, Style::LeaveEarly] {
         let order = schedule(scene, &events, &graph, style, &mut || 0)?;
-        let p = realise(scene, &events, &order, buffers, rng, &mut grids, false);
-        if current.as_ref().is_none_or(|(_, c)| rank(&p) < rank(c)) {
-            current = Some((order, p));
+        for prefer in [Prefer::Near, Prefer::Deep] {
+            let choice = Choice {
+                prefer,
+                spread: false,
+            };
+            let p = realise(scene, &events, &order, buffers, rng, &mut grids, choice);
+            if current.as_ref().is_none_or(|(_, _, c)| rank(&p) < rank(c)) {
+                current = Some((order.clone(), choice, p));
+            }
         }
     }
-    let (mut order, mut progress) = current?;
+    // The search keeps the buffers of the best start.
+    let (mut order, choice, mut progress) = current?;
     let mut at = vec![0usize; m];
     for _ in 0..steps {
         if stop() || m < 2 {
@@ -924,7 +931,7 @@ pub fn order_search<R: Rng + ?Sized>(
         let mut candidate = order.clone();
         candidate.remove(from);
         candidate.insert(to, x);
-        let p = realise(scene, &events, &candidate, buffers, rng, &mut grids, false);
+        let p = realise(scene, &events, &candidate, buffers, rng, &mut grids, choice);
         if rank(&p) <= rank(&progress) {
             order = candidate;
             progress = p;
@@ -1190,9 +1197,9 @@ mod tests {
 
     #[test]
     fn lns_shortens_a_first_plan_that_repair_leaves_as_it_is() {
-        // A scaled scene at density 8 (measured): the first plan of ms-mcts-fvs has 37 steps
-        // (tight bound 34); more repair keeps 37, ruin and recreate finds 36.
-        let (scene, first) = first_plan_at_density_8(1);
+        // A scaled scene at density 8 (measured): the first plan of ms-mcts-fvs has 40 steps
+        // (tight bound 35); more repair keeps 40, ruin and recreate finds 39.
+        let (scene, first) = first_plan_at_density_8(0);
         let params = BufferParams::default();
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let repaired = repair(&scene, &first, &params, &mut rng, &mut budget(300_000));

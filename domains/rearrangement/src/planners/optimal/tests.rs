@@ -350,7 +350,7 @@ fn the_tie_break_is_the_least_executed_distance_over_all_shortest_plans() {
 }
 
 /// The second search over a finer set: never more steps than the coarse set alone, fewer
-/// on some scenes (the 7-object scene 7 of seed 5: 10 steps instead of 11), and then the
+/// on some scenes (the 8-object scene 1 of seed 4: 12 steps instead of 13), and then the
 /// certificate names the fine set. (A deliberately sparse coarse layout, four grid points,
 /// so that small scenes show the difference.)
 #[test]
@@ -368,7 +368,7 @@ fn the_fine_set_shortens_plans_the_coarse_set_cannot() {
         cancel: None,
     };
     let mut shorter = 0;
-    for (n, seed, index) in [(7, 5, 7), (7, 5, 5), (5, 3, 3), (5, 3, 0)] {
+    for (n, seed, index) in [(8, 4, 1), (7, 5, 5), (5, 3, 3), (5, 3, 0)] {
         let scene = crate::generate::paper_instance(n, seed, index);
         let alone = Optimal::new("optimal", coarse)
             .with_fine(None)
@@ -844,3 +844,4 @@ fn the_optimum_may_need_a_turned_buffer_pose() {
     assert_eq!(buffer.object, 0);
     assert!(!same_angle(buffer.to_angle, 0.0, half, 1e-3), "{buffer:?}");
 }
+
