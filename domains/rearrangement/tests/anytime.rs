@@ -63,7 +63,8 @@ fn anytime_beyond_sixteen_objects_searches_orders_reproducibly() {
 fn anytime_ruin_and_recreate_is_valid_reproducible_and_never_worse_at_24_objects() {
     // 24 objects at density 8: each restart of the budget starts with ruin and recreate of the
     // best plan so far (planners/repair.rs, `lns`).
-    let scene = instance(&SuiteParams::scaled_density(24, 8.0), 24, 0, 1);
+    // (Measured: 42 steps first, 38 after one restart.)
+    let scene = instance(&SuiteParams::scaled_density(24, 8.0), 24, 0, 2);
     let planner = planner_by_name("ms-mcts-fvs").unwrap();
     let first = planner
         .plan(&scene, &PlanOptions::iterations(8000), 0)
@@ -87,9 +88,9 @@ fn anytime_ruin_and_recreate_is_valid_reproducible_and_never_worse_at_24_objects
 #[test]
 fn anytime_beyond_24_objects_searches_orders_at_every_restart() {
     // 26 objects at density 8, two restarts (measured): the second restart redrawing the
-    // constructive plan left 48 steps; searching event orders there too finds 47
+    // constructive plan left 49 steps; searching event orders there too finds 47
     // (planners/repair.rs, `improve`).
-    let scene = instance(&SuiteParams::scaled_density(26, 8.0), 26, 0, 2);
+    let scene = instance(&SuiteParams::scaled_density(26, 8.0), 26, 0, 1);
     let planner = planner_by_name("ms-mcts-fvs").unwrap();
     let a = planner
         .plan(&scene, &anytime(2 * RESTART_ITERATIONS), 0)
@@ -101,3 +102,4 @@ fn anytime_beyond_24_objects_searches_orders_at_every_restart() {
         .unwrap();
     assert_eq!(a.actions, b.actions);
 }
+
