@@ -102,4 +102,3 @@ fn anytime_beyond_24_objects_searches_orders_at_every_restart() {
         .unwrap();
     assert_eq!(a.actions, b.actions);
 }
-

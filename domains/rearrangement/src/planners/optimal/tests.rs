@@ -844,4 +844,3 @@ fn the_optimum_may_need_a_turned_buffer_pose() {
     assert_eq!(buffer.object, 0);
     assert!(!same_angle(buffer.to_angle, 0.0, half, 1e-3), "{buffer:?}");
 }
-
