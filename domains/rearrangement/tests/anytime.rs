@@ -86,17 +86,17 @@ fn anytime_ruin_and_recreate_is_valid_reproducible_and_never_worse_at_24_objects
 }
 
 #[test]
-fn anytime_beyond_24_objects_searches_orders_at_every_restart() {
-    // 26 objects at density 8, two restarts (measured): the second restart redrawing the
-    // constructive plan left 49 steps; searching event orders there too finds 47
+fn anytime_beyond_sixteen_objects_redraws_at_every_other_restart() {
+    // 26 objects at density 8, two restarts (measured): an event-order search at the second
+    // restart too left 45 steps; redrawing the constructive plan there finds 42
     // (planners/repair.rs, `improve`).
-    let scene = instance(&SuiteParams::scaled_density(26, 8.0), 26, 0, 1);
+    let scene = instance(&SuiteParams::scaled_density(26, 8.0), 26, 0, 13);
     let planner = planner_by_name("ms-mcts-fvs").unwrap();
     let a = planner
         .plan(&scene, &anytime(2 * RESTART_ITERATIONS), 0)
         .unwrap();
     let m = validate(&scene, &a.actions).unwrap();
-    assert!(m.steps <= 47, "{} steps", m.steps);
+    assert!(m.steps <= 42, "{} steps", m.steps);
     let b = planner
         .plan(&scene, &anytime(2 * RESTART_ITERATIONS), 0)
         .unwrap();

@@ -344,6 +344,18 @@ pub struct Progress {
     pub buffered: Vec<bool>,
     /// Objects at their goal whose goal is in the way of nothing still to happen.
     pub placed: Vec<bool>,
+    /// What was realised: set by [`tight_plan`] for the schedule it returns.
+    pub(crate) origin: Option<Origin>,
+}
+
+/// The schedule a [`Progress`] realises (opaque outside the crate): the twice-moving objects (a
+/// bit set), the event order (indices into the events of that set's event graph) and the
+/// buffer choice.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Origin {
+    pub(crate) twice: u64,
+    pub(crate) order: Vec<usize>,
+    pub(crate) choice: Choice,
 }
 
 impl Progress {
@@ -567,6 +579,7 @@ pub(crate) fn realise<R: Rng + ?Sized>(
         angles: (0..n).map(|i| start_angle(scene, i)).collect(),
         buffered: vec![false; n],
         placed: (0..n).map(|i| !off_goal(scene, i)).collect(),
+        origin: None,
     };
     // An object on its goal that must leave it is not placed until it comes back.
     for e in events {
@@ -1098,6 +1111,7 @@ pub fn tight_plan_varied<R: Rng + ?Sized>(
             let mut more = || !past_deadline();
             let orders = Orders {
                 scene,
+                twice,
                 events: &events,
                 graph: &graph,
                 buffers,
@@ -1146,6 +1160,7 @@ pub fn tight_plan_varied<R: Rng + ?Sized>(
             };
             let orders = Orders {
                 scene,
+                twice,
                 events: &events,
                 graph: &graph,
                 buffers,
@@ -1161,6 +1176,7 @@ pub fn tight_plan_varied<R: Rng + ?Sized>(
 /// One set's event graph, to be realised in several orders.
 struct Orders<'a> {
     scene: &'a Scene,
+    twice: u64,
     events: &'a [Event],
     graph: &'a [Vec<usize>],
     buffers: &'a BufferParams,
@@ -1192,7 +1208,7 @@ impl Orders<'_> {
                 prefer,
                 spread: style == Style::Random,
             };
-            let progress = realise(
+            let mut progress = realise(
                 self.scene,
                 self.events,
                 &order,
@@ -1211,6 +1227,11 @@ impl Orders<'_> {
                 Some(b) => progress.complete() || placed(&progress) > placed(b),
             };
             if better {
+                progress.origin = Some(Origin {
+                    twice: self.twice,
+                    order,
+                    choice,
+                });
                 *best = Some(progress);
             }
             if !more() {
@@ -1353,6 +1374,43 @@ mod tests {
             assert!(m.steps >= lb.steps_tight);
             assert!(m.steps <= 2 * lb.steps, "instance {i}: {} steps", m.steps);
         }
+    }
+
+    /// The schedule a plan reports is the one that realises it: its order is a topological
+    /// order of its set's event graph, and realising it again with the same draws gives the
+    /// same actions.
+    #[test]
+    fn a_plan_reports_the_schedule_it_realises() {
+        let s = crate::generate::instance(&crate::generate::SuiteParams::scaled(20), 20, 0, 1);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let p = tight_plan(&s, &BufferParams::default(), 4096, None, None, &mut rng).unwrap();
+        let o = p.origin.clone().expect("the schedule");
+        let (events, graph) = event_graph(&Conflicts::new(&s), o.twice).expect("acyclic");
+        assert_eq!(o.order.len(), events.len());
+        let mut at = vec![usize::MAX; events.len()];
+        for (k, &x) in o.order.iter().enumerate() {
+            at[x] = k;
+        }
+        for (x, targets) in graph.iter().enumerate() {
+            for &y in targets {
+                assert!(at[x] < at[y], "event {x} must come before {y}");
+            }
+        }
+        // Without the random spread, the same grids give the same buffers.
+        let choice = Choice {
+            spread: false,
+            ..o.choice
+        };
+        let again = |seed| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut grids = GridCache::new(s.len());
+            let params = BufferParams::default();
+            realise(&s, &events, &o.order, &params, &mut rng, &mut grids, choice).actions
+        };
+        let a = again(5);
+        assert!(!a.is_empty());
+        assert_eq!(a, again(5));
+        validate(&s, &a).expect("a complete schedule realises a valid plan");
     }
 
     #[test]

@@ -33,8 +33,8 @@ use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap, same_positi
 use crate::plan::Action;
 use crate::planners::check::{action_ok, chosen_position, plan_ok};
 use crate::planners::fvs::{
-    Choice, Conflicts, ENUMERATE_SETS_UP_TO, GridCache, Prefer, Progress, Style, event_graph,
-    greedy_set, prune, realise, schedule, tight_plan_varied,
+    Choice, Conflicts, ENUMERATE_SETS_UP_TO, GridCache, Origin, Prefer, Progress, Style,
+    event_graph, greedy_set, prune, realise, schedule, tight_plan_varied,
 };
 use crate::planners::ms_mcts::buffers::{BufferParams, jittered_grid};
 use crate::planners::ms_mcts::postopt::post_optimise;
@@ -856,12 +856,14 @@ fn rank(p: &Progress) -> (bool, usize, usize, u64) {
 /// (`varied` as in [`tight_plan_varied`]), the best of the fixed-style orders (each with near and with deep buffers) is realised, and
 /// then, `steps` times, one event drawn at random moves to another place its precedences allow;
 /// the new order is kept when its realisation ranks no worse (waits end sooner, fewer shifts).
+/// `start` (the schedule of the first plan) is a start too when it is of the same set.
 /// Returns the best complete plan found (as realised, before post-optimisation).
-pub fn order_search<R: Rng + ?Sized>(
+pub(crate) fn order_search<R: Rng + ?Sized>(
     scene: &Scene,
     buffers: &BufferParams,
     varied: bool,
     steps: u64,
+    start: Option<&Origin>,
     stop: &dyn Fn() -> bool,
     rng: &mut R,
 ) -> Option<Vec<Action>> {
@@ -889,7 +891,7 @@ pub fn order_search<R: Rng + ?Sized>(
         }
     }
     let mut grids = GridCache::new(n);
-    let mut current: Option<(Vec<usize>, Choice, Progress)> = None;
+    let mut starts: Vec<(Vec<usize>, Choice)> = Vec::new();
     for style in [Style::ShortWaits, Style::LeaveLate, Style::LeaveEarly] {
         let order = schedule(scene, &events, &graph, style, &mut || 0)?;
         for prefer in [Prefer::Near, Prefer::Deep] {
@@ -897,10 +899,22 @@ pub fn order_search<R: Rng + ?Sized>(
                 prefer,
                 spread: false,
             };
-            let p = realise(scene, &events, &order, buffers, rng, &mut grids, choice);
-            if current.as_ref().is_none_or(|(_, _, c)| rank(&p) < rank(c)) {
-                current = Some((order.clone(), choice, p));
-            }
+            starts.push((order.clone(), choice));
+        }
+    }
+    // The first plan's own order, its buffers drawn anew and chosen without the random spread.
+    if let Some(o) = start.filter(|o| o.twice == twice && o.order.len() == m) {
+        let choice = Choice {
+            spread: false,
+            ..o.choice
+        };
+        starts.push((o.order.clone(), choice));
+    }
+    let mut current: Option<(Vec<usize>, Choice, Progress)> = None;
+    for (order, choice) in starts {
+        let p = realise(scene, &events, &order, buffers, rng, &mut grids, choice);
+        if current.as_ref().is_none_or(|(_, _, c)| rank(&p) < rank(c)) {
+            current = Some((order, choice, p));
         }
     }
     // The search keeps the buffers of the best start.
@@ -947,13 +961,6 @@ pub const RESTART_ITERATIONS: u64 = 2_000;
 /// Candidate checks of the [`lns`] round that precedes each restart of [`improve`].
 pub const LNS_CHECKS: u64 = 2_000_000;
 
-/// Objects beyond which every restart of [`improve`] is an [`order_search`] (up to it, every
-/// other one; the rest redraw the constructive plan with [`tight_plan_varied`]). Measured with
-/// `--anytime --iterations 6000` on the scaled suite (instances 0-3 at 32, 40 and 60 objects,
-/// density 6 and 8): the order searches found the shorter plans, the redrawn plans rarely
-/// beat the incumbent.
-const ORDER_EVERY_RESTART_ABOVE: usize = 24;
-
 /// Moves of one [`order_search`] restart of [`improve`].
 const ORDER_STEPS: u64 = 150;
 
@@ -974,10 +981,13 @@ pub struct Allowance<'a> {
 /// buffers), each post-optimised and [`repair`]ed, until the allowance ends; returns the plan
 /// `better` ranks first among `first` and every complete restart (so never worse than
 /// `first`). Restart `k` draws from `derive_seed(seed, u64::MAX - 3, k)`. Every plan it returns
-/// other than `first` has passed the validator.
+/// other than `first` has passed the validator. `origin`, the schedule `first` was realised
+/// from, is one of the starts of the first event-order search.
+#[allow(clippy::too_many_arguments)]
 pub fn improve(
     scene: &Scene,
     first: Vec<Action>,
+    origin: Option<&Origin>,
     tight: &BufferParams,
     max_sets: usize,
     seed: u64,
@@ -1024,11 +1034,13 @@ pub fn improve(
         let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX - 3, k));
         let stop = || over();
         // Beyond 16 objects every other restart searches event orders (the first one for
-        // the first plan's own set), beyond [`ORDER_EVERY_RESTART_ABOVE`] every restart.
-        let actions = if scene.len() > ORDER_EVERY_RESTART_ABOVE
-            || (scene.len() > ENUMERATE_SETS_UP_TO && k % 2 == 1)
-        {
-            order_search(scene, tight, k > 1, ORDER_STEPS, &stop, &mut rng)
+        // the first plan's own set and order), the others redraw the constructive plan. (Every
+        // restart an order search above 24 objects was better before the deep buffers; with
+        // them, redrawing is: 26 objects at density 8, instances 8-23, two restarts: shorter on
+        // 6 scenes, longer on 1; 32 and 40 objects, six scenes each, 10 s: 1.175 -> 1.169 of
+        // the tight bound.)
+        let actions = if scene.len() > ENUMERATE_SETS_UP_TO && k % 2 == 1 {
+            order_search(scene, tight, k > 1, ORDER_STEPS, origin, &stop, &mut rng)
         } else {
             tight_plan_varied(
                 scene,
@@ -1309,7 +1321,7 @@ mod tests {
         };
         let run = || {
             let mut rng = ChaCha8Rng::seed_from_u64(5);
-            order_search(&s, &params, true, 6, &|| false, &mut rng)
+            order_search(&s, &params, true, 6, None, &|| false, &mut rng)
         };
         let a = run().expect("a complete plan on this instance (measured)");
         validate(&s, &a).unwrap();
@@ -1317,6 +1329,6 @@ mod tests {
         // Up to 16 objects the sets are enumerated instead.
         let small = paper_instance(6, 0, 0);
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        assert!(order_search(&small, &params, false, 6, &|| false, &mut rng).is_none());
+        assert!(order_search(&small, &params, false, 6, None, &|| false, &mut rng).is_none());
     }
 }

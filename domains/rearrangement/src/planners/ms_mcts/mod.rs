@@ -607,7 +607,14 @@ impl Planner for MsMcts {
                         };
                         let (tight_sets, spacing) = (self.config.tight_sets, params);
                         repair::improve(
-                            scene, actions, &spacing, tight_sets, seed, &allowance, &better,
+                            scene,
+                            actions,
+                            progress.origin.as_ref(),
+                            &spacing,
+                            tight_sets,
+                            seed,
+                            &allowance,
+                            &better,
                         )
                         .0
                     } else {
