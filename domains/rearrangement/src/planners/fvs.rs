@@ -273,10 +273,11 @@ const SCHEDULES: usize = 28;
 const SCHEDULES_AT_BOUND: usize = 64;
 
 /// The `k`-th schedule tried for a set: each fixed style realised with near buffers and then
-/// with deep ones, then random orders, near and deep in turn. (Deep buffers, measured on first
-/// plans at density 8, six scenes each: steps / tight bound 1.160 -> 1.113 at 12-32 objects,
-/// 1.365 -> 1.249 at 40, 1.533 -> 1.352 at 60; on the paper's suite the same steps but a
-/// quarter more relocation. Both in turn keep the paper suite's relocation.)
+/// with deep ones, then random orders, near and deep in turn. (Measured on first plans at
+/// density 8, six scenes per count, steps / tight bound: deep buffers alone 1.160 -> 1.113 at
+/// 12-32 objects, 1.365 -> 1.249 at 40, 1.533 -> 1.352 at 60, but on the paper's suite a
+/// quarter more relocation; both in turn 1.263 at 40 and 1.339 at 60, and on the paper's suite
+/// fewer steps at the hard level with 1 % more relocation.)
 fn style(k: usize) -> (Style, Prefer) {
     let prefer = if k % 2 == 0 {
         Prefer::Near
