@@ -278,7 +278,7 @@ const SCHEDULES_AT_BOUND: usize = 64;
 /// 12-32 objects, 1.365 -> 1.249 at 40, 1.533 -> 1.352 at 60, but on the paper's suite a
 /// quarter more relocation; both in turn 1.263 at 40 and 1.339 at 60, and on the paper's suite
 /// fewer steps at the hard level with 1 % more relocation.)
-fn style(k: usize) -> (Style, Prefer) {
+pub(crate) fn style(k: usize) -> (Style, Prefer) {
     let prefer = if k % 2 == 0 {
         Prefer::Near
     } else {
@@ -292,6 +292,10 @@ fn style(k: usize) -> (Style, Prefer) {
     };
     (style, prefer)
 }
+
+/// Schedules of fixed style (those [`style`] gives before the random ones): the three styles,
+/// each with near and with deep buffers.
+pub(crate) const FIXED_SCHEDULES: usize = 6;
 
 /// Which buffer candidates a realisation tries first.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -33,8 +33,8 @@ use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap, same_positi
 use crate::plan::Action;
 use crate::planners::check::{action_ok, chosen_position, plan_ok};
 use crate::planners::fvs::{
-    Choice, Conflicts, ENUMERATE_SETS_UP_TO, GridCache, Origin, Prefer, Progress, Style,
-    event_graph, greedy_set, prune, realise, schedule, tight_plan_varied,
+    Choice, Conflicts, ENUMERATE_SETS_UP_TO, FIXED_SCHEDULES, GridCache, Origin, Progress,
+    event_graph, greedy_set, prune, realise, schedule, style, tight_plan_varied,
 };
 use crate::planners::ms_mcts::buffers::{BufferParams, jittered_grid};
 use crate::planners::ms_mcts::postopt::post_optimise;
@@ -853,8 +853,8 @@ fn rank(p: &Progress) -> (bool, usize, usize, u64) {
 
 /// A local search over event orders of the constructive plan (scenes of more than
 /// [`ENUMERATE_SETS_UP_TO`] objects): the set of twice-moving objects is built greedily
-/// (`varied` as in [`tight_plan_varied`]), the best of the fixed-style orders (each with near and with deep buffers) is realised, and
-/// then, `steps` times, one event drawn at random moves to another place its precedences allow;
+/// (`varied` as in [`tight_plan_varied`]), the best of the fixed-style orders (each with near
+/// and with deep buffers) is realised, and then, `steps` times, one event drawn at random moves to another place its precedences allow;
 /// the new order is kept when its realisation ranks no worse (waits end sooner, fewer shifts).
 /// `start` (the schedule of the first plan) is a start too when it is of the same set.
 /// Returns the best complete plan found (as realised, before post-optimisation).
@@ -892,15 +892,13 @@ pub(crate) fn order_search<R: Rng + ?Sized>(
     }
     let mut grids = GridCache::new(n);
     let mut starts: Vec<(Vec<usize>, Choice)> = Vec::new();
-    for style in [Style::ShortWaits, Style::LeaveLate, Style::LeaveEarly] {
-        let order = schedule(scene, &events, &graph, style, &mut || 0)?;
-        for prefer in [Prefer::Near, Prefer::Deep] {
-            let choice = Choice {
-                prefer,
-                spread: false,
-            };
-            starts.push((order.clone(), choice));
-        }
+    for (fixed, prefer) in (0..FIXED_SCHEDULES).map(style) {
+        let order = schedule(scene, &events, &graph, fixed, &mut || 0)?;
+        let choice = Choice {
+            prefer,
+            spread: false,
+        };
+        starts.push((order, choice));
     }
     // The first plan's own order, its buffers drawn anew and chosen without the random spread.
     if let Some(o) = start.filter(|o| o.twice == twice && o.order.len() == m) {
