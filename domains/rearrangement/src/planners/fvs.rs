@@ -351,6 +351,10 @@ pub struct Progress {
     pub placed: Vec<bool>,
     /// What was realised: set by [`tight_plan`] for the schedule it returns.
     pub(crate) origin: Option<Origin>,
+    /// The shifts of the realisation, as `(k, i, t2)`: object `i` shifted before the event at
+    /// index `k` of the order (its buffer was in the way of that event), waiting for its
+    /// arrival at index `t2`.
+    pub(crate) shifts: Vec<(usize, usize, usize)>,
 }
 
 /// The schedule a [`Progress`] realises (opaque outside the crate): the twice-moving objects (a
@@ -585,6 +589,7 @@ pub(crate) fn realise<R: Rng + ?Sized>(
         buffered: vec![false; n],
         placed: (0..n).map(|i| !off_goal(scene, i)).collect(),
         origin: None,
+        shifts: Vec::new(),
     };
     // An object on its goal that must leave it is not placed until it comes back.
     for e in events {
@@ -632,6 +637,7 @@ pub(crate) fn realise<R: Rng + ?Sized>(
             progress.actions.push(action);
             if let Fit::Until(k) = fit {
                 shifts.push((k, i, t2));
+                progress.shifts.push((k, i, t2));
             }
         }
         let e = events[x];
@@ -661,6 +667,7 @@ pub(crate) fn realise<R: Rng + ?Sized>(
                     Some((b, fit)) => {
                         if let Fit::Until(k) = fit {
                             shifts.push((k, i, t2));
+                            progress.shifts.push((k, i, t2));
                         }
                         b
                     }
@@ -1416,6 +1423,45 @@ mod tests {
         assert!(!a.is_empty());
         assert_eq!(a, again(5));
         validate(&s, &a).expect("a complete schedule realises a valid plan");
+    }
+
+    #[test]
+    fn a_realisation_records_every_shift() {
+        // Density 8, 24 objects: crowded enough that buffers are in the way and objects shift.
+        let s = crate::generate::instance(
+            &crate::generate::SuiteParams::scaled_density(24, 8.0),
+            24,
+            0,
+            0,
+        );
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let p = tight_plan(&s, &BufferParams::default(), 4096, None, None, &mut rng).unwrap();
+        assert!(p.complete());
+        let o = p.origin.clone().expect("the schedule");
+        let (events, _) = event_graph(&Conflicts::new(&s), o.twice).expect("acyclic");
+        // One action per event and one per shift.
+        assert!(
+            !p.shifts.is_empty(),
+            "the scene should make some object shift"
+        );
+        assert_eq!(p.actions.len(), o.order.len() + p.shifts.len());
+        let mut moves = vec![0usize; s.len()];
+        for a in &p.actions {
+            moves[a.object] += 1;
+        }
+        for &(k, i, t2) in &p.shifts {
+            // A shift comes before the event it makes way for, by the time of the arrival.
+            assert!(k <= t2, "shift ({k}, {i}, {t2})");
+            let arrival = events[o.order[t2]];
+            assert_eq!(arrival.object, i);
+            assert_eq!(arrival.kind, Kind::Arrive);
+        }
+        // Every object moves once per event of its own and once per shift.
+        for (i, &moved) in moves.iter().enumerate() {
+            let shifts = p.shifts.iter().filter(|&&(_, j, _)| j == i).count();
+            let events_of_i = o.order.iter().filter(|&&x| events[x].object == i).count();
+            assert_eq!(moved, events_of_i + shifts, "object {i}");
+        }
     }
 
     #[test]

@@ -854,15 +854,19 @@ fn rank(p: &Progress) -> (bool, usize, usize, u64) {
 /// A local search over event orders of the constructive plan (scenes of more than
 /// [`ENUMERATE_SETS_UP_TO`] objects): the set of twice-moving objects is built greedily
 /// (`varied` as in [`tight_plan_varied`]), the best of the fixed-style orders (each with near
-/// and with deep buffers) is realised, and then, `steps` times, one event drawn at random moves to another place its precedences allow;
-/// the new order is kept when its realisation ranks no worse (waits end sooner, fewer shifts).
+/// and with deep buffers) is realised, and then, `moves.steps` times, one event moves to another
+/// place its precedences allow: one time in `moves.guided_every` on average (never when 0) one
+/// that a shift of the current realisation names (the event a buffer was in the way of, to just after the
+/// waiting object's arrival, or the arrival to just before that event), else one drawn at
+/// random to a place drawn at random. The new order is kept when its realisation ranks no worse
+/// (waits end sooner, fewer shifts).
 /// `start` (the schedule of the first plan) is a start too when it is of the same set.
 /// Returns the best complete plan found (as realised, before post-optimisation).
 pub(crate) fn order_search<R: Rng + ?Sized>(
     scene: &Scene,
     buffers: &BufferParams,
     varied: bool,
-    steps: u64,
+    moves: OrderMoves,
     start: Option<&Origin>,
     stop: &dyn Fn() -> bool,
     rng: &mut R,
@@ -918,14 +922,33 @@ pub(crate) fn order_search<R: Rng + ?Sized>(
     // The search keeps the buffers of the best start.
     let (mut order, choice, mut progress) = current?;
     let mut at = vec![0usize; m];
-    for _ in 0..steps {
+    for _ in 0..moves.steps {
         if stop() || m < 2 {
             break;
         }
         for (k, &x) in order.iter().enumerate() {
             at[x] = k;
         }
-        let from = (rng.next_u64() % m as u64) as usize;
+        // A guided move takes on one shift of the realisation, as `(from, target)`.
+        let shifts = &progress.shifts;
+        let every = moves.guided_every;
+        let guided = if every > 0 && !shifts.is_empty() && rng.next_u64() % every == 0 {
+            let (k, _, t2) = shifts[(rng.next_u64() % shifts.len() as u64) as usize];
+            Some(if k < t2 && rng.next_u64() % 2 == 0 {
+                (k, t2)
+            } else if k < t2 {
+                (t2, k)
+            } else {
+                // Its own tunnel was closed at the arrival: arrive one event sooner.
+                (t2, t2.saturating_sub(1))
+            })
+        } else {
+            None
+        };
+        let from = match guided {
+            Some((from, _)) => from,
+            None => (rng.next_u64() % m as u64) as usize,
+        };
         let x = order[from];
         // Where `x` may go: after its last predecessor, before its first successor (indices
         // in the order with `x` taken out).
@@ -936,7 +959,10 @@ pub(crate) fn order_search<R: Rng + ?Sized>(
         if hi <= lo {
             continue;
         }
-        let to = lo + (rng.next_u64() % (hi - lo + 1) as u64) as usize;
+        let to = match guided {
+            Some((_, target)) => target.clamp(lo, hi),
+            None => lo + (rng.next_u64() % (hi - lo + 1) as u64) as usize,
+        };
         if to == from {
             continue;
         }
@@ -961,6 +987,19 @@ pub const LNS_CHECKS: u64 = 2_000_000;
 
 /// Moves of one [`order_search`] restart of [`improve`].
 const ORDER_STEPS: u64 = 150;
+
+/// The moves of one [`order_search`]: how many, and one in how many (on average) is guided by
+/// a shift (0: none).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct OrderMoves {
+    pub(crate) steps: u64,
+    pub(crate) guided_every: u64,
+}
+
+/// One in this many moves of [`order_search`] (on average) is guided by a shift. Six scenes
+/// of 60 objects at density 8, `--anytime --time-limit 10`: steps / tight bound 1.313 with no
+/// guided moves, 1.294 with one in two, 1.290 with all; six of 32 objects: 1.129, 1.129, 1.137.
+const ORDER_GUIDED_EVERY: u64 = 2;
 
 /// What [`improve`] may spend: the wall-clock end, the caller's stop request, and restarts.
 pub struct Allowance<'a> {
@@ -1038,7 +1077,11 @@ pub fn improve(
         // 6 scenes, longer on 1; 32 and 40 objects, six scenes each, 10 s: 1.175 -> 1.169 of
         // the tight bound.)
         let actions = if scene.len() > ENUMERATE_SETS_UP_TO && k % 2 == 1 {
-            order_search(scene, tight, k > 1, ORDER_STEPS, origin, &stop, &mut rng)
+            let moves = OrderMoves {
+                steps: ORDER_STEPS,
+                guided_every: ORDER_GUIDED_EVERY,
+            };
+            order_search(scene, tight, k > 1, moves, origin, &stop, &mut rng)
         } else {
             tight_plan_varied(
                 scene,
@@ -1084,6 +1127,13 @@ mod tests {
     use crate::test_scenes::{SWAP, paper_floor};
     use crate::validate::validate;
     use proptest::prelude::*;
+
+    fn moves(steps: u64, guided_every: u64) -> OrderMoves {
+        OrderMoves {
+            steps,
+            guided_every,
+        }
+    }
 
     fn budget(checks: u64) -> Budget<'static> {
         Budget {
@@ -1311,6 +1361,44 @@ mod tests {
     }
 
     #[test]
+    fn guided_moves_take_shifts_out_of_an_event_order() {
+        // 40 objects at density 8 (measured, 150 moves each, no other start): 103 steps with
+        // every move drawn at random, 98 with one in two guided by a shift. (Six such scenes:
+        // 470 -> 467 steps in all; six of 60 objects: 736 -> 727.)
+        let s = crate::generate::instance(
+            &crate::generate::SuiteParams::scaled_density(40, 8.0),
+            40,
+            0,
+            3,
+        );
+        let params = BufferParams {
+            spacing: 0.5,
+            ..BufferParams::default()
+        };
+        let run = |every| {
+            let mut rng = ChaCha8Rng::seed_from_u64(5);
+            order_search(
+                &s,
+                &params,
+                false,
+                moves(150, every),
+                None,
+                &|| false,
+                &mut rng,
+            )
+            .expect("a complete plan (measured)")
+        };
+        let (random, guided) = (run(0), run(ORDER_GUIDED_EVERY));
+        validate(&s, &guided).unwrap();
+        assert!(
+            guided.len() < random.len(),
+            "{} vs {}",
+            guided.len(),
+            random.len()
+        );
+    }
+
+    #[test]
     fn order_search_plans_are_valid_and_reproducible() {
         let s = crate::generate::instance(&crate::generate::SuiteParams::scaled(17), 17, 0, 1);
         let params = BufferParams {
@@ -1319,7 +1407,7 @@ mod tests {
         };
         let run = || {
             let mut rng = ChaCha8Rng::seed_from_u64(5);
-            order_search(&s, &params, true, 6, None, &|| false, &mut rng)
+            order_search(&s, &params, true, moves(6, 2), None, &|| false, &mut rng)
         };
         let a = run().expect("a complete plan on this instance (measured)");
         validate(&s, &a).unwrap();
@@ -1327,6 +1415,15 @@ mod tests {
         // Up to 16 objects the sets are enumerated instead.
         let small = paper_instance(6, 0, 0);
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        assert!(order_search(&small, &params, false, 6, None, &|| false, &mut rng).is_none());
+        let none = order_search(
+            &small,
+            &params,
+            false,
+            moves(6, 2),
+            None,
+            &|| false,
+            &mut rng,
+        );
+        assert!(none.is_none());
     }
 }
