@@ -409,6 +409,61 @@ pub fn repair_if_better(
     }
 }
 
+/// Pulls buffers in (discs; `--anytime`): every object that moves twice or more is taken out of
+/// the plan in turn and put back with its fewest-move route ([`insert_route`], no more moves than
+/// it had) through the buffers of a fresh jittered grid, those with the shortest detour (start to
+/// buffer to goal) first; the new plan is kept when it is no longer, its relocation shorter and
+/// it passes the planners' own check. Deep buffers serve long waits but cost relocation; most
+/// waits, once the plan is built, fit nearer. Returns the plan (the same one when nothing was
+/// kept or the validator disagrees).
+pub fn pull_in<R: Rng + ?Sized>(
+    scene: &Scene,
+    plan: &[Action],
+    buffers: &BufferParams,
+    rng: &mut R,
+    budget: &mut Budget,
+) -> Vec<Action> {
+    if plan.is_empty() || scene.has_boxes() || budget.over() {
+        return plan.to_vec();
+    }
+    let n = scene.len();
+    let relocation = |p: &[Action]| p.iter().map(Action::distance).sum::<f64>();
+    let mut best = plan.to_vec();
+    let mut moves = vec![0usize; n];
+    for a in plan {
+        moves[a.object] += 1;
+    }
+    for o in (0..n).filter(|&o| moves[o] >= 2) {
+        if budget.over() {
+            break;
+        }
+        let without: Vec<Action> = best.iter().copied().filter(|a| a.object != o).collect();
+        let grid = buffer_candidates(scene, o, buffers, rng);
+        let judged = judge(scene, &without);
+        let others = Others::new(scene, &judged, o);
+        let Some(route) = insert_route(scene, &judged, &others, o, &grid, 0, moves[o], budget)
+        else {
+            continue;
+        };
+        let new = splice_new(&without, &others, o, &route);
+        if new.len() <= best.len()
+            && relocation(&new) < relocation(&best)
+            && budget.spend(new.len() as u64)
+            && plan_ok(scene, &new)
+        {
+            best = new;
+        }
+    }
+    if best != plan && crate::validate::check_plan(scene, &best).is_ok() {
+        best
+    } else {
+        plan.to_vec()
+    }
+}
+
+/// Candidate checks of one [`pull_in`] pass of [`improve`].
+pub const PULL_IN_CHECKS: u64 = 400_000;
+
 /// Slot choices tried per buffer by [`insert_route`] on either leg of a wait.
 const INSERT_TRIES: usize = 6;
 
@@ -1017,9 +1072,10 @@ pub struct Allowance<'a> {
 /// ([`tight_plan_varied`], other greedy sets beyond 16 objects, fresh random schedules and
 /// buffers), each post-optimised and [`repair`]ed, until the allowance ends; returns the plan
 /// `better` ranks first among `first` and every complete restart (so never worse than
-/// `first`). Restart `k` draws from `derive_seed(seed, u64::MAX - 3, k)`. Every plan it returns
-/// other than `first` has passed the validator. `origin`, the schedule `first` was realised
-/// from, is one of the starts of the first event-order search.
+/// `first`). Restart `k` draws from `derive_seed(seed, u64::MAX - 3, k)`. Every new best plan,
+/// `first` included, has its buffers pulled in ([`pull_in`], [`PULL_IN_CHECKS`] checks). Every
+/// plan it returns other than `first` has passed the validator. `origin`, the schedule `first`
+/// was realised from, is one of the starts of the first event-order search.
 #[allow(clippy::too_many_arguments)]
 pub fn improve(
     scene: &Scene,
@@ -1031,7 +1087,6 @@ pub fn improve(
     allowance: &Allowance,
     better: &dyn Fn(&[Action], &[Action]) -> bool,
 ) -> (Vec<Action>, u64) {
-    let mut best = first;
     let mut k = 0u64;
     let over = || {
         allowance.deadline.is_some_and(|d| Instant::now() >= d)
@@ -1039,8 +1094,32 @@ pub fn improve(
     };
     // Without any budget there is nothing to spend.
     if allowance.deadline.is_none() && allowance.cancel.is_none() && allowance.restarts.is_none() {
-        return (best, 0);
+        return (first, 0);
     }
+    // Every new best plan has its buffers pulled in ([`pull_in`], discs only; pass `j` draws
+    // from `derive_seed(seed, u64::MAX - 6, j)`).
+    let mut pulls = 0u64;
+    let mut pulled = |plan: Vec<Action>| -> Vec<Action> {
+        if scene.has_boxes() || over() {
+            return plan;
+        }
+        pulls += 1;
+        let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX - 6, pulls));
+        let mut budget = Budget {
+            checks: PULL_IN_CHECKS,
+            deadline: allowance.deadline,
+            cancel: allowance.cancel,
+        };
+        let new = pull_in(
+            scene,
+            &plan,
+            &BufferParams::default(),
+            &mut rng,
+            &mut budget,
+        );
+        if better(&new, &plan) { new } else { plan }
+    };
+    let mut best = pulled(first);
     while allowance.restarts.is_none_or(|r| k < r) && !over() {
         k += 1;
         // First the incumbent improved by ruin and recreate ([`lns`], discs only), then a
@@ -1062,7 +1141,7 @@ pub fn improve(
                 &mut stats,
             );
             if better(&improved, &best) {
-                best = improved;
+                best = pulled(improved);
             }
             if over() {
                 break;
@@ -1112,7 +1191,7 @@ pub fn improve(
             &mut budget,
         );
         if better(&actions, &best) && crate::validate::check_plan(scene, &actions).is_ok() {
-            best = actions;
+            best = pulled(actions);
         }
     }
     (best, k)
@@ -1253,6 +1332,36 @@ mod tests {
             .unwrap()
             .actions;
         (scene, first)
+    }
+
+    #[test]
+    fn pull_in_shortens_relocation_without_adding_steps() {
+        // The first plan of a scaled scene at density 8 waits in deep buffers; pulled in, some
+        // waits fit nearer (measured: relocation 650.0 -> 624.8, same steps).
+        let (scene, first) = first_plan_at_density_8(1);
+        let relocation = |p: &[Action]| p.iter().map(Action::distance).sum::<f64>();
+        let run = |checks| {
+            let mut rng = ChaCha8Rng::seed_from_u64(2);
+            pull_in(
+                &scene,
+                &first,
+                &BufferParams::default(),
+                &mut rng,
+                &mut budget(checks),
+            )
+        };
+        let out = run(PULL_IN_CHECKS);
+        validate(&scene, &out).unwrap();
+        assert!(out.len() <= first.len(), "{} vs {}", out.len(), first.len());
+        assert!(
+            relocation(&out) < 0.99 * relocation(&first),
+            "{} vs {}",
+            relocation(&out),
+            relocation(&first)
+        );
+        assert_eq!(run(PULL_IN_CHECKS), out, "same seed, same plan");
+        // No budget: the plan as it was.
+        assert_eq!(run(0), first);
     }
 
     #[test]
