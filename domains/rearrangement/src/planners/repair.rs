@@ -413,8 +413,8 @@ pub fn repair_if_better(
 /// the plan in turn and put back with its fewest-move route ([`insert_route`], no more moves than
 /// it had) through the buffers of a fresh jittered grid, those with the shortest detour (start to
 /// buffer to goal) first; the new plan is kept when it is no longer, its relocation shorter and
-/// it passes the planners' own check. Deep buffers serve long waits but cost relocation; most
-/// waits, once the plan is built, fit nearer. Returns the plan (the same one when nothing was
+/// it passes the planners' own check. Deep buffers serve long waits but cost relocation; once the
+/// plan is built, many waits fit nearer. Returns the plan (the same one when nothing was
 /// kept or the validator disagrees).
 pub fn pull_in<R: Rng + ?Sized>(
     scene: &Scene,
@@ -911,10 +911,10 @@ fn rank(p: &Progress) -> (bool, usize, usize, u64) {
 /// (`varied` as in [`tight_plan_varied`]), the best of the fixed-style orders (each with near
 /// and with deep buffers) is realised, and then, `moves.steps` times, one event moves to another
 /// place its precedences allow: one time in `moves.guided_every` on average (never when 0) one
-/// that a shift of the current realisation names (the event a buffer was in the way of, to just after the
-/// waiting object's arrival, or the arrival to just before that event), else one drawn at
-/// random to a place drawn at random. The new order is kept when its realisation ranks no worse
-/// (waits end sooner, fewer shifts).
+/// that a shift of the current realisation names (the event a buffer was in the way of, to just
+/// after the waiting object's arrival, or the arrival to just before that event), else one drawn
+/// at random to a place drawn at random. The new order is kept when its realisation ranks no
+/// worse (waits end sooner, fewer shifts).
 /// `start` (the schedule of the first plan) is a start too when it is of the same set.
 /// Returns the best complete plan found (as realised, before post-optimisation).
 pub(crate) fn order_search<R: Rng + ?Sized>(
@@ -1066,6 +1066,17 @@ pub struct Allowance<'a> {
     pub restarts: Option<u64>,
 }
 
+impl<'a> Allowance<'a> {
+    /// A budget of `checks` candidate checks that also ends at the deadline or on request.
+    fn budget(&self, checks: u64) -> Budget<'a> {
+        Budget {
+            checks,
+            deadline: self.deadline,
+            cancel: self.cancel,
+        }
+    }
+}
+
 /// The anytime improvement of `ms-mcts-fvs`: rounds of an [`lns`] pass on the best plan so far
 /// ([`LNS_CHECKS`] checks, discs only; round `k` draws from `derive_seed(seed, u64::MAX - 5,
 /// k)`), each followed by a restart of the constructive plan
@@ -1105,11 +1116,7 @@ pub fn improve(
         }
         pulls += 1;
         let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX - 6, pulls));
-        let mut budget = Budget {
-            checks: PULL_IN_CHECKS,
-            deadline: allowance.deadline,
-            cancel: allowance.cancel,
-        };
+        let mut budget = allowance.budget(PULL_IN_CHECKS);
         let new = pull_in(
             scene,
             &plan,
@@ -1126,11 +1133,7 @@ pub fn improve(
         // restart.
         if !scene.has_boxes() {
             let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, u64::MAX - 5, k));
-            let mut budget = Budget {
-                checks: LNS_CHECKS,
-                deadline: allowance.deadline,
-                cancel: allowance.cancel,
-            };
+            let mut budget = allowance.budget(LNS_CHECKS);
             let mut stats = LnsStats::default();
             let improved = lns(
                 scene,
@@ -1178,11 +1181,7 @@ pub fn improve(
             continue;
         };
         let actions = post_optimise(scene, &actions, &stop);
-        let mut budget = Budget {
-            checks: REPAIR_CHECKS,
-            deadline: allowance.deadline,
-            cancel: allowance.cancel,
-        };
+        let mut budget = allowance.budget(REPAIR_CHECKS);
         let actions = repair(
             scene,
             &actions,
