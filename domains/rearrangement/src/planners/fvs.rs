@@ -495,6 +495,11 @@ impl Grid {
         r.sorted = true;
     }
 
+    /// The candidates in `prefer`'s order, as prepared so far.
+    fn entries(&self, prefer: Prefer) -> &[(Point, f64, Tunnel, Option<usize>)] {
+        &self.ranked[prefer.index()].entries
+    }
+
     /// Prepares the next candidates in `prefer`'s order (at least one when any is left); false
     /// when all are.
     fn prepare_more(&mut self, scene: &Scene, i: usize, prefer: Prefer) -> bool {
@@ -754,11 +759,10 @@ fn pick_buffer<R: Rng + ?Sized>(
     let mut fitting: SmallVec<[(Point, f64); 4]> = SmallVec::new();
     let mut next = 0;
     loop {
-        if next == grid.ranked[prefer.index()].entries.len() && !grid.prepare_more(scene, i, prefer)
-        {
+        if next == grid.entries(prefer).len() && !grid.prepare_more(scene, i, prefer) {
             break;
         }
-        let (b, ba, tb, bin) = grid.ranked[prefer.index()].entries[next];
+        let (b, ba, tb, bin) = grid.entries(prefer)[next];
         next += 1;
         let b = (b, ba);
         match window.fits(scene, b, &tb, bin) {

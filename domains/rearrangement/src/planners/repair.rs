@@ -429,6 +429,7 @@ pub fn pull_in<R: Rng + ?Sized>(
     let n = scene.len();
     let relocation = |p: &[Action]| p.iter().map(Action::distance).sum::<f64>();
     let mut best = plan.to_vec();
+    let mut best_relocation = relocation(&best);
     let mut moves = vec![0usize; n];
     for a in plan {
         moves[a.object] += 1;
@@ -446,12 +447,14 @@ pub fn pull_in<R: Rng + ?Sized>(
             continue;
         };
         let new = splice_new(&without, &others, o, &route);
+        let new_relocation = relocation(&new);
         if new.len() <= best.len()
-            && relocation(&new) < relocation(&best)
+            && new_relocation < best_relocation
             && budget.spend(new.len() as u64)
             && plan_ok(scene, &new)
         {
             best = new;
+            best_relocation = new_relocation;
         }
     }
     if best != plan && crate::validate::check_plan(scene, &best).is_ok() {
@@ -1099,10 +1102,8 @@ pub fn improve(
     better: &dyn Fn(&[Action], &[Action]) -> bool,
 ) -> (Vec<Action>, u64) {
     let mut k = 0u64;
-    let over = || {
-        allowance.deadline.is_some_and(|d| Instant::now() >= d)
-            || allowance.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
-    };
+    // The deadline has passed or a stop was requested (a budget's checks are left aside).
+    let over = || allowance.budget(0).out_of_time();
     // Without any budget there is nothing to spend.
     if allowance.deadline.is_none() && allowance.cancel.is_none() && allowance.restarts.is_none() {
         return (first, 0);
