@@ -3,7 +3,9 @@
 //! minimum feedback vertex set (the tight step bound). Part of the model: the judge reports these
 //! bounds with a plan's metrics, and the planners aim at them.
 
-use crate::geometry::{TOL, discs_overlap, same_position};
+use smallvec::SmallVec;
+
+use crate::geometry::{Point, TOL, discs_overlap, same_position};
 use crate::scene::Scene;
 
 /// Lower bounds on any valid plan of a scene (docs/MODEL.md, *Metrics and lower bounds*).
@@ -38,18 +40,27 @@ pub(crate) fn off_goal(scene: &Scene, i: usize) -> bool {
     }
 }
 
+/// Objects away from their goal at the start: the plain step bound.
+pub fn off_goal_count(scene: &Scene) -> usize {
+    (0..scene.len()).filter(|&i| off_goal(scene, i)).count()
+}
+
 /// The lower bounds of docs/MODEL.md, *Metrics and lower bounds*.
 pub fn lower_bounds(scene: &Scene) -> LowerBounds {
-    let steps = (0..scene.len()).filter(|&i| off_goal(scene, i)).count();
+    let steps = off_goal_count(scene);
     let relocation = (0..scene.len())
         .map(|i| (scene.goals[i] - scene.starts[i]).length())
         .sum();
     let fvs = feedback_vertex_bounds(&precedence_graph(scene), TIGHT_BOUND_SEARCH_NODES);
+    let (extra, exact) = match event_set_bounds(scene, fvs.lower, EVENT_BOUND_SEARCH_NODES) {
+        Some(events) => (events.lower.max(fvs.lower), events.exact),
+        None => (fvs.lower, fvs.exact),
+    };
     LowerBounds {
         steps,
         relocation,
-        steps_tight: steps + fvs.lower,
-        steps_tight_exact: fvs.exact,
+        steps_tight: steps + extra,
+        steps_tight_exact: exact,
     }
 }
 
@@ -695,5 +706,406 @@ mod tests {
         );
         let two = [vec![1], vec![0], vec![3], vec![2]];
         assert_eq!(min_feedback_vertex_set(&two).len(), 2);
+    }
+}
+
+/// Whether object `i` at pose `(p, a)` is in the way of the tunnel to pose `(to, ta)` for
+/// object `j`, or of `j`'s shape there.
+#[allow(clippy::too_many_arguments)]
+fn in_way(
+    scene: &Scene,
+    i: usize,
+    p: Point,
+    a: f64,
+    j: usize,
+    to: Point,
+    ta: f64,
+    tol: f64,
+) -> bool {
+    scene.blocks_at(&scene.tunnel_at(j, to, ta), i, p, a, tol)
+        || scene.overlap_at(i, p, a, j, to, ta, tol)
+}
+
+/// Object `i`'s start angle (0 for a disc).
+fn start_angle(scene: &Scene, i: usize) -> f64 {
+    scene.start_angles.get(i).copied().unwrap_or(0.0)
+}
+
+/// Object `i`'s goal angle (0 for a disc).
+fn goal_angle(scene: &Scene, i: usize) -> f64 {
+    scene.goal_angles.get(i).copied().unwrap_or(0.0)
+}
+
+/// The most objects the event bound (and the constructive planner's event graph) handles: one
+/// bit per object.
+pub const EVENT_OBJECTS: usize = 64;
+
+/// Which fixed positions are in the way of which moves, for every pair of objects (scenes of at
+/// most [`EVENT_OBJECTS`] objects): what the event graph of any set is made of, computed once
+/// per scene (bit `i` of row `j`), with the predicates and tolerance of the precedence graph.
+pub(crate) struct Conflicts {
+    /// Objects away from their goal.
+    pub(crate) off: Vec<bool>,
+    /// `s_i` blocks `T(s_j)`.
+    pub(crate) start_in_pick: Vec<u64>,
+    /// `s_i` blocks `T(g_j)` or overlaps `g_j`.
+    pub(crate) start_in_place: Vec<u64>,
+    /// `g_i` blocks `T(s_j)`.
+    pub(crate) goal_in_pick: Vec<u64>,
+    /// `g_i` blocks `T(g_j)` or overlaps `g_j`.
+    pub(crate) goal_in_place: Vec<u64>,
+}
+
+impl Conflicts {
+    /// The conflicts of `scene` (at most [`EVENT_OBJECTS`] objects).
+    pub(crate) fn new(scene: &Scene) -> Conflicts {
+        let n = scene.len();
+        debug_assert!(n <= EVENT_OBJECTS);
+        let mut c = Conflicts {
+            off: (0..n).map(|i| off_goal(scene, i)).collect(),
+            start_in_pick: vec![0; n],
+            start_in_place: vec![0; n],
+            goal_in_pick: vec![0; n],
+            goal_in_place: vec![0; n],
+        };
+        for j in 0..n {
+            let pick = scene.tunnel_at(j, scene.starts[j], start_angle(scene, j));
+            let (gj, gaj) = (scene.goals[j], goal_angle(scene, j));
+            for i in (0..n).filter(|&i| i != j) {
+                let (s, sa) = (scene.starts[i], start_angle(scene, i));
+                let (g, ga) = (scene.goals[i], goal_angle(scene, i));
+                let bit = 1u64 << i;
+                if scene.blocks_at(&pick, i, s, sa, TOL) {
+                    c.start_in_pick[j] |= bit;
+                }
+                if in_way(scene, i, s, sa, j, gj, gaj, TOL) {
+                    c.start_in_place[j] |= bit;
+                }
+                if scene.blocks_at(&pick, i, g, ga, TOL) {
+                    c.goal_in_pick[j] |= bit;
+                }
+                if in_way(scene, i, g, ga, j, gj, gaj, TOL) {
+                    c.goal_in_place[j] |= bit;
+                }
+            }
+        }
+        c
+    }
+
+    /// The event graph of the set `twice` as bit sets over event slots: slot `2 i` is object
+    /// `i`'s first move (its only move when it moves once), slot `2 i + 1` its last move when
+    /// it is in `twice`. `Err(i)`: object `i` never moves (it starts at its goal and is not in
+    /// `twice`) but is in the way of an event.
+    fn event_bits(&self, twice: u64) -> Result<EventBits, usize> {
+        let n = self.off.len();
+        let moves = |i: usize| twice >> i & 1 == 1 || self.off[i];
+        let mut g = EventBits {
+            alive: 0,
+            out: vec![0; 2 * n],
+        };
+        for i in 0..n {
+            if twice >> i & 1 == 1 {
+                g.alive |= 3 << (2 * i);
+                g.out[2 * i] |= 1 << (2 * i + 1);
+            } else if self.off[i] {
+                g.alive |= 1 << (2 * i);
+            }
+        }
+        for j in (0..n).filter(|&j| moves(j)) {
+            // (slot, whether it leaves the start, whether it takes the goal)
+            let events: &[(usize, bool, bool)] = if twice >> j & 1 == 1 {
+                &[(2 * j, true, false), (2 * j + 1, false, true)]
+            } else {
+                &[(2 * j, true, true)]
+            };
+            for &(x, leaves, takes) in events {
+                let (mut starts, mut goals) = (0u64, 0u64);
+                if leaves {
+                    starts |= self.start_in_pick[j];
+                    goals |= self.goal_in_pick[j];
+                }
+                if takes {
+                    starts |= self.start_in_place[j];
+                    goals |= self.goal_in_place[j];
+                }
+                for i in bits(starts) {
+                    if !moves(i) {
+                        return Err(i);
+                    }
+                    g.out[2 * i] |= 1 << x;
+                }
+                for i in bits(goals).filter(|&i| moves(i)) {
+                    let last = if twice >> i & 1 == 1 {
+                        2 * i + 1
+                    } else {
+                        2 * i
+                    };
+                    g.out[x] |= 1 << last;
+                }
+            }
+        }
+        Ok(g)
+    }
+}
+
+/// The members of a bit set, in increasing order.
+fn bits(mut set: u64) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (set != 0).then(|| {
+            let i = set.trailing_zeros() as usize;
+            set &= set - 1;
+            i
+        })
+    })
+}
+
+/// An event graph over slots (see [`Conflicts::event_bits`]): the slots in use and each slot's
+/// successors.
+struct EventBits {
+    alive: u128,
+    out: Vec<u128>,
+}
+
+impl EventBits {
+    /// A cycle among the slots of `alive` (a subset of the graph's) through a slot of `sources`:
+    /// of the shortest cycles through each source (found breadth-first on bit sets), one with
+    /// the fewest sources on it, then the fewest slots; as a slot set, `None` when there is none.
+    fn cycle(&self, alive: u128, sources: u128) -> Option<u128> {
+        let mut best: Option<(u32, usize, u128)> = None;
+        let mut parent = [0u8; 128];
+        for s in bits128(alive & sources) {
+            let mut seen = 1u128 << s;
+            let mut frontier = seen;
+            let mut depth = 0;
+            'bfs: while frontier != 0 && best.is_none_or(|b| depth < b.1) {
+                depth += 1;
+                let mut next = 0;
+                for v in bits128(frontier) {
+                    let o = self.out[v] & alive;
+                    if o >> s & 1 == 1 {
+                        let mut cycle = 1u128 << v | 1 << s;
+                        let mut u = v;
+                        while u != s {
+                            u = usize::from(parent[u]);
+                            cycle |= 1 << u;
+                        }
+                        let key = ((cycle & sources).count_ones(), depth, cycle);
+                        if best.is_none_or(|b| (key.0, key.1) < (b.0, b.1)) {
+                            best = Some(key);
+                        }
+                        break 'bfs;
+                    }
+                    for x in bits128(o & !seen) {
+                        parent[x] = v as u8;
+                        seen |= 1 << x;
+                        next |= 1 << x;
+                    }
+                }
+                frontier = next;
+            }
+            if best.is_some_and(|b| b.0 <= 1 && b.1 <= 2) {
+                break;
+            }
+        }
+        best.map(|b| b.2)
+    }
+
+    /// Whether the slots of `alive` induce a cycle: the slots with no successor among them are
+    /// peeled off until none is left (acyclic) or every one left has one (a cycle).
+    fn has_cycle(&self, mut alive: u128) -> bool {
+        loop {
+            let sinks = bits128(alive).fold(0, |acc, v| {
+                if self.out[v] & alive == 0 {
+                    acc | 1 << v
+                } else {
+                    acc
+                }
+            });
+            if sinks == 0 {
+                return alive != 0;
+            }
+            alive &= !sinks;
+        }
+    }
+}
+
+/// The members of a 128-bit set, in increasing order.
+fn bits128(mut set: u128) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (set != 0).then(|| {
+            let i = set.trailing_zeros() as usize;
+            set &= set - 1;
+            i
+        })
+    })
+}
+
+/// What [`event_set_bounds`] found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EventSetBounds {
+    /// No set of objects moving twice or more costs less (the moves beyond one it adds: one
+    /// per object away from its goal, two per object at it): what the search proved within its
+    /// budget, or the exact minimum when `exact`.
+    pub lower: usize,
+    /// A cheapest set found (sorted object indices) when `exact`.
+    pub set: Option<Vec<usize>>,
+    /// Whether the search finished.
+    pub exact: bool,
+    /// Search nodes used.
+    pub nodes: u64,
+}
+
+/// Search nodes the event bound may take (deterministic): see [`event_set_bounds`].
+pub const EVENT_BOUND_SEARCH_NODES: u64 = 20_000;
+
+/// The event bound of docs/MODEL.md, *Metrics and lower bounds*. In any valid plan, let `F` be
+/// the objects that move twice or more; give each object its first move (leaving its start) and
+/// its last (taking its goal), one event for an object that moves once. Whatever stands at a
+/// start until that object's first move, and at a goal from that object's last move on, so the
+/// plan orders its events along every edge of the *event graph* of `F` (an object's start in
+/// the way of an event: its first move comes before; its goal in the way: the event comes
+/// before its last move), which is therefore acyclic; and an object that never moves is in the
+/// way of no event. Such a plan has at least `steps` (objects away from their goal) plus
+/// `cost(F)` moves, `cost` counting one per member away from its goal and two per member at it.
+/// This returns the least `cost(F)` over the sets `F` with an acyclic event graph, or a lower
+/// bound on it: iterative deepening on the cost from `from` (which must not exceed it; the
+/// feedback vertex set bound does not), each level a branch and bound that branches on the
+/// once-moving objects of a shortest cycle and prunes by a packing of cycles with disjoint
+/// such objects, until a set is found or `max_nodes` search nodes are used (then the cost being
+/// searched is proven). `None` for scenes of more than [`EVENT_OBJECTS`] objects.
+pub fn event_set_bounds(scene: &Scene, from: usize, max_nodes: u64) -> Option<EventSetBounds> {
+    if scene.len() > EVENT_OBJECTS {
+        return None;
+    }
+    let c = Conflicts::new(scene);
+    let mut search = EventSearch {
+        c: &c,
+        nodes: 0,
+        max_nodes,
+        gave_up: false,
+    };
+    let most: usize = (0..scene.len()).map(|i| search.cost_of(i)).sum();
+    let mut k = from;
+    loop {
+        if k > most {
+            // No set works, not even all objects: no plan exists; the bound stays valid.
+            return Some(EventSetBounds {
+                lower: k,
+                set: None,
+                exact: true,
+                nodes: search.nodes,
+            });
+        }
+        if let Some(set) = search.within(0, 0, k) {
+            return Some(EventSetBounds {
+                lower: k,
+                set: Some(bits(set).collect()),
+                exact: true,
+                nodes: search.nodes,
+            });
+        }
+        if search.gave_up {
+            return Some(EventSetBounds {
+                lower: k,
+                set: None,
+                exact: false,
+                nodes: search.nodes,
+            });
+        }
+        k += 1;
+    }
+}
+
+/// The branch and bound of [`event_set_bounds`].
+struct EventSearch<'a> {
+    c: &'a Conflicts,
+    nodes: u64,
+    max_nodes: u64,
+    gave_up: bool,
+}
+
+impl EventSearch<'_> {
+    /// What object `i` adds to a plan's moves by moving twice or more.
+    fn cost_of(&self, i: usize) -> usize {
+        if self.c.off[i] { 1 } else { 2 }
+    }
+
+    fn cost(&self, set: u64) -> usize {
+        bits(set).map(|i| self.cost_of(i)).sum()
+    }
+
+    /// Cycles of `g` whose candidate objects (once-moving, not `excluded`) are disjoint, found
+    /// shortest first: each needs a member of its own. `None` when one has no candidate (no
+    /// superset of the set avoiding `excluded` works); else their number and the candidates of
+    /// the first.
+    fn packing(g: &EventBits, excluded: u64) -> Option<(usize, SmallVec<[usize; 8]>)> {
+        // The slots of candidates: once-moving objects (first slot only) not excluded.
+        let mut sources = 0u128;
+        for o in bits(!excluded).take_while(|&o| 2 * o < g.out.len()) {
+            if g.alive >> (2 * o) & 3 == 1 {
+                sources |= 1 << (2 * o);
+            }
+        }
+        // A cycle through no candidate stays in every superset.
+        if g.has_cycle(g.alive & !sources) {
+            return None;
+        }
+        let mut alive = g.alive;
+        let mut count = 0;
+        let mut first = SmallVec::new();
+        while let Some(cycle) = g.cycle(alive, sources) {
+            let cands = cycle & sources;
+            if cands == 0 {
+                return None;
+            }
+            alive &= !cands;
+            if count == 0 {
+                first = bits128(cands).map(|x| x / 2).collect();
+            }
+            count += 1;
+        }
+        Some((count, first))
+    }
+
+    /// A set of cost at most `k` that contains `inside` and avoids `excluded`, with an acyclic
+    /// event graph; `None` when there is none or the budget ran out (`gave_up`).
+    fn within(&mut self, mut inside: u64, excluded: u64, k: usize) -> Option<u64> {
+        if self.nodes >= self.max_nodes {
+            self.gave_up = true;
+            return None;
+        }
+        self.nodes += 1;
+        let g = loop {
+            match self.c.event_bits(inside) {
+                Ok(g) => break g,
+                // An object that never moves is in the way: it must move.
+                Err(i) if (inside | excluded) >> i & 1 == 0 => inside |= 1 << i,
+                Err(_) => return None,
+            }
+        };
+        let base = self.cost(inside);
+        if base > k {
+            return None;
+        }
+        let (need, cands) = Self::packing(&g, excluded)?;
+        if need == 0 {
+            return Some(inside);
+        }
+        if base + need > k {
+            return None;
+        }
+        // One of the first cycle's candidates moves twice: each in turn, the ones before it
+        // excluded.
+        let mut excluded = excluded;
+        for o in cands {
+            if let Some(set) = self.within(inside | 1 << o, excluded, k) {
+                return Some(set);
+            }
+            if self.gave_up {
+                return None;
+            }
+            excluded |= 1 << o;
+        }
+        None
     }
 }

@@ -21,10 +21,11 @@ use smallvec::SmallVec;
 
 use crate::body::Body;
 use crate::bounds::{
-    TIGHT_BOUND_SEARCH_NODES, feedback_vertex_bounds, min_feedback_vertex_set, precedence_graph,
+    Conflicts, TIGHT_BOUND_SEARCH_NODES, feedback_vertex_bounds, min_feedback_vertex_set,
+    precedence_graph,
 };
 use crate::dependency::find_cycle;
-use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel};
+use crate::geometry::{BUFFER_TOL, Point, Tunnel};
 use crate::plan::Action;
 use crate::planners::check::action_ok;
 use crate::planners::directions::DirectionIndex;
@@ -49,76 +50,9 @@ pub(crate) struct Event {
     pub(crate) kind: Kind,
 }
 
-/// Whether object `i` at pose `(p, a)` is in the way of the tunnel to pose `(to, ta)` for
-/// object `j`, or of `j`'s shape there.
-#[allow(clippy::too_many_arguments)]
-fn in_way(
-    scene: &Scene,
-    i: usize,
-    p: Point,
-    a: f64,
-    j: usize,
-    to: Point,
-    ta: f64,
-    tol: f64,
-) -> bool {
-    scene.blocks_at(&scene.tunnel_at(j, to, ta), i, p, a, tol)
-        || scene.overlap_at(i, p, a, j, to, ta, tol)
-}
-
 /// Whether object `i` stands away from its goal pose at the start.
 fn off_goal(scene: &Scene, i: usize) -> bool {
     !scene.at_goal_pose(i, scene.starts[i], start_angle(scene, i))
-}
-
-/// Which fixed positions are in the way of which moves, for every pair of objects: what the
-/// event graph of any set is made of, computed once per scene (bit `i` of row `j`).
-pub(crate) struct Conflicts {
-    /// Objects away from their goal.
-    pub(crate) off: Vec<bool>,
-    /// `s_i` blocks `T(s_j)`.
-    start_in_pick: Vec<u64>,
-    /// `s_i` blocks `T(g_j)` or overlaps `g_j`.
-    start_in_place: Vec<u64>,
-    /// `g_i` blocks `T(s_j)`.
-    goal_in_pick: Vec<u64>,
-    /// `g_i` blocks `T(g_j)` or overlaps `g_j`.
-    goal_in_place: Vec<u64>,
-}
-
-impl Conflicts {
-    pub(crate) fn new(scene: &Scene) -> Conflicts {
-        let n = scene.len();
-        let mut c = Conflicts {
-            off: (0..n).map(|i| off_goal(scene, i)).collect(),
-            start_in_pick: vec![0; n],
-            start_in_place: vec![0; n],
-            goal_in_pick: vec![0; n],
-            goal_in_place: vec![0; n],
-        };
-        for j in 0..n {
-            let pick = scene.tunnel_at(j, scene.starts[j], start_angle(scene, j));
-            let (gj, gaj) = (scene.goals[j], goal_angle(scene, j));
-            for i in (0..n).filter(|&i| i != j) {
-                let (s, sa) = (scene.starts[i], start_angle(scene, i));
-                let (g, ga) = (scene.goals[i], goal_angle(scene, i));
-                let bit = 1u64 << i;
-                if scene.blocks_at(&pick, i, s, sa, TOL) {
-                    c.start_in_pick[j] |= bit;
-                }
-                if in_way(scene, i, s, sa, j, gj, gaj, TOL) {
-                    c.start_in_place[j] |= bit;
-                }
-                if scene.blocks_at(&pick, i, g, ga, TOL) {
-                    c.goal_in_pick[j] |= bit;
-                }
-                if in_way(scene, i, g, ga, j, gj, gaj, TOL) {
-                    c.goal_in_place[j] |= bit;
-                }
-            }
-        }
-        c
-    }
 }
 
 /// The event graph for the set `twice` (bit `i` set: object `i` moves twice), as adjacency lists

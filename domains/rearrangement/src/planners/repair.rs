@@ -28,13 +28,15 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
-use crate::bounds::{TIGHT_BOUND_SEARCH_NODES, feedback_vertex_bounds, precedence_graph};
+use crate::bounds::{
+    Conflicts, TIGHT_BOUND_SEARCH_NODES, feedback_vertex_bounds, precedence_graph,
+};
 use crate::geometry::{BUFFER_TOL, Point, TOL, Tunnel, discs_overlap, same_position};
 use crate::plan::Action;
 use crate::planners::check::{action_ok, chosen_position, plan_ok};
 use crate::planners::fvs::{
-    Choice, Conflicts, ENUMERATE_SETS_UP_TO, FIXED_SCHEDULES, GridCache, Origin, Progress,
-    event_graph, greedy_set, prune, realise, schedule, style, tight_plan_varied,
+    Choice, ENUMERATE_SETS_UP_TO, FIXED_SCHEDULES, GridCache, Origin, Progress, event_graph,
+    greedy_set, prune, realise, schedule, style, tight_plan_varied,
 };
 use crate::planners::ms_mcts::buffers::{BufferParams, jittered_grid};
 use crate::planners::ms_mcts::postopt::post_optimise;
