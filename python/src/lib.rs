@@ -499,9 +499,10 @@ fn validate<'py>(
 
 /// The lower bounds on any valid plan of an instance (docs/MODEL.md, *Metrics and lower
 /// bounds*), as a dict: ``steps`` (objects off their goal), ``relocation`` (sum of start-goal
-/// distances), ``steps_tight`` (``steps`` plus a minimum feedback vertex set of the precedence
-/// graph) and ``steps_tight_exact`` (whether that search finished; when not, ``steps_tight`` is
-/// a weaker bound that still holds). ``check_walls`` is accepted as in ``plan`` (the bounds
+/// distances), ``steps_tight`` (``steps`` plus the cheapest set of objects that must move twice
+/// or more: a minimum feedback vertex set of the precedence graph, raised by the event bound)
+/// and ``steps_tight_exact`` (whether that search finished; when not, ``steps_tight`` is a
+/// weaker bound that still holds). ``check_walls`` is accepted as in ``plan`` (the bounds
 /// hold with and without wall checks).
 #[pyfunction]
 #[pyo3(signature = (instance, check_walls = None))]

@@ -21,8 +21,8 @@ use smallvec::SmallVec;
 
 use crate::body::Body;
 use crate::bounds::{
-    Conflicts, TIGHT_BOUND_SEARCH_NODES, feedback_vertex_bounds, min_feedback_vertex_set,
-    precedence_graph,
+    Conflicts, TIGHT_BOUND_SEARCH_NODES, event_set_bounds, feedback_vertex_bounds,
+    min_feedback_vertex_set, precedence_graph,
 };
 use crate::dependency::find_cycle;
 use crate::geometry::{BUFFER_TOL, Point, Tunnel};
@@ -909,6 +909,14 @@ pub fn two_move_bound(scene: &Scene) -> Option<usize> {
     })
 }
 
+/// Search nodes of the event bound's search ([`event_set_bounds`]) whose cheapest set, when it
+/// finds one, a first plan beyond [`ENUMERATE_SETS_UP_TO`] objects realises after its greedy
+/// sets. First plans, density 8, six scenes each (steps in all): 24 objects 229 -> 224, 32
+/// objects 333 -> 328, 40 objects 445 -> 421 (one scene 82 -> 64: its greedy set was far from
+/// the cheapest); at 60 objects the search rarely finishes within it (with 20,000 nodes: 710 ->
+/// 702, but first plans twice as slow). Tried before the greedy sets instead: 40 objects 426.
+const CHEAPEST_SET_NODES: u64 = 5_000;
+
 /// Scenes with more objects than this are too large to enumerate the sets of twice-moving
 /// objects by size; [`tight_plan`] builds sets greedily for them instead.
 pub const ENUMERATE_SETS_UP_TO: usize = 16;
@@ -1030,7 +1038,16 @@ pub fn tight_plan_varied<R: Rng + ?Sized>(
     if n > ENUMERATE_SETS_UP_TO {
         let fvs = feedback_vertex_bounds(&precedence_graph(scene), TIGHT_BOUND_SEARCH_NODES).set;
         let mut seen = Vec::new();
-        for _ in 0..GREEDY_SETS {
+        // The cheapest set with an acyclic event graph, when the event bound's search finds it
+        // within a small budget (first plans only: restarts draw other sets).
+        let cheapest = if varied {
+            None
+        } else {
+            event_set_bounds(scene, fvs.len(), CHEAPEST_SET_NODES)
+                .and_then(|b| b.set)
+                .map(|set| set.iter().fold(0u64, |m, &i| m | 1 << i))
+        };
+        for round in 0..GREEDY_SETS + usize::from(cheapest.is_some()) {
             if past_deadline() {
                 break;
             }
@@ -1038,8 +1055,13 @@ pub fn tight_plan_varied<R: Rng + ?Sized>(
             if varied && !seed_set.is_empty() {
                 seed_set.remove((rng.next_u64() % seed_set.len() as u64) as usize);
             }
-            let Some(grown) = greedy_set(&conflicts, &seed_set, varied, &mut || rng.next_u64())
-            else {
+            // After the greedy sets (tried first: in these tests they realised more easily).
+            let grown = if round == GREEDY_SETS {
+                cheapest
+            } else {
+                greedy_set(&conflicts, &seed_set, varied, &mut || rng.next_u64())
+            };
+            let Some(grown) = grown else {
                 break;
             };
             // Pruned from PRUNE_FROM objects on, and for varied sets: fewer twice-moving

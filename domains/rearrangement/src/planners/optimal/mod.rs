@@ -14,9 +14,9 @@
 //!   [`TOL`](crate::geometry::TOL) between positions the instance fixes (starts, goals),
 //!   [`BUFFER_TOL`](crate::geometry::BUFFER_TOL) wherever a candidate buffer is involved.
 //! - **Heuristic** (`Heuristic`): from the current arrangement, objects off their goal, plus
-//!   the minimum feedback vertex set of the precedence graph among them (the tight bound of
-//!   docs/MODEL.md, *Metrics and lower bounds*, with the current positions in place of the
-//!   starts), plus two for every object that stands at its goal but is in the way of a move
+//!   the minimum feedback vertex set of the precedence graph among them (the feedback vertex
+//!   set bound of docs/MODEL.md, *Metrics and lower bounds*, with the current positions in place
+//!   of the starts), plus two for every object that stands at its goal but is in the way of a move
 //!   that must still happen. The proofs are at `Heuristic::estimate`.
 //! - **Duplicate detection.** A transposition table on arrangements keeps the smallest depth at
 //!   which each was expanded in the current iteration (a later visit at no smaller depth is cut:

@@ -403,14 +403,17 @@ fn the_fine_set_shortens_plans_the_coarse_set_cannot() {
 }
 
 /// An object at its goal in the way of another object's goal tunnel must leave and come
-/// back: the heuristic counts two for it, the tight bound nothing.
+/// back: the heuristic counts two for it, and so does the tight bound through its event bound
+/// (the feedback vertex set bound alone counts nothing: the precedence graph has no edge).
 #[test]
 fn an_object_at_its_goal_in_the_way_counts_two() {
     let s = paper_floor(
         r#"{"id": "front", "start": [10.0, 5.0], "goal": [10.0, 5.0]},
            {"id": "back", "start": [3.0, 16.0], "goal": [10.0, 15.0]}"#,
     );
-    assert_eq!(lower_bounds(&s).steps_tight, 1);
+    let fvs = crate::bounds::feedback_vertex_bounds(&crate::bounds::precedence_graph(&s), 100);
+    assert_eq!(fvs.lower, 0);
+    assert_eq!(lower_bounds(&s).steps_tight, 3);
     let cand = Candidates::new(&s, &OptimalParams::default());
     let h = Heuristic::new(&s, &cand);
     assert_eq!(h.estimate(&State::start(&s)), 3);
