@@ -183,7 +183,9 @@ fn picking_tunnel_blocked() {
     ];
     let m = validate(&s, &plan).expect("valid");
     assert_eq!((m.steps, m.lower_bound_steps), (3, 1));
-    assert_eq!(m.lower_bound_steps_tight, Some(1));
+    // a stands at its goal in b's way: it must leave and come back (the event bound), so the
+    // plan has the fewest steps possible.
+    assert_eq!(m.lower_bound_steps_tight, Some(3));
     // Self-blocking is not a violation: a moves along its own tunnel.
     let s2 = Scene {
         goals: vec![p(10.0, 9.0), p(16.0, 16.0)],

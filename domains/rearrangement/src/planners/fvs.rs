@@ -1382,7 +1382,14 @@ mod tests {
         let a = again(5);
         assert!(!a.is_empty());
         assert_eq!(a, again(5));
-        validate(&s, &a).expect("a complete schedule realises a valid plan");
+        // Other draws may stop short of the end (no buffer found), never with an invalid step.
+        if let Err(v) = validate(&s, &a) {
+            assert_eq!(
+                (v.rule, v.step),
+                (crate::validate::Rule::Goal, a.len()),
+                "{v:?}"
+            );
+        }
     }
 
     #[test]

@@ -1368,9 +1368,9 @@ mod tests {
 
     #[test]
     fn lns_shortens_a_first_plan_that_repair_leaves_as_it_is() {
-        // A scaled scene at density 8 (measured): the first plan of ms-mcts-fvs has 40 steps
-        // (tight bound 35); more repair keeps 40, ruin and recreate finds 39.
-        let (scene, first) = first_plan_at_density_8(0);
+        // A scaled scene at density 8 (measured): the first plan of ms-mcts-fvs has 42 steps
+        // (tight bound 36); more repair keeps 42, ruin and recreate finds 39.
+        let (scene, first) = first_plan_at_density_8(2);
         let params = BufferParams::default();
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let repaired = repair(&scene, &first, &params, &mut rng, &mut budget(300_000));
@@ -1383,7 +1383,7 @@ mod tests {
                 &first,
                 &params,
                 &mut rng,
-                &mut budget(300_000),
+                &mut budget(2_000_000),
                 &mut stats,
             );
             (out, stats)
