@@ -1,6 +1,7 @@
 //! Lower bounds on the steps and distance of any valid plan of a scene (docs/MODEL.md, *Metrics
 //! and lower bounds*): objects away from their goal, the precedence graph among them and its
-//! minimum feedback vertex set (the tight step bound). Part of the model: the judge reports these
+//! minimum feedback vertex set, and the event bound that follows each object's first and last
+//! move (together, the tight step bound). Part of the model: the judge reports these
 //! bounds with a plan's metrics, and the planners aim at them.
 
 use smallvec::SmallVec;
@@ -651,64 +652,6 @@ pub fn feedback_vertex_bounds(graph: &[Vec<usize>], max_nodes: u64) -> FeedbackV
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn tight_bound_search_is_bounded_and_says_so() {
-        // Scaled suite, 60 objects, density 6, instance 19: the search needs 20,525 nodes to
-        // prove the minimum, 28 (the root packing proves 22).
-        let scene = crate::generate::try_instance(
-            &crate::generate::SuiteParams::scaled_density(60, 6.0),
-            60,
-            0,
-            19,
-        )
-        .expect("the suite generates");
-        let g = precedence_graph(&scene);
-        let full = feedback_vertex_bounds(&g, TIGHT_BOUND_SEARCH_NODES);
-        assert!(full.exact);
-        assert_eq!((full.lower, full.set.len()), (28, 28));
-        let root = feedback_vertex_bounds(&g, 0);
-        let cut = feedback_vertex_bounds(&g, 2_000);
-        assert!(!root.exact && !cut.exact);
-        // The cut search proves more than the root bound, never more than the minimum.
-        assert!(root.lower < cut.lower && cut.lower < 28, "{root:?} {cut:?}");
-        assert!(cut.set.len() >= 28);
-        // The complete digraph: every two nodes are joined both ways, and a clique of `c` such
-        // nodes needs `c - 1` of them, proven without a search node.
-        let k: Vec<Vec<usize>> = (0..12)
-            .map(|v| (0..12).filter(|&w| w != v).collect())
-            .collect();
-        let clique = feedback_vertex_bounds(&k, 0);
-        assert!(clique.exact);
-        assert_eq!((clique.lower, clique.set.len()), (11, 11));
-    }
-
-    #[test]
-    fn graphs_beyond_the_masks_get_the_plainer_search() {
-        // 130 nodes in 65 two-cycles: 65 nodes, proven by the packing.
-        let g: Vec<Vec<usize>> = (0..130).map(|v| vec![v ^ 1]).collect();
-        let b = feedback_vertex_bounds(&g, TIGHT_BOUND_SEARCH_NODES);
-        assert!(b.exact);
-        assert_eq!((b.lower, b.set.len()), (65, 65));
-    }
-
-    #[test]
-    fn fvs_small_graphs() {
-        assert!(min_feedback_vertex_set(&[]).is_empty());
-        assert!(min_feedback_vertex_set(&[vec![1], vec![2], vec![]]).is_empty());
-        assert_eq!(min_feedback_vertex_set(&[vec![0]]), vec![0]);
-        assert_eq!(
-            min_feedback_vertex_set(&[vec![1], vec![2], vec![0]]).len(),
-            1
-        );
-        let two = [vec![1], vec![0], vec![3], vec![2]];
-        assert_eq!(min_feedback_vertex_set(&two).len(), 2);
-    }
-}
-
 /// Whether object `i` at pose `(p, a)` is in the way of the tunnel to pose `(to, ta)` for
 /// object `j`, or of `j`'s shape there.
 #[allow(clippy::too_many_arguments)]
@@ -1107,5 +1050,63 @@ impl EventSearch<'_> {
             excluded |= 1 << o;
         }
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tight_bound_search_is_bounded_and_says_so() {
+        // Scaled suite, 60 objects, density 6, instance 19: the search needs 20,525 nodes to
+        // prove the minimum, 28 (the root packing proves 22).
+        let scene = crate::generate::try_instance(
+            &crate::generate::SuiteParams::scaled_density(60, 6.0),
+            60,
+            0,
+            19,
+        )
+        .expect("the suite generates");
+        let g = precedence_graph(&scene);
+        let full = feedback_vertex_bounds(&g, TIGHT_BOUND_SEARCH_NODES);
+        assert!(full.exact);
+        assert_eq!((full.lower, full.set.len()), (28, 28));
+        let root = feedback_vertex_bounds(&g, 0);
+        let cut = feedback_vertex_bounds(&g, 2_000);
+        assert!(!root.exact && !cut.exact);
+        // The cut search proves more than the root bound, never more than the minimum.
+        assert!(root.lower < cut.lower && cut.lower < 28, "{root:?} {cut:?}");
+        assert!(cut.set.len() >= 28);
+        // The complete digraph: every two nodes are joined both ways, and a clique of `c` such
+        // nodes needs `c - 1` of them, proven without a search node.
+        let k: Vec<Vec<usize>> = (0..12)
+            .map(|v| (0..12).filter(|&w| w != v).collect())
+            .collect();
+        let clique = feedback_vertex_bounds(&k, 0);
+        assert!(clique.exact);
+        assert_eq!((clique.lower, clique.set.len()), (11, 11));
+    }
+
+    #[test]
+    fn graphs_beyond_the_masks_get_the_plainer_search() {
+        // 130 nodes in 65 two-cycles: 65 nodes, proven by the packing.
+        let g: Vec<Vec<usize>> = (0..130).map(|v| vec![v ^ 1]).collect();
+        let b = feedback_vertex_bounds(&g, TIGHT_BOUND_SEARCH_NODES);
+        assert!(b.exact);
+        assert_eq!((b.lower, b.set.len()), (65, 65));
+    }
+
+    #[test]
+    fn fvs_small_graphs() {
+        assert!(min_feedback_vertex_set(&[]).is_empty());
+        assert!(min_feedback_vertex_set(&[vec![1], vec![2], vec![]]).is_empty());
+        assert_eq!(min_feedback_vertex_set(&[vec![0]]), vec![0]);
+        assert_eq!(
+            min_feedback_vertex_set(&[vec![1], vec![2], vec![0]]).len(),
+            1
+        );
+        let two = [vec![1], vec![0], vec![3], vec![2]];
+        assert_eq!(min_feedback_vertex_set(&two).len(), 2);
     }
 }

@@ -915,7 +915,11 @@ pub fn two_move_bound(scene: &Scene) -> Option<usize> {
 /// objects 333 -> 328, 40 objects 445 -> 421 (one scene 82 -> 64: its greedy set was far from
 /// the cheapest); at 60 objects the search rarely finishes within it (with 20,000 nodes: 710 ->
 /// 702, but first plans twice as slow). Tried before the greedy sets instead: 40 objects 426.
-const CHEAPEST_SET_NODES: u64 = 5_000;
+pub const CHEAPEST_SET_NODES: u64 = 5_000;
+
+/// [`CHEAPEST_SET_NODES`] for the first plan of `--anytime`, which has the time: the judge's
+/// budget ([`crate::bounds::EVENT_BOUND_SEARCH_NODES`]).
+pub const ANYTIME_CHEAPEST_SET_NODES: u64 = crate::bounds::EVENT_BOUND_SEARCH_NODES;
 
 /// Scenes with more objects than this are too large to enumerate the sets of twice-moving
 /// objects by size; [`tight_plan`] builds sets greedily for them instead.
@@ -1026,6 +1030,53 @@ pub fn tight_plan_varied<R: Rng + ?Sized>(
     varied: bool,
     rng: &mut R,
 ) -> Option<Progress> {
+    let limits = SetLimits {
+        max_sets,
+        cheapest_nodes: CHEAPEST_SET_NODES,
+    };
+    tight_plan_within(scene, buffers, limits, deadline, cancel, varied, rng)
+}
+
+/// [`tight_plan`] with the cheapest set searched for with `cheapest_nodes` search nodes instead
+/// of [`CHEAPEST_SET_NODES`] (the first plan of `--anytime` takes
+/// [`ANYTIME_CHEAPEST_SET_NODES`]).
+pub fn tight_plan_searching<R: Rng + ?Sized>(
+    scene: &Scene,
+    buffers: &BufferParams,
+    max_sets: usize,
+    cheapest_nodes: u64,
+    deadline: Option<Instant>,
+    cancel: Option<&AtomicBool>,
+    rng: &mut R,
+) -> Option<Progress> {
+    let limits = SetLimits {
+        max_sets,
+        cheapest_nodes,
+    };
+    tight_plan_within(scene, buffers, limits, deadline, cancel, false, rng)
+}
+
+/// How many sets [`tight_plan_within`] realises at most, and the search nodes of its cheapest
+/// set.
+#[derive(Debug, Clone, Copy)]
+struct SetLimits {
+    max_sets: usize,
+    cheapest_nodes: u64,
+}
+
+fn tight_plan_within<R: Rng + ?Sized>(
+    scene: &Scene,
+    buffers: &BufferParams,
+    limits: SetLimits,
+    deadline: Option<Instant>,
+    cancel: Option<&AtomicBool>,
+    varied: bool,
+    rng: &mut R,
+) -> Option<Progress> {
+    let SetLimits {
+        max_sets,
+        cheapest_nodes,
+    } = limits;
     let n = scene.len();
     let conflicts = Conflicts::new(scene);
     let mut best: Option<Progress> = None;
@@ -1043,7 +1094,7 @@ pub fn tight_plan_varied<R: Rng + ?Sized>(
         let cheapest = if varied {
             None
         } else {
-            event_set_bounds(scene, fvs.len(), CHEAPEST_SET_NODES)
+            event_set_bounds(scene, fvs.len(), cheapest_nodes)
                 .and_then(|b| b.set)
                 .map(|set| set.iter().fold(0u64, |m, &i| m | 1 << i))
         };
