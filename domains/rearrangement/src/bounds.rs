@@ -670,12 +670,14 @@ fn in_way(
 }
 
 /// Object `i`'s start angle (0 for a disc).
-fn start_angle(scene: &Scene, i: usize) -> f64 {
+#[inline]
+pub(crate) fn start_angle(scene: &Scene, i: usize) -> f64 {
     scene.start_angles.get(i).copied().unwrap_or(0.0)
 }
 
 /// Object `i`'s goal angle (0 for a disc).
-fn goal_angle(scene: &Scene, i: usize) -> f64 {
+#[inline]
+pub(crate) fn goal_angle(scene: &Scene, i: usize) -> f64 {
     scene.goal_angles.get(i).copied().unwrap_or(0.0)
 }
 
@@ -917,6 +919,17 @@ pub const EVENT_BOUND_SEARCH_NODES: u64 = 20_000;
 /// such objects, until a set is found or `max_nodes` search nodes are used (then the cost being
 /// searched is proven). `None` for scenes of more than [`EVENT_OBJECTS`] objects.
 pub fn event_set_bounds(scene: &Scene, from: usize, max_nodes: u64) -> Option<EventSetBounds> {
+    event_set_bounds_until(scene, from, max_nodes, &|| false)
+}
+
+/// [`event_set_bounds`], also giving up (as when the nodes run out) once `stop` says so (asked
+/// every [`STOP_EVERY`] nodes): planners search with their deadline.
+pub(crate) fn event_set_bounds_until(
+    scene: &Scene,
+    from: usize,
+    max_nodes: u64,
+    stop: &dyn Fn() -> bool,
+) -> Option<EventSetBounds> {
     if scene.len() > EVENT_OBJECTS {
         return None;
     }
@@ -926,6 +939,7 @@ pub fn event_set_bounds(scene: &Scene, from: usize, max_nodes: u64) -> Option<Ev
         nodes: 0,
         max_nodes,
         gave_up: false,
+        stop,
     };
     let most: usize = (0..scene.len()).map(|i| search.cost_of(i)).sum();
     let mut k = from;
@@ -965,7 +979,11 @@ struct EventSearch<'a> {
     nodes: u64,
     max_nodes: u64,
     gave_up: bool,
+    stop: &'a dyn Fn() -> bool,
 }
+
+/// Search nodes between two questions to the `stop` of [`event_set_bounds_until`].
+const STOP_EVERY: u64 = 64;
 
 impl EventSearch<'_> {
     /// What object `i` adds to a plan's moves by moving twice or more.
@@ -1013,7 +1031,7 @@ impl EventSearch<'_> {
     /// A set of cost at most `k` that contains `inside` and avoids `excluded`, with an acyclic
     /// event graph; `None` when there is none or the budget ran out (`gave_up`).
     fn within(&mut self, mut inside: u64, excluded: u64, k: usize) -> Option<u64> {
-        if self.nodes >= self.max_nodes {
+        if self.nodes >= self.max_nodes || (self.nodes % STOP_EVERY == 0 && (self.stop)()) {
             self.gave_up = true;
             return None;
         }

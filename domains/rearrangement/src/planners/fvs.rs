@@ -21,8 +21,8 @@ use smallvec::SmallVec;
 
 use crate::body::Body;
 use crate::bounds::{
-    Conflicts, TIGHT_BOUND_SEARCH_NODES, event_set_bounds, feedback_vertex_bounds,
-    min_feedback_vertex_set, precedence_graph,
+    Conflicts, TIGHT_BOUND_SEARCH_NODES, event_set_bounds_until, feedback_vertex_bounds,
+    min_feedback_vertex_set, off_goal, precedence_graph,
 };
 use crate::dependency::find_cycle;
 use crate::geometry::{BUFFER_TOL, Point, Tunnel};
@@ -48,11 +48,6 @@ pub(crate) enum Kind {
 pub(crate) struct Event {
     pub(crate) object: usize,
     pub(crate) kind: Kind,
-}
-
-/// Whether object `i` stands away from its goal pose at the start.
-fn off_goal(scene: &Scene, i: usize) -> bool {
-    !scene.at_goal_pose(i, scene.starts[i], start_angle(scene, i))
 }
 
 /// The event graph for the set `twice` (bit `i` set: object `i` moves twice), as adjacency lists
@@ -914,12 +909,10 @@ pub fn two_move_bound(scene: &Scene) -> Option<usize> {
 /// sets. First plans, density 8, six scenes each (steps in all): 24 objects 229 -> 224, 32
 /// objects 333 -> 328, 40 objects 445 -> 421 (one scene 82 -> 64: its greedy set was far from
 /// the cheapest); at 60 objects the search rarely finishes within it (with 20,000 nodes: 710 ->
-/// 702, but first plans twice as slow). Tried before the greedy sets instead: 40 objects 426.
-pub const CHEAPEST_SET_NODES: u64 = 5_000;
-
-/// [`CHEAPEST_SET_NODES`] for the first plan of `--anytime`, which has the time: the judge's
-/// budget ([`crate::bounds::EVENT_BOUND_SEARCH_NODES`]).
-pub const ANYTIME_CHEAPEST_SET_NODES: u64 = crate::bounds::EVENT_BOUND_SEARCH_NODES;
+/// 702, but first plans twice as slow; as the first plan of `--anytime` only, 20 scenes of 60
+/// objects at density 8, 10 s: 1.256 -> 1.261 of the tight bound, one scene past the limit).
+/// Tried before the greedy sets instead: 40 objects 426. Stops at the deadline too.
+const CHEAPEST_SET_NODES: u64 = 5_000;
 
 /// Scenes with more objects than this are too large to enumerate the sets of twice-moving
 /// objects by size; [`tight_plan`] builds sets greedily for them instead.
@@ -1030,53 +1023,6 @@ pub fn tight_plan_varied<R: Rng + ?Sized>(
     varied: bool,
     rng: &mut R,
 ) -> Option<Progress> {
-    let limits = SetLimits {
-        max_sets,
-        cheapest_nodes: CHEAPEST_SET_NODES,
-    };
-    tight_plan_within(scene, buffers, limits, deadline, cancel, varied, rng)
-}
-
-/// [`tight_plan`] with the cheapest set searched for with `cheapest_nodes` search nodes instead
-/// of [`CHEAPEST_SET_NODES`] (the first plan of `--anytime` takes
-/// [`ANYTIME_CHEAPEST_SET_NODES`]).
-pub fn tight_plan_searching<R: Rng + ?Sized>(
-    scene: &Scene,
-    buffers: &BufferParams,
-    max_sets: usize,
-    cheapest_nodes: u64,
-    deadline: Option<Instant>,
-    cancel: Option<&AtomicBool>,
-    rng: &mut R,
-) -> Option<Progress> {
-    let limits = SetLimits {
-        max_sets,
-        cheapest_nodes,
-    };
-    tight_plan_within(scene, buffers, limits, deadline, cancel, false, rng)
-}
-
-/// How many sets [`tight_plan_within`] realises at most, and the search nodes of its cheapest
-/// set.
-#[derive(Debug, Clone, Copy)]
-struct SetLimits {
-    max_sets: usize,
-    cheapest_nodes: u64,
-}
-
-fn tight_plan_within<R: Rng + ?Sized>(
-    scene: &Scene,
-    buffers: &BufferParams,
-    limits: SetLimits,
-    deadline: Option<Instant>,
-    cancel: Option<&AtomicBool>,
-    varied: bool,
-    rng: &mut R,
-) -> Option<Progress> {
-    let SetLimits {
-        max_sets,
-        cheapest_nodes,
-    } = limits;
     let n = scene.len();
     let conflicts = Conflicts::new(scene);
     let mut best: Option<Progress> = None;
@@ -1094,7 +1040,7 @@ fn tight_plan_within<R: Rng + ?Sized>(
         let cheapest = if varied {
             None
         } else {
-            event_set_bounds(scene, fvs.len(), cheapest_nodes)
+            event_set_bounds_until(scene, fvs.len(), CHEAPEST_SET_NODES, &past_deadline)
                 .and_then(|b| b.set)
                 .map(|set| set.iter().fold(0u64, |m, &i| m | 1 << i))
         };

@@ -974,6 +974,11 @@ pub(crate) fn order_search<R: Rng + ?Sized>(
     }
     let mut current: Option<(Vec<usize>, Choice, Progress)> = None;
     for (order, choice) in starts {
+        // Each start is a whole realisation (tens of ms at 60 objects): `stop` is asked before
+        // each, so that a search begun just before the deadline ends within the time limit.
+        if stop() {
+            break;
+        }
         let p = realise(scene, &events, &order, buffers, rng, &mut grids, choice);
         if current.as_ref().is_none_or(|(_, _, c)| rank(&p) < rank(c)) {
             current = Some((order, choice, p));

@@ -26,9 +26,7 @@ use rand_chacha::rand_core::SeedableRng;
 
 use crate::plan::Action;
 use crate::planner::{PlanFailure, PlanOptions, PlanStats, Planned, Planner, preflight};
-use crate::planners::fvs::{
-    ANYTIME_CHEAPEST_SET_NODES, CHEAPEST_SET_NODES, tight_plan, tight_plan_searching,
-};
+use crate::planners::fvs::tight_plan;
 use crate::planners::ms_mcts::buffers::{BufferParams, BufferProposer};
 use crate::planners::ms_mcts::postopt::post_optimise;
 use crate::planners::ms_mcts::stage::{
@@ -542,17 +540,10 @@ impl Planner for MsMcts {
                 spacing: self.config.tight_spacing,
                 ..self.config.buffers
             };
-            // With `--anytime` the cheapest set is searched for longer (there is time).
-            let cheapest_nodes = if options.anytime {
-                ANYTIME_CHEAPEST_SET_NODES
-            } else {
-                CHEAPEST_SET_NODES
-            };
-            let first = tight_plan_searching(
+            let first = tight_plan(
                 scene,
                 &params,
                 self.config.tight_sets,
-                cheapest_nodes,
                 allowance.deadline,
                 options.cancel.as_deref(),
                 &mut rng,

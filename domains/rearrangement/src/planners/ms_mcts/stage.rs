@@ -642,14 +642,5 @@ pub fn goal_blocked_by_static(
         .find(|&j| scene.blocks_at(&t, j, s.pos[j], s.ang[j], TOL))
 }
 
-/// Object `i`'s start angle (0 for a disc).
-#[inline]
-pub(crate) fn start_angle(scene: &Scene, i: usize) -> f64 {
-    scene.start_angles.get(i).copied().unwrap_or(0.0)
-}
-
-/// Object `i`'s goal angle (0 for a disc).
-#[inline]
-pub(crate) fn goal_angle(scene: &Scene, i: usize) -> f64 {
-    scene.goal_angles.get(i).copied().unwrap_or(0.0)
-}
+/// An object's start and goal angles (0 for a disc), as the model's bounds read them.
+pub(crate) use crate::bounds::{goal_angle, start_angle};
