@@ -692,13 +692,13 @@ pub(crate) struct Conflicts {
     /// Objects away from their goal.
     pub(crate) off: Vec<bool>,
     /// `s_i` blocks `T(s_j)`.
-    pub(crate) start_in_pick: Vec<u64>,
+    start_in_pick: Vec<u64>,
     /// `s_i` blocks `T(g_j)` or overlaps `g_j`.
-    pub(crate) start_in_place: Vec<u64>,
+    start_in_place: Vec<u64>,
     /// `g_i` blocks `T(s_j)`.
-    pub(crate) goal_in_pick: Vec<u64>,
+    goal_in_pick: Vec<u64>,
     /// `g_i` blocks `T(g_j)` or overlaps `g_j`.
-    pub(crate) goal_in_place: Vec<u64>,
+    goal_in_place: Vec<u64>,
 }
 
 impl Conflicts {
@@ -737,6 +737,22 @@ impl Conflicts {
         c
     }
 
+    /// The objects whose starts and whose goals (two bit sets) are in the way of a move of
+    /// object `j` that `leaves` its start (the picking tunnel there) and that `takes` its goal
+    /// (the placing tunnel and the disc there); buffers are nobody's way.
+    pub(crate) fn in_the_way(&self, j: usize, leaves: bool, takes: bool) -> (u64, u64) {
+        let (mut starts, mut goals) = (0, 0);
+        if leaves {
+            starts |= self.start_in_pick[j];
+            goals |= self.goal_in_pick[j];
+        }
+        if takes {
+            starts |= self.start_in_place[j];
+            goals |= self.goal_in_place[j];
+        }
+        (starts, goals)
+    }
+
     /// The event graph of the set `twice` as bit sets over event slots: slot `2 i` is object
     /// `i`'s first move (its only move when it moves once), slot `2 i + 1` its last move when
     /// it is in `twice`. `Err(i)`: object `i` never moves (it starts at its goal and is not in
@@ -764,15 +780,7 @@ impl Conflicts {
                 &[(2 * j, true, true)]
             };
             for &(x, leaves, takes) in events {
-                let (mut starts, mut goals) = (0u64, 0u64);
-                if leaves {
-                    starts |= self.start_in_pick[j];
-                    goals |= self.goal_in_pick[j];
-                }
-                if takes {
-                    starts |= self.start_in_place[j];
-                    goals |= self.goal_in_place[j];
-                }
+                let (starts, goals) = self.in_the_way(j, leaves, takes);
                 for i in bits(starts) {
                     if !moves(i) {
                         return Err(i);

@@ -94,18 +94,11 @@ fn events_or_static(c: &Conflicts, twice: u64) -> Result<(Vec<Event>, Vec<Vec<us
         let j = e.object;
         // The fixed positions this event sweeps through: the start tunnel for Move and Leave,
         // the goal tunnel and goal disc for Move and Arrive (buffers are nobody's way).
-        let touches_start = matches!(e.kind, Kind::Move | Kind::Leave);
-        let touches_goal = matches!(e.kind, Kind::Move | Kind::Arrive);
-        let mut starts = 0;
-        let mut goals = 0;
-        if touches_start {
-            starts |= c.start_in_pick[j];
-            goals |= c.goal_in_pick[j];
-        }
-        if touches_goal {
-            starts |= c.start_in_place[j];
-            goals |= c.goal_in_place[j];
-        }
+        let (starts, goals) = c.in_the_way(
+            j,
+            matches!(e.kind, Kind::Move | Kind::Leave),
+            matches!(e.kind, Kind::Move | Kind::Arrive),
+        );
         let mut any = starts | goals;
         while any != 0 {
             let i = any.trailing_zeros() as usize;
