@@ -1045,7 +1045,7 @@ pub fn tight_plan_varied<R: Rng + ?Sized>(
             if varied && !seed_set.is_empty() {
                 seed_set.remove((rng.next_u64() % seed_set.len() as u64) as usize);
             }
-            // After the greedy sets (tried first: in these tests they realised more easily).
+            // After the greedy sets (tried first: see `CHEAPEST_SET_NODES`).
             let grown = if round == GREEDY_SETS {
                 cheapest
             } else {
