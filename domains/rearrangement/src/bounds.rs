@@ -781,13 +781,13 @@ impl Conflicts {
             };
             for &(x, leaves, takes) in events {
                 let (starts, goals) = self.in_the_way(j, leaves, takes);
-                for i in bits(starts) {
+                for i in nodes(Mask::from(starts)) {
                     if !moves(i) {
                         return Err(i);
                     }
                     g.out[2 * i] |= 1 << x;
                 }
-                for i in bits(goals).filter(|&i| moves(i)) {
+                for i in nodes(Mask::from(goals)).filter(|&i| moves(i)) {
                     let last = if twice >> i & 1 == 1 {
                         2 * i + 1
                     } else {
@@ -799,17 +799,6 @@ impl Conflicts {
         }
         Ok(g)
     }
-}
-
-/// The members of a bit set, in increasing order.
-fn bits(mut set: u64) -> impl Iterator<Item = usize> {
-    std::iter::from_fn(move || {
-        (set != 0).then(|| {
-            let i = set.trailing_zeros() as usize;
-            set &= set - 1;
-            i
-        })
-    })
 }
 
 /// An event graph over slots (see [`Conflicts::event_bits`]): the slots in use and each slot's
@@ -825,15 +814,15 @@ impl EventBits {
     /// the fewest sources on it, then the fewest slots; as a slot set, `None` when there is none.
     fn cycle(&self, alive: u128, sources: u128) -> Option<u128> {
         let mut best: Option<(u32, usize, u128)> = None;
-        let mut parent = [0u8; 128];
-        for s in bits128(alive & sources) {
+        let mut parent = [0u8; MASK_NODES];
+        for s in nodes(alive & sources) {
             let mut seen = 1u128 << s;
             let mut frontier = seen;
             let mut depth = 0;
             'bfs: while frontier != 0 && best.is_none_or(|b| depth < b.1) {
                 depth += 1;
                 let mut next = 0;
-                for v in bits128(frontier) {
+                for v in nodes(frontier) {
                     let o = self.out[v] & alive;
                     if o >> s & 1 == 1 {
                         let mut cycle = 1u128 << v | 1 << s;
@@ -848,7 +837,7 @@ impl EventBits {
                         }
                         break 'bfs;
                     }
-                    for x in bits128(o & !seen) {
+                    for x in nodes(o & !seen) {
                         parent[x] = v as u8;
                         seen |= 1 << x;
                         next |= 1 << x;
@@ -867,7 +856,7 @@ impl EventBits {
     /// peeled off until none is left (acyclic) or every one left has one (a cycle).
     fn has_cycle(&self, mut alive: u128) -> bool {
         loop {
-            let sinks = bits128(alive).fold(0, |acc, v| {
+            let sinks = nodes(alive).fold(0, |acc, v| {
                 if self.out[v] & alive == 0 {
                     acc | 1 << v
                 } else {
@@ -880,17 +869,6 @@ impl EventBits {
             alive &= !sinks;
         }
     }
-}
-
-/// The members of a 128-bit set, in increasing order.
-fn bits128(mut set: u128) -> impl Iterator<Item = usize> {
-    std::iter::from_fn(move || {
-        (set != 0).then(|| {
-            let i = set.trailing_zeros() as usize;
-            set &= set - 1;
-            i
-        })
-    })
 }
 
 /// What [`event_set_bounds`] found.
@@ -927,57 +905,64 @@ pub const EVENT_BOUND_SEARCH_NODES: u64 = 20_000;
 /// such objects, until a set is found or `max_nodes` search nodes are used (then the cost being
 /// searched is proven). `None` for scenes of more than [`EVENT_OBJECTS`] objects.
 pub fn event_set_bounds(scene: &Scene, from: usize, max_nodes: u64) -> Option<EventSetBounds> {
-    event_set_bounds_until(scene, from, max_nodes, &|| false)
-}
-
-/// [`event_set_bounds`], also giving up (as when the nodes run out) once `stop` says so (asked
-/// every [`STOP_EVERY`] nodes): planners search with their deadline.
-pub(crate) fn event_set_bounds_until(
-    scene: &Scene,
-    from: usize,
-    max_nodes: u64,
-    stop: &dyn Fn() -> bool,
-) -> Option<EventSetBounds> {
     if scene.len() > EVENT_OBJECTS {
         return None;
     }
-    let c = Conflicts::new(scene);
-    let mut search = EventSearch {
-        c: &c,
-        nodes: 0,
-        max_nodes,
-        gave_up: false,
-        stop,
-    };
-    let most: usize = (0..scene.len()).map(|i| search.cost_of(i)).sum();
-    let mut k = from;
-    loop {
-        if k > most {
-            // No set works, not even all objects: no plan exists; the bound stays valid.
-            return Some(EventSetBounds {
-                lower: k,
-                set: None,
-                exact: true,
-                nodes: search.nodes,
-            });
+    let found = Conflicts::new(scene).cheapest_set(from, max_nodes, &|| false);
+    Some(EventSetBounds {
+        lower: found.lower,
+        set: found.set.map(|set| nodes(Mask::from(set)).collect()),
+        exact: found.exact,
+        nodes: found.nodes,
+    })
+}
+
+/// What [`Conflicts::cheapest_set`] found: [`EventSetBounds`] with the set as a bit set.
+pub(crate) struct CheapestSet {
+    pub(crate) lower: usize,
+    pub(crate) set: Option<u64>,
+    pub(crate) exact: bool,
+    pub(crate) nodes: u64,
+}
+
+impl Conflicts {
+    /// The search of [`event_set_bounds`] on these conflicts, also giving up (as when the nodes
+    /// run out) once `stop` says so (asked every [`STOP_EVERY`] nodes): planners search with
+    /// their deadline.
+    pub(crate) fn cheapest_set(
+        &self,
+        from: usize,
+        max_nodes: u64,
+        stop: &dyn Fn() -> bool,
+    ) -> CheapestSet {
+        let mut search = EventSearch {
+            c: self,
+            nodes: 0,
+            max_nodes,
+            gave_up: false,
+            stop,
+        };
+        let most: usize = (0..self.off.len()).map(|i| search.cost_of(i)).sum();
+        let mut k = from;
+        // Past `most` no set works, not even all objects: no plan exists; the bound stays valid.
+        let (set, exact) = loop {
+            if k > most {
+                break (None, true);
+            }
+            if let Some(set) = search.within(0, 0, k) {
+                break (Some(set), true);
+            }
+            if search.gave_up {
+                break (None, false);
+            }
+            k += 1;
+        };
+        CheapestSet {
+            lower: k,
+            set,
+            exact,
+            nodes: search.nodes,
         }
-        if let Some(set) = search.within(0, 0, k) {
-            return Some(EventSetBounds {
-                lower: k,
-                set: Some(bits(set).collect()),
-                exact: true,
-                nodes: search.nodes,
-            });
-        }
-        if search.gave_up {
-            return Some(EventSetBounds {
-                lower: k,
-                set: None,
-                exact: false,
-                nodes: search.nodes,
-            });
-        }
-        k += 1;
     }
 }
 
@@ -990,7 +975,7 @@ struct EventSearch<'a> {
     stop: &'a dyn Fn() -> bool,
 }
 
-/// Search nodes between two questions to the `stop` of [`event_set_bounds_until`].
+/// Search nodes between two questions to the `stop` of [`Conflicts::cheapest_set`].
 const STOP_EVERY: u64 = 64;
 
 impl EventSearch<'_> {
@@ -1000,7 +985,7 @@ impl EventSearch<'_> {
     }
 
     fn cost(&self, set: u64) -> usize {
-        bits(set).map(|i| self.cost_of(i)).sum()
+        nodes(Mask::from(set)).map(|i| self.cost_of(i)).sum()
     }
 
     /// Cycles of `g` whose candidate objects (once-moving, not `excluded`) are disjoint, found
@@ -1010,7 +995,7 @@ impl EventSearch<'_> {
     fn packing(g: &EventBits, excluded: u64) -> Option<(usize, SmallVec<[usize; 8]>)> {
         // The slots of candidates: once-moving objects (first slot only) not excluded.
         let mut sources = 0u128;
-        for o in bits(!excluded).take_while(|&o| 2 * o < g.out.len()) {
+        for o in nodes(Mask::from(!excluded)).take_while(|&o| 2 * o < g.out.len()) {
             if g.alive >> (2 * o) & 3 == 1 {
                 sources |= 1 << (2 * o);
             }
@@ -1029,7 +1014,7 @@ impl EventSearch<'_> {
             }
             alive &= !cands;
             if count == 0 {
-                first = bits128(cands).map(|x| x / 2).collect();
+                first = nodes(cands).map(|x| x / 2).collect();
             }
             count += 1;
         }

@@ -21,8 +21,8 @@ use smallvec::SmallVec;
 
 use crate::body::Body;
 use crate::bounds::{
-    Conflicts, TIGHT_BOUND_SEARCH_NODES, event_set_bounds_until, feedback_vertex_bounds,
-    min_feedback_vertex_set, off_goal, precedence_graph,
+    Conflicts, TIGHT_BOUND_SEARCH_NODES, feedback_vertex_bounds, min_feedback_vertex_set, off_goal,
+    precedence_graph,
 };
 use crate::dependency::find_cycle;
 use crate::geometry::{BUFFER_TOL, Point, Tunnel};
@@ -897,7 +897,7 @@ pub fn two_move_bound(scene: &Scene) -> Option<usize> {
     })
 }
 
-/// Search nodes of the event bound's search ([`event_set_bounds`]) whose cheapest set, when it
+/// Search nodes of the event bound's search ([`Conflicts::cheapest_set`]) whose cheapest set, when it
 /// finds one, a first plan beyond [`ENUMERATE_SETS_UP_TO`] objects realises after its greedy
 /// sets. First plans, density 8, six scenes each (steps in all): 24 objects 229 -> 224, 32
 /// objects 333 -> 328, 40 objects 445 -> 421 (one scene 82 -> 64: its greedy set was far from
@@ -1033,9 +1033,9 @@ pub fn tight_plan_varied<R: Rng + ?Sized>(
         let cheapest = if varied {
             None
         } else {
-            event_set_bounds_until(scene, fvs.len(), CHEAPEST_SET_NODES, &past_deadline)
-                .and_then(|b| b.set)
-                .map(|set| set.iter().fold(0u64, |m, &i| m | 1 << i))
+            conflicts
+                .cheapest_set(fvs.len(), CHEAPEST_SET_NODES, &past_deadline)
+                .set
         };
         for round in 0..GREEDY_SETS + usize::from(cheapest.is_some()) {
             if past_deadline() {
